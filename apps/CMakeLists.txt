@@ -1,0 +1,11 @@
+# apps: the `starfix` command. starfix_apps holds the subcommands (linked by tests/apps); the executable is a
+# one-line main. apps is the only folder that links every module.
+starfix_add_library(apps
+  SOURCES src/cli.cpp src/config.cpp src/yaml_config.cpp src/cmd_info.cpp src/cmd_demo.cpp src/cmd_catalog.cpp src/paths.cpp
+  PUBLIC_LINKS starfix::core starfix::catalog yaml-cpp CLI11::CLI11)
+target_compile_definitions(starfix_apps PRIVATE STARFIX_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets"
+  STARFIX_DATA_DIR="${STARFIX_DATA_DIR}" STARFIX_KSTARS_DAT="${STARFIX_KSTARS_DAT}")
+
+add_executable(starfix src/main.cpp)
+target_link_libraries(starfix PRIVATE starfix::apps)
+starfix_warnings(starfix)

@@ -1,0 +1,46 @@
+#include <iostream>
+
+#include "starfix/apps/commands.hpp"
+
+namespace starfix::apps {
+
+int run_cli(int argc, char** argv) {
+  CLI::App app{"starfix: star-sensor image pipeline and constrained SINS navigator"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "starfix 0.1.0");
+  CommandList commands;
+  add_info_command(app, commands);
+  add_config_command(app, commands);
+  add_catalog_commands(app, commands);
+  add_demo_command(app, commands);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "starfix: " << e.what() << " (see --help)\n";
+    return 2;
+  }
+  // The deepest parsed subcommand is the one to run (e.g. `catalog cone`, not `catalog`).
+  const Command* chosen = nullptr;
+  for (const auto& c : commands) {
+    if (c.app->parsed() && (!chosen || c.app->get_parent() == chosen->app)) chosen = &c;
+  }
+  if (!chosen) {
+    std::cerr << "starfix: no command given (see --help)\n";
+    return 2;
+  }
+  try {
+    return chosen->run();
+  } catch (const std::exception& e) {
+    std::cerr << "starfix " << chosen->app->get_name() << ": error: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace starfix::apps

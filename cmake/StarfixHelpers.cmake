@@ -1,0 +1,47 @@
+# Warnings as errors on the project's own targets only (never on CMAKE_CXX_FLAGS, never on dependencies).
+function(starfix_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Werror)
+endfunction()
+
+# starfix_add_library(<module> SOURCES ... LINKS ...): target starfix_<module>, alias starfix::<module>,
+# public headers in <module>/include/starfix/<module>/.
+function(starfix_add_library module)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_LINKS;PRIVATE_LINKS" ${ARGN})
+  add_library(starfix_${module} STATIC ${ARG_SOURCES})
+  add_library(starfix::${module} ALIAS starfix_${module})
+  target_include_directories(starfix_${module} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(starfix_${module} PUBLIC ${ARG_PUBLIC_LINKS} PRIVATE ${ARG_PRIVATE_LINKS})
+  starfix_warnings(starfix_${module})
+endfunction()
+
+# starfix_add_test(<name> <source> LINKS ...): one GoogleTest executable, registered with ctest test by test.
+function(starfix_add_test name source)
+  cmake_parse_arguments(ARG "" "" "LINKS;LABELS" ${ARGN})
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE ${ARG_LINKS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    STARFIX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    STARFIX_DATA_DIR="${STARFIX_DATA_DIR}"
+    STARFIX_KSTARS_DAT="${STARFIX_KSTARS_DAT}")
+  starfix_warnings(${name})
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
+endfunction()
+
+# starfix_add_bench(<name> <source> LINKS ...): a Google Benchmark executable (run by `make bench`, not ctest).
+function(starfix_add_bench name source)
+  cmake_parse_arguments(ARG "" "" "LINKS" ${ARGN})
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE ${ARG_LINKS} benchmark::benchmark)
+  target_compile_definitions(${name} PRIVATE STARFIX_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STARFIX_DATA_DIR="${STARFIX_DATA_DIR}")
+  starfix_warnings(${name})
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+endfunction()
+
+# starfix_add_cli_test(<name> RC <code> REGEX <regex> ARGS ...): runs `starfix ARGS` and checks the exit code and
+# that the output matches the regex (usage errors exit 2, runtime errors 1, both with a message naming the fault).
+function(starfix_add_cli_test name)
+  cmake_parse_arguments(ARG "" "RC;REGEX" "ARGS" ${ARGN})
+  add_test(NAME cli.${name}
+    COMMAND ${PROJECT_SOURCE_DIR}/tests/apps/expect_cli.sh ${ARG_RC} ${ARG_REGEX} -- $<TARGET_FILE:starfix> ${ARG_ARGS})
+endfunction()

@@ -1,0 +1,19 @@
+#include "starfix/core/sensor_config.hpp"
+
+#include <cmath>
+
+namespace starfix {
+
+std::string SensorConfig::validate() const {
+  if (detector.hot_pixel_min_factor > detector.hot_pixel_max_factor) {
+    return "detector.hot_pixel_min_factor must not exceed detector.hot_pixel_max_factor";
+  }
+  const double max_dn = std::ldexp(1.0, detector.adc_bits) - 1.0;
+  if (detector.adc_offset_dn >= max_dn) return "detector.adc_offset_dn must be below the ADC range (2^adc_bits - 1)";
+  if (camera.cx_px >= camera.width_px || camera.cy_px >= camera.height_px) {
+    return "camera.cx_px/cy_px must lie inside the image";
+  }
+  return {};
+}
+
+}  // namespace starfix

@@ -1,0 +1,4 @@
+include(GoogleTest)
+add_subdirectory(core)
+add_subdirectory(catalog)
+add_subdirectory(apps)

@@ -1,0 +1,19 @@
+starfix_add_test(apps_config_test config_test.cpp LINKS starfix::apps)
+
+# The command line: help everywhere, usage errors exit 2, runtime errors exit 1 naming what is at fault.
+starfix_add_cli_test(help RC 0 REGEX "catalog +Build, inspect" ARGS --help)
+foreach(cmd info config demo catalog "catalog;build" "catalog;info" "catalog;cone")
+  string(REPLACE ";" "_" cmd_name "${cmd}")
+  starfix_add_cli_test(help_${cmd_name} RC 0 REGEX "Usage:" ARGS ${cmd} --help)
+endforeach()
+starfix_add_cli_test(no_command RC 2 REGEX "starfix: " ARGS)
+starfix_add_cli_test(unknown_option RC 2 REGEX "--bogus" ARGS info --bogus)
+starfix_add_cli_test(missing_required RC 2 REGEX "--ra" ARGS catalog cone --dec 0 --radius 1)
+starfix_add_cli_test(info_selfcheck RC 0 REGEX "TT-UTC = 67.184 s" ARGS info)
+starfix_add_cli_test(config_missing_file RC 1 REGEX "/nonexistent.yaml: no such configuration file" ARGS config --sensor /nonexistent.yaml)
+starfix_add_cli_test(config_bad_set RC 1 REGEX "unknown key 'optics.sigma'" ARGS config --set optics.sigma=1)
+starfix_add_cli_test(catalog_missing RC 1 REGEX "/nonexistent.fits: no such catalogue file" ARGS catalog info /nonexistent.fits)
+# Sirius (id 1, V -1.44) is the brightest star within 1 deg of its own position.
+starfix_add_cli_test(catalog_cone_sirius RC 0 REGEX "^1,101.28" ARGS catalog cone --ra 101.287 --dec -16.716 --radius 1)
+starfix_add_cli_test(catalog_cone_json RC 0 REGEX "id.: 1, .ra_deg.: 101.29" ARGS catalog cone --ra 101.287 --dec -16.716 --radius 1 --epoch 2015.0 --observer-velocity 0,7000,0 --format json)
+starfix_add_cli_test(catalog_bad_velocity RC 1 REGEX "observer-velocity: expected three" ARGS catalog cone --ra 1 --dec 1 --radius 1 --epoch 2015 --observer-velocity 1,2)

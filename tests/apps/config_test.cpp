@@ -1,0 +1,101 @@
+#include "starfix/apps/config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "starfix/apps/yaml_config.hpp"
+
+namespace starfix::apps {
+namespace {
+
+class SensorConfigFile : public ::testing::Test {
+ protected:
+  std::string write(const std::string& name, const std::string& text) {
+    const auto path = std::filesystem::temp_directory_path() / ("starfix_config_test_" + name + ".yaml");
+    std::ofstream(path) << text;
+    return path.string();
+  }
+  // Loads and returns the error message ("" when it loaded).
+  std::string error_of(const std::string& path, const std::vector<std::string>& sets = {}) {
+    try {
+      load_sensor_config(path, sets);
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return "";
+  }
+};
+
+TEST_F(SensorConfigFile, DefaultAssetIsTheModelsDesignPoint) {
+  const SensorConfig c = load_sensor_config("");
+  const SensorConfig d;
+  EXPECT_EQ(c.camera.width_px, 1024);
+  EXPECT_DOUBLE_EQ(c.camera.fov_x_deg, 12.0);
+  EXPECT_DOUBLE_EQ(c.optics.psf_sigma_px, 0.8);
+  EXPECT_DOUBLE_EQ(c.detector.read_noise_e, 13.0);
+  EXPECT_DOUBLE_EQ(c.detector.adc_gain_dn_per_e, 0.30);
+  // The asset and the struct defaults agree, so a partial file means "the design point, except ...".
+  EXPECT_EQ(to_yaml(c), to_yaml(d));
+}
+
+TEST_F(SensorConfigFile, MissingFileIsNamed) {
+  const std::string msg = error_of("/nonexistent/sensor.yaml");
+  EXPECT_NE(msg.find("/nonexistent/sensor.yaml"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("no such"), std::string::npos) << msg;
+}
+
+TEST_F(SensorConfigFile, WrongTypeNamesFileLineAndKey) {
+  const std::string path = write("type", "camera:\n  width_px: 1024\n  fov_x_deg: wide\n");
+  const std::string msg = error_of(path);
+  EXPECT_NE(msg.find(path + ":3"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("camera.fov_x_deg"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("'wide'"), std::string::npos) << msg;
+}
+
+TEST_F(SensorConfigFile, OutOfRangeNamesKeyAndRange) {
+  const std::string path = write("range", "detector:\n  quantum_efficiency: 1.5\n");
+  const std::string msg = error_of(path);
+  EXPECT_NE(msg.find(path + ":2"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("detector.quantum_efficiency"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("out of range [0, 1]"), std::string::npos) << msg;
+}
+
+TEST_F(SensorConfigFile, UnknownKeyIsAnError) {
+  const std::string path = write("unknown", "optics:\n  psf_sigma_px: 0.8\n  focal_mm: 26.8\n");
+  const std::string msg = error_of(path);
+  EXPECT_NE(msg.find(path + ":3"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("unknown key 'optics.focal_mm'"), std::string::npos) << msg;
+  const std::string top = write("unknown_top", "sensor_sed: 3\n");
+  EXPECT_NE(error_of(top).find("unknown key 'sensor_sed'"), std::string::npos);
+}
+
+TEST_F(SensorConfigFile, IntegerKeysRejectFractions) {
+  const std::string path = write("int", "detector:\n  adc_bits: 12.5\n");
+  EXPECT_NE(error_of(path).find("detector.adc_bits"), std::string::npos);
+}
+
+TEST_F(SensorConfigFile, SyntaxErrorGivesLine) {
+  const std::string path = write("syntax", "camera:\n  width_px: 1024\n   height_px: [1\n");
+  const std::string msg = error_of(path);
+  EXPECT_NE(msg.find(path + ":"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("syntax"), std::string::npos) << msg;
+}
+
+TEST_F(SensorConfigFile, CrossFieldValidation) {
+  const std::string path = write("cross", "detector:\n  hot_pixel_min_factor: 200\n");
+  EXPECT_NE(error_of(path).find("hot_pixel_min_factor"), std::string::npos);
+}
+
+TEST_F(SensorConfigFile, SetOverridesAValue) {
+  const SensorConfig c = load_sensor_config("", {"detector.read_noise_e=7.5", "optics.psf_sigma_px=0.6"});
+  EXPECT_DOUBLE_EQ(c.detector.read_noise_e, 7.5);
+  EXPECT_DOUBLE_EQ(c.optics.psf_sigma_px, 0.6);
+  EXPECT_NE(error_of("", {"detector.readnoise=7"}).find("unknown key 'detector.readnoise'"), std::string::npos);
+  EXPECT_NE(error_of("", {"detector.read_noise_e"}).find("expected key=value"), std::string::npos);
+  EXPECT_NE(error_of("", {"detector.read_noise_e=-1"}).find("out of range"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace starfix::apps
