@@ -24,6 +24,8 @@ function(starfix_add_test name source)
     STARFIX_DATA_DIR="${STARFIX_DATA_DIR}"
     STARFIX_KSTARS_DAT="${STARFIX_KSTARS_DAT}")
   starfix_warnings(${name})
+  # Tests mix counts and statistics freely: implicit integer-to-double conversions are intended there.
+  target_compile_options(${name} PRIVATE -Wno-conversion)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
 endfunction()
@@ -35,6 +37,7 @@ function(starfix_add_bench name source)
   target_link_libraries(${name} PRIVATE ${ARG_LINKS} benchmark::benchmark)
   target_compile_definitions(${name} PRIVATE STARFIX_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STARFIX_DATA_DIR="${STARFIX_DATA_DIR}")
   starfix_warnings(${name})
+  target_compile_options(${name} PRIVATE -Wno-conversion)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
 endfunction()
 

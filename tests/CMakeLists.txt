@@ -1,4 +1,5 @@
 include(GoogleTest)
 add_subdirectory(core)
 add_subdirectory(catalog)
+add_subdirectory(render)
 add_subdirectory(apps)

@@ -1,0 +1,70 @@
+#pragma once
+// The star-sensor frame file (FITS): 16-bit unsigned pixels (BZERO = 32768), a TAN WCS that maps apparent RA/Dec
+// to pixels, the pose and seeds as keywords, and a binary table TRUTH with one row per drawn source. Written by
+// render, read by starid and the apps; the 0-based pixel convention becomes FITS's 1-based one only here.
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "starfix/core/camera.hpp"
+#include "starfix/core/time.hpp"
+
+namespace starfix {
+
+class FrameFileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum TruthFlag : std::uint32_t {
+  kTruthFalseStar = 1u << 0,      // not in the catalogue (debris, planet, glint)
+  kTruthPartlyOutside = 1u << 1,  // centre within a stamp of the edge: part of its light falls outside
+  kTruthSaturated = 1u << 2,      // its brightest pixel reached the ADC or full-well limit
+};
+
+struct TruthStar {
+  std::int64_t id = 0;          // catalogue id (false stars: negative)
+  double x_px = 0.0;            // true mid-exposure position, pixel convention
+  double y_px = 0.0;
+  double flux_e = 0.0;          // expected electrons (before PRNU)
+  double vmag = 0.0;
+  std::uint32_t flags = 0;
+  double ra_deg = 0.0;          // apparent direction drawn (false stars: the direction of their pixel)
+  double dec_deg = 0.0;
+};
+
+struct FrameHeader {
+  Epoch t_mid;                  // mid-exposure
+  double exposure_s = 0.0;
+  Quat q_i_s = Quat::Identity();
+  Vec3 r_i = Vec3::Zero();
+  Vec3 v_i = Vec3::Zero();
+  std::uint64_t sensor_seed = 0;
+  std::uint64_t frame_seed = 0;
+  double psf_sigma_px = 0.0;
+  int cosmic_ray_hits = 0;
+};
+
+struct FrameFile {
+  std::string path;
+  int width = 0;
+  int height = 0;
+  std::vector<std::uint16_t> dn;   // dn[y * width + x]
+  std::optional<FrameHeader> header;  // present for files written by starfix (or carrying the same keywords)
+  std::vector<TruthStar> truth;
+};
+
+// Writes atomically (temporary file, then rename). The WCS is exact for a distortion-free camera.
+void write_frame_fits(const std::string& path, const FrameHeader& h, const CameraModel& camera,
+                      const std::vector<std::uint16_t>& dn, const std::vector<TruthStar>& truth);
+
+// Reads pixels (any 8/16-bit or float FITS image is accepted and converted), the starfix header when present and
+// the TRUTH table when asked. Throws FrameFileError naming the file and what is wrong.
+FrameFile read_frame_fits(const std::string& path, bool with_truth = true);
+
+// Reads only the header keyword NTRUTH (number of truth rows) of a complete frame file; empty when unreadable.
+std::optional<int> read_frame_truth_count(const std::string& path);
+
+}  // namespace starfix

@@ -1,0 +1,262 @@
+#include "starfix/core/frame_file.hpp"
+
+#include <fitsio.h>
+
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+
+namespace starfix {
+
+namespace {
+
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+
+struct Fits {
+  fitsfile* f = nullptr;
+  ~Fits() {
+    int s = 0;
+    if (f) fits_close_file(f, &s);
+  }
+};
+
+void check(int status, const std::string& path, const std::string& what) {
+  if (status == 0) return;
+  char text[FLEN_STATUS];
+  fits_get_errstatus(status, text);
+  throw FrameFileError(path + ": FITS " + what + ": " + text);
+}
+
+void key(fitsfile* f, int type, const char* name, const void* value, const char* comment, int& status) {
+  fits_write_key(f, type, name, const_cast<void*>(value), comment, &status);
+}
+
+double ra_of(const Vec3& u) {
+  const double a = std::atan2(u.y(), u.x()) * kRadToDeg;
+  return a < 0.0 ? a + 360.0 : a;
+}
+double dec_of(const Vec3& u) { return std::asin(std::clamp(u.z(), -1.0, 1.0)) * kRadToDeg; }
+
+}  // namespace
+
+void write_frame_fits(const std::string& path, const FrameHeader& h, const CameraModel& cam,
+                      const std::vector<std::uint16_t>& dn, const std::vector<TruthStar>& truth) {
+  const int w = cam.width(), ht = cam.height();
+  if (dn.size() != static_cast<std::size_t>(w) * ht) throw FrameFileError(path + ": image size differs from camera");
+  const std::string tmp = path + ".tmp";
+  std::filesystem::remove(tmp);
+  {
+    Fits ff;
+    int status = 0;
+    fits_create_file(&ff.f, tmp.c_str(), &status);
+    check(status, tmp, "create");
+    long naxes[2] = {w, ht};
+    fits_create_img(ff.f, USHORT_IMG, 2, naxes, &status);  // BITPIX 16, BZERO 32768
+
+    // WCS (TAN): (xi, eta) standard coordinates = CD (p - CRPIX). With M the 2x2 map from (east, north) at the
+    // boresight to the sensor's (x, y) axes, pixel offsets are f M (xi, eta), so CD = (deg/rad) / f * M^T.
+    const Mat3 C_i_s = h.q_i_s.normalized().toRotationMatrix();
+    const Vec3 s_x = C_i_s.col(0), s_y = C_i_s.col(1), b = C_i_s.col(2);
+    const double a0 = std::atan2(b.y(), b.x()), d0 = std::asin(std::clamp(b.z(), -1.0, 1.0));
+    const Vec3 east(-std::sin(a0), std::cos(a0), 0.0);
+    const Vec3 north(-std::sin(d0) * std::cos(a0), -std::sin(d0) * std::sin(a0), std::cos(d0));
+    Eigen::Matrix2d M;
+    M << s_x.dot(east), s_x.dot(north), s_y.dot(east), s_y.dot(north);
+    const Eigen::Matrix2d CD = (kRadToDeg / cam.focal_px()) * M.transpose();
+    const double crpix1 = cam.cx() + 1.0, crpix2 = cam.cy() + 1.0;  // 0-based pixel convention -> FITS 1-based
+    const double crval1 = ra_of(b), crval2 = dec_of(b);
+    const int wcsaxes = 2;
+    key(ff.f, TINT, "WCSAXES", &wcsaxes, "", status);
+    key(ff.f, TSTRING, "CTYPE1", "RA---TAN", "gnomonic projection", status);
+    key(ff.f, TSTRING, "CTYPE2", "DEC--TAN", "", status);
+    key(ff.f, TSTRING, "CUNIT1", "deg", "", status);
+    key(ff.f, TSTRING, "CUNIT2", "deg", "", status);
+    key(ff.f, TDOUBLE, "CRPIX1", &crpix1, "principal point (1-based)", status);
+    key(ff.f, TDOUBLE, "CRPIX2", &crpix2, "", status);
+    key(ff.f, TDOUBLE, "CRVAL1", &crval1, "[deg] apparent RA of the boresight", status);
+    key(ff.f, TDOUBLE, "CRVAL2", &crval2, "[deg] apparent Dec of the boresight", status);
+    const double cd11 = CD(0, 0), cd12 = CD(0, 1), cd21 = CD(1, 0), cd22 = CD(1, 1);
+    key(ff.f, TDOUBLE, "CD1_1", &cd11, "", status);
+    key(ff.f, TDOUBLE, "CD1_2", &cd12, "", status);
+    key(ff.f, TDOUBLE, "CD2_1", &cd21, "", status);
+    key(ff.f, TDOUBLE, "CD2_2", &cd22, "", status);
+    key(ff.f, TSTRING, "RADESYS", "ICRS", "apparent places, ICRS axes", status);
+    if (cam.has_distortion()) fits_write_comment(ff.f, "Camera distortion is not represented in this WCS.", &status);
+
+    const std::string date_obs = h.t_mid.plus_seconds(-0.5 * h.exposure_s).iso8601_utc(6);
+    const std::string date_avg = h.t_mid.iso8601_utc(6);
+    key(ff.f, TSTRING, "DATE-OBS", date_obs.c_str(), "UTC, start of exposure", status);
+    key(ff.f, TSTRING, "DATE-AVG", date_avg.c_str(), "UTC, mid-exposure (the pose epoch)", status);
+    key(ff.f, TSTRING, "TIMESYS", "UTC", "", status);
+    key(ff.f, TDOUBLE, "EXPTIME", &h.exposure_s, "[s]", status);
+    key(ff.f, TDOUBLE, "QW", &h.q_i_s.w(), "attitude q_i_s (Hamilton), scalar part", status);
+    key(ff.f, TDOUBLE, "QX", &h.q_i_s.x(), "q_i_s vector part x", status);
+    key(ff.f, TDOUBLE, "QY", &h.q_i_s.y(), "q_i_s vector part y", status);
+    key(ff.f, TDOUBLE, "QZ", &h.q_i_s.z(), "q_i_s vector part z", status);
+    const char* pos[] = {"POS_X", "POS_Y", "POS_Z"};
+    const char* vel[] = {"VEL_X", "VEL_Y", "VEL_Z"};
+    for (int k = 0; k < 3; ++k) {
+      key(ff.f, TDOUBLE, pos[k], &h.r_i[k], "[m] sensor position, inertial (GCRS axes)", status);
+      key(ff.f, TDOUBLE, vel[k], &h.v_i[k], "[m/s] sensor velocity, inertial", status);
+    }
+    const auto sseed = static_cast<ULONGLONG>(h.sensor_seed), fseed = static_cast<ULONGLONG>(h.frame_seed);
+    key(ff.f, TULONGLONG, "SENSSEED", &sseed, "sensor seed (fixed patterns)", status);
+    key(ff.f, TULONGLONG, "FRAMSEED", &fseed, "frame seed (temporal noise)", status);
+    key(ff.f, TDOUBLE, "PSFSIGMA", &h.psf_sigma_px, "[px] Gaussian PSF sigma", status);
+    key(ff.f, TINT, "NCOSMIC", &h.cosmic_ray_hits, "cosmic-ray hits", status);
+    const int ntruth = static_cast<int>(truth.size());
+    key(ff.f, TINT, "NTRUTH", &ntruth, "rows of the TRUTH table", status);
+    fits_write_comment(ff.f, "starfix frame: pixel (x, y) 0-based = FITS pixel (x+1, y+1).", &status);
+    check(status, tmp, "primary header");
+    fits_write_img(ff.f, TUSHORT, 1, static_cast<LONGLONG>(dn.size()), const_cast<std::uint16_t*>(dn.data()), &status);
+    check(status, tmp, "pixels");
+
+    const char* names[] = {"ID", "X", "Y", "FLUX_E", "VMAG", "FLAGS", "RA", "DEC"};
+    const char* forms[] = {"1K", "1D", "1D", "1D", "1E", "1J", "1D", "1D"};
+    const char* units[] = {"", "px", "px", "electron", "mag", "", "deg", "deg"};
+    fits_create_tbl(ff.f, BINARY_TBL, 0, 8, const_cast<char**>(names), const_cast<char**>(forms),
+                    const_cast<char**>(units), "TRUTH", &status);
+    fits_write_comment(ff.f, "X, Y: 0-based pixel convention (centre of the top-left pixel is 0,0).", &status);
+    fits_write_comment(ff.f, "FLAGS: 1 false star, 2 partly outside, 4 saturated.", &status);
+    const std::size_t n = truth.size();
+    std::vector<long long> id(n);
+    std::vector<double> x(n), y(n), flux(n), ra(n), dec(n);
+    std::vector<float> vmag(n);
+    std::vector<int> flags(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      id[k] = truth[k].id;
+      x[k] = truth[k].x_px;
+      y[k] = truth[k].y_px;
+      flux[k] = truth[k].flux_e;
+      vmag[k] = static_cast<float>(truth[k].vmag);
+      flags[k] = static_cast<int>(truth[k].flags);
+      ra[k] = truth[k].ra_deg;
+      dec[k] = truth[k].dec_deg;
+    }
+    if (n > 0) {
+      const auto nn = static_cast<LONGLONG>(n);
+      fits_write_col(ff.f, TLONGLONG, 1, 1, 1, nn, id.data(), &status);
+      fits_write_col(ff.f, TDOUBLE, 2, 1, 1, nn, x.data(), &status);
+      fits_write_col(ff.f, TDOUBLE, 3, 1, 1, nn, y.data(), &status);
+      fits_write_col(ff.f, TDOUBLE, 4, 1, 1, nn, flux.data(), &status);
+      fits_write_col(ff.f, TFLOAT, 5, 1, 1, nn, vmag.data(), &status);
+      fits_write_col(ff.f, TINT, 6, 1, 1, nn, flags.data(), &status);
+      fits_write_col(ff.f, TDOUBLE, 7, 1, 1, nn, ra.data(), &status);
+      fits_write_col(ff.f, TDOUBLE, 8, 1, 1, nn, dec.data(), &status);
+    }
+    check(status, tmp, "TRUTH table");
+    int close_status = 0;
+    fits_close_file(ff.f, &close_status);
+    ff.f = nullptr;
+    check(close_status, tmp, "close");
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+FrameFile read_frame_fits(const std::string& path, bool with_truth) {
+  if (!std::filesystem::exists(path)) throw FrameFileError(path + ": no such file");
+  Fits ff;
+  int status = 0;
+  fits_open_diskfile(&ff.f, path.c_str(), READONLY, &status);
+  check(status, path, "open");
+  int naxis = 0;
+  long naxes[3] = {0, 0, 0};
+  fits_get_img_dim(ff.f, &naxis, &status);
+  fits_get_img_size(ff.f, 3, naxes, &status);
+  check(status, path, "image dimensions");
+  if (naxis != 2 || naxes[0] <= 0 || naxes[1] <= 0) {
+    throw FrameFileError(path + ": expected a 2-D image in the primary HDU, found NAXIS = " + std::to_string(naxis));
+  }
+  FrameFile out;
+  out.path = path;
+  out.width = static_cast<int>(naxes[0]);
+  out.height = static_cast<int>(naxes[1]);
+  out.dn.resize(static_cast<std::size_t>(out.width) * out.height);
+  int anynul = 0;
+  unsigned short nulval = 0;
+  // cfitsio converts any BITPIX to unsigned 16-bit (clipping out-of-range values).
+  fits_read_img(ff.f, TUSHORT, 1, static_cast<LONGLONG>(out.dn.size()), &nulval, out.dn.data(), &anynul, &status);
+  check(status, path, "pixels (truncated or corrupt file?)");
+
+  FrameHeader h;
+  int s = 0;
+  char date[FLEN_VALUE] = "";
+  fits_read_key(ff.f, TSTRING, "DATE-AVG", date, nullptr, &s);
+  if (s == 0) {
+    double q[4] = {1, 0, 0, 0};
+    const char* qn[] = {"QW", "QX", "QY", "QZ"};
+    const char* pos[] = {"POS_X", "POS_Y", "POS_Z"};
+    const char* vel[] = {"VEL_X", "VEL_Y", "VEL_Z"};
+    for (int k = 0; k < 4; ++k) fits_read_key(ff.f, TDOUBLE, qn[k], &q[k], nullptr, &s);
+    for (int k = 0; k < 3; ++k) {
+      fits_read_key(ff.f, TDOUBLE, pos[k], &h.r_i[k], nullptr, &s);
+      fits_read_key(ff.f, TDOUBLE, vel[k], &h.v_i[k], nullptr, &s);
+    }
+    fits_read_key(ff.f, TDOUBLE, "EXPTIME", &h.exposure_s, nullptr, &s);
+    ULONGLONG sseed = 0, fseed = 0;
+    int s_opt = 0;
+    fits_read_key(ff.f, TULONGLONG, "SENSSEED", &sseed, nullptr, &s_opt);
+    fits_read_key(ff.f, TULONGLONG, "FRAMSEED", &fseed, nullptr, &s_opt);
+    fits_read_key(ff.f, TDOUBLE, "PSFSIGMA", &h.psf_sigma_px, nullptr, &s_opt);
+    fits_read_key(ff.f, TINT, "NCOSMIC", &h.cosmic_ray_hits, nullptr, &s_opt);
+    check(s, path, "pose keywords (QW..QZ, POS_*, VEL_*, EXPTIME)");
+    h.sensor_seed = sseed;
+    h.frame_seed = fseed;
+    h.q_i_s = Quat(q[0], q[1], q[2], q[3]);
+    if (!h.q_i_s.coeffs().allFinite() || std::abs(h.q_i_s.norm() - 1.0) > 1e-6) {
+      throw FrameFileError(path + ": header quaternion QW..QZ is not a unit quaternion");
+    }
+    try {
+      h.t_mid = Epoch::parse_utc(date);
+    } catch (const std::invalid_argument& e) {
+      throw FrameFileError(path + ": DATE-AVG: " + e.what());
+    }
+    out.header = h;
+  }
+
+  if (with_truth) {
+    int st = 0;
+    fits_movnam_hdu(ff.f, BINARY_TBL, const_cast<char*>("TRUTH"), 0, &st);
+    if (st == 0) {
+      long nrows = 0;
+      fits_get_num_rows(ff.f, &nrows, &st);
+      check(st, path, "TRUTH rows");
+      const auto n = static_cast<std::size_t>(nrows);
+      std::vector<long long> id(n);
+      std::vector<double> x(n), y(n), flux(n), vmag(n), ra(n), dec(n);
+      std::vector<int> flags(n);
+      auto col = [&](const char* name, int type, void* data) {
+        int c = 0;
+        fits_get_colnum(ff.f, CASEINSEN, const_cast<char*>(name), &c, &st);
+        if (st) throw FrameFileError(path + ": TRUTH table has no column " + name);
+        if (n > 0) fits_read_col(ff.f, type, c, 1, 1, static_cast<LONGLONG>(n), nullptr, data, &anynul, &st);
+        check(st, path, std::string("TRUTH column ") + name);
+      };
+      col("ID", TLONGLONG, id.data());
+      col("X", TDOUBLE, x.data());
+      col("Y", TDOUBLE, y.data());
+      col("FLUX_E", TDOUBLE, flux.data());
+      col("VMAG", TDOUBLE, vmag.data());
+      col("FLAGS", TINT, flags.data());
+      col("RA", TDOUBLE, ra.data());
+      col("DEC", TDOUBLE, dec.data());
+      out.truth.resize(n);
+      for (std::size_t k = 0; k < n; ++k) {
+        out.truth[k] = {id[k], x[k], y[k], flux[k], vmag[k], static_cast<std::uint32_t>(flags[k]), ra[k], dec[k]};
+      }
+    }
+  }
+  return out;
+}
+
+std::optional<int> read_frame_truth_count(const std::string& path) {
+  Fits ff;
+  int status = 0;
+  fits_open_diskfile(&ff.f, path.c_str(), READONLY, &status);
+  int n = 0;
+  fits_read_key(ff.f, TINT, "NTRUTH", &n, nullptr, &status);
+  if (status) return std::nullopt;
+  return n;
+}
+
+}  // namespace starfix

@@ -1,0 +1,70 @@
+#pragma once
+// One star-sensor frame from a pose: catalogue stars at their apparent places for the frame's epoch and the
+// sensor's velocity, projected through the camera, drawn by a rasteriser with the PSF (smeared by the angular
+// rate over the exposure), optional false stars, then the detector noise. The frame carries its own truth.
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "starfix/catalog/sky_index.hpp"
+#include "starfix/core/camera.hpp"
+#include "starfix/core/frame_file.hpp"
+#include "starfix/core/time.hpp"
+#include "starfix/render/noise.hpp"
+#include "starfix/render/rasterizer.hpp"
+
+namespace starfix::render {
+
+struct Pose {
+  Epoch t;                          // mid-exposure
+  Quat q_i_s = Quat::Identity();    // sensor attitude
+  Vec3 r_i = Vec3::Zero();          // sensor position, m (geocentric, inertial axes)
+  Vec3 v_i = Vec3::Zero();          // sensor velocity, m/s
+  Vec3 w_is_s = Vec3::Zero();       // angular rate of s relative to i, resolved in s (rad/s), for smear
+};
+
+struct RenderOptions {
+  double mag_max = 8.0;             // faintest catalogue star drawn
+  int false_stars = 0;              // objects not in the catalogue, per frame
+  double false_mag_min = 3.0;
+  double false_mag_max = 7.0;
+  bool smear = true;                // integrate the PSF along the motion during the exposure
+  bool noise = true;                // false: the image is the expected signal, quantised without noise
+  NoiseOptions noise_options;
+};
+
+struct RenderedFrame {
+  Pose pose;
+  std::uint64_t frame_seed = 0;
+  ElectronImage signal;             // expected electrons from the sources (no background)
+  DigitalImage image;
+  std::vector<TruthStar> truth;
+  NoiseReport noise;
+};
+
+class FrameRenderer {
+ public:
+  FrameRenderer(const SensorConfig& sensor, const catalog::SkyIndex& index, std::unique_ptr<StarRasterizer> rasterizer);
+
+  // The sources of a frame and their truth (no drawing): what render() draws.
+  std::vector<TruthStar> sources(const Pose& pose, const RenderOptions& o, std::uint64_t frame_seed,
+                                 std::vector<StarSpot>* spots = nullptr) const;
+  RenderedFrame render(const Pose& pose, std::uint64_t frame_seed, const RenderOptions& o = {});
+
+  const CameraModel& camera() const { return camera_; }
+  const SensorConfig& sensor() const { return sensor_; }
+  const SensorNoise& noise() const { return noise_; }
+  StarRasterizer& rasterizer() { return *rasterizer_; }
+
+ private:
+  SensorConfig sensor_;
+  CameraModel camera_;
+  const catalog::SkyIndex& index_;
+  std::unique_ptr<StarRasterizer> rasterizer_;
+  SensorNoise noise_;
+};
+
+// The frame file header for a rendered frame (what write_frame_fits stores besides pixels and truth).
+FrameHeader frame_header(const RenderedFrame& f, const SensorConfig& sensor, std::uint64_t sensor_seed);
+
+}  // namespace starfix::render

@@ -1,0 +1,67 @@
+#pragma once
+// The detector: EMVA 1288 linear camera model. Fixed patterns (DSNU, PRNU, hot pixels) come from the sensor seed
+// and stay with the sensor; temporal noise (photon and dark shot noise, read noise, cosmic rays) from a frame
+// seed, so a sequence is reproducible bit for bit.
+//   e_i  = Poisson(S_i (1 + PRNU_i)) + Poisson(mu_dark,i) + DSNU_i   (+ cosmic-ray deposits), clipped to full well
+//   DN_i = round(K e_i + offset + N(0, (K sigma_read)^2)), clipped to [0, 2^bits - 1]
+#include <cstdint>
+#include <vector>
+
+#include "starfix/core/sensor_config.hpp"
+#include "starfix/render/rasterizer.hpp"
+
+namespace starfix::render {
+
+struct DigitalImage {
+  int width = 0;
+  int height = 0;
+  std::vector<std::uint16_t> dn;  // dn[y * width + x]
+  std::uint16_t at(int x, int y) const { return dn[static_cast<std::size_t>(y) * width + x]; }
+};
+
+struct NoiseOptions {
+  bool shot_noise = true;
+  bool dark = true;           // dark current, its shot noise, DSNU and hot pixels
+  bool prnu = true;
+  bool read_noise = true;
+  bool cosmic_rays = true;    // at the configured rate (0 = none)
+};
+
+struct NoiseReport {
+  int cosmic_ray_hits = 0;
+  int saturated_pixels = 0;
+};
+
+class SensorNoise {
+ public:
+  explicit SensorNoise(const SensorConfig& c);
+
+  // Expected electrons (background and stars) -> digital numbers, for one frame seed.
+  DigitalImage apply(const ElectronImage& signal_e, std::uint64_t frame_seed, const NoiseOptions& o = {},
+                     NoiseReport* report = nullptr) const;
+
+  // The fixed patterns, for tests and for dark/flat calibration.
+  const std::vector<float>& prnu_gain() const { return prnu_gain_; }
+  const std::vector<float>& dsnu_e() const { return dsnu_e_; }
+  struct HotPixel {
+    std::int32_t index;
+    float dark_e;  // mean dark electrons per exposure
+  };
+  const std::vector<HotPixel>& hot_pixels() const { return hot_; }
+  double dark_mean_e() const { return dark_mean_e_; }
+  double max_dn() const { return max_dn_; }
+
+ private:
+  SensorConfig c_;
+  int w_, h_;
+  double dark_mean_e_ = 0.0, max_dn_ = 0.0;
+  std::vector<float> prnu_gain_;     // 1 + PRNU_i
+  std::vector<float> dsnu_e_;        // fixed dark offset per pixel, e-
+  std::vector<HotPixel> hot_;        // sorted by index
+  std::vector<std::uint8_t> is_hot_;
+  // Inversion table for Poisson(dark_mean_e_): the constant-rate background of every ordinary pixel.
+  std::vector<double> dark_cdf_;
+  std::vector<std::uint16_t> dark_guide_;
+};
+
+}  // namespace starfix::render

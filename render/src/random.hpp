@@ -1,0 +1,124 @@
+#pragma once
+// Fast, reproducible random numbers for the noise model: xoshiro256** seeded by splitmix64, a 128-layer
+// ziggurat for the normal distribution (Marsaglia & Tsang 2000; exact, ~4 ns), Poisson by inversion (small mean)
+// or std::poisson_distribution (large mean). Internal to render.
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <random>
+
+namespace starfix::render::detail {
+
+inline std::uint64_t splitmix64(std::uint64_t& x) {
+  std::uint64_t z = (x += 0x9e3779b97f4a7c15ULL);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+// Derives independent stream seeds from (seed, stream) pairs.
+inline std::uint64_t mix_seed(std::uint64_t seed, std::uint64_t stream) {
+  std::uint64_t x = seed ^ (0xd1b54a32d192ed03ULL * (stream + 1));
+  splitmix64(x);
+  return splitmix64(x);
+}
+
+class Xoshiro256 {
+ public:
+  using result_type = std::uint64_t;
+  explicit Xoshiro256(std::uint64_t seed) {
+    for (auto& s : s_) s = splitmix64(seed);
+  }
+  static constexpr result_type min() { return 0; }
+  static constexpr result_type max() { return ~0ULL; }
+  result_type operator()() {
+    const std::uint64_t result = rotl(s_[1] * 5, 7) * 9;
+    const std::uint64_t t = s_[1] << 17;
+    s_[2] ^= s_[0];
+    s_[3] ^= s_[1];
+    s_[1] ^= s_[2];
+    s_[0] ^= s_[3];
+    s_[2] ^= t;
+    s_[3] = rotl(s_[3], 45);
+    return result;
+  }
+  double uniform() { return static_cast<double>((*this)() >> 11) * 0x1.0p-53; }  // [0, 1)
+
+ private:
+  static std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+  std::array<std::uint64_t, 4> s_{};
+};
+
+class Ziggurat {
+ public:
+  Ziggurat() {
+    constexpr double r = 3.442619855899;  // start of the tail for 128 layers
+    constexpr double v = 9.91256303526217e-3;
+    constexpr double m = 2147483648.0;
+    double dn = r, tn = r;
+    const double q = v / std::exp(-0.5 * dn * dn);
+    k_[0] = static_cast<std::uint32_t>((dn / q) * m);
+    k_[1] = 0;
+    w_[0] = q / m;
+    w_[127] = dn / m;
+    f_[0] = 1.0;
+    f_[127] = std::exp(-0.5 * dn * dn);
+    for (int i = 126; i >= 1; --i) {
+      dn = std::sqrt(-2.0 * std::log(v / dn + std::exp(-0.5 * dn * dn)));
+      k_[i + 1] = static_cast<std::uint32_t>((dn / tn) * m);
+      tn = dn;
+      f_[i] = std::exp(-0.5 * dn * dn);
+      w_[i] = dn / m;
+    }
+  }
+  template <class Rng>
+  double operator()(Rng& rng) const {
+    for (;;) {
+      const std::uint64_t bits = rng();
+      const auto hz = static_cast<std::int32_t>(bits & 0xffffffffULL);
+      const int iz = static_cast<int>((bits >> 32) & 127);
+      const std::uint32_t abs_hz = hz < 0 ? static_cast<std::uint32_t>(-static_cast<std::int64_t>(hz)) : static_cast<std::uint32_t>(hz);
+      if (abs_hz < k_[iz]) return hz * w_[iz];
+      const double x = hz * w_[iz];
+      if (iz == 0) {  // the tail beyond r
+        constexpr double r = 3.442619855899;
+        double xt = 0.0, y = 0.0;
+        do {
+          xt = -std::log(uniform_open(rng)) / r;
+          y = -std::log(uniform_open(rng));
+        } while (y + y < xt * xt);
+        return hz > 0 ? r + xt : -r - xt;
+      }
+      if (f_[iz] + uniform_open(rng) * (f_[iz - 1] - f_[iz]) < std::exp(-0.5 * x * x)) return x;
+    }
+  }
+
+ private:
+  template <class Rng>
+  static double uniform_open(Rng& rng) {
+    return (static_cast<double>(rng() >> 11) + 0.5) * 0x1.0p-53;
+  }
+  std::array<std::uint32_t, 128> k_{};
+  std::array<double, 128> w_{}, f_{};
+};
+
+// Poisson(mean) for a varying mean: inversion for small means, the standard library above 30.
+template <class Rng>
+int poisson(Rng& rng, double mean) {
+  if (mean <= 0.0) return 0;
+  if (mean < 30.0) {
+    const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+    double p = std::exp(-mean), cdf = p;
+    int k = 0;
+    while (u >= cdf && k < 1000) {
+      ++k;
+      p *= mean / k;
+      cdf += p;
+    }
+    return k;
+  }
+  std::poisson_distribution<int> d(mean);
+  return d(rng);
+}
+
+}  // namespace starfix::render::detail

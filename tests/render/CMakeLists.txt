@@ -1,0 +1,6 @@
+pkg_check_modules(WCSLIB REQUIRED IMPORTED_TARGET wcslib)
+starfix_add_test(render_psf_test psf_test.cpp LINKS starfix::render)
+starfix_add_test(render_rasterizer_test rasterizer_test.cpp LINKS starfix::render)
+starfix_add_test(render_noise_test noise_test.cpp LINKS starfix::render)
+starfix_add_test(render_frame_test frame_renderer_test.cpp LINKS starfix::render PkgConfig::WCSLIB PkgConfig::CFITSIO)
+starfix_add_bench(render_bench render_bench.cpp LINKS starfix::render)

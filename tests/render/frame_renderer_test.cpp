@@ -1,0 +1,171 @@
+#include "starfix/render/frame_renderer.hpp"
+
+#include <fitsio.h>
+#include <gtest/gtest.h>
+#include <wcslib/wcs.h>
+#include <wcslib/wcshdr.h>
+
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+
+#include "starfix/catalog/io.hpp"
+
+namespace starfix::render {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+class FrameRendererTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const std::string path = std::string(STARFIX_DATA_DIR) + "/catalog_v8.fits";
+    ASSERT_TRUE(std::filesystem::exists(path)) << path << " missing: run `make catalog` first";
+    catalog_ = new catalog::Catalog(catalog::read_catalog_fits(path));
+    index_ = new catalog::SkyIndex(*catalog_);
+  }
+  static void TearDownTestSuite() {
+    delete index_;
+    delete catalog_;
+  }
+  // Boresight on Orion's belt, rolled 30 deg, from a moving observer in low orbit.
+  static Pose orion_pose() {
+    Pose p;
+    p.t = Epoch::parse_utc("2015-01-01T00:10:00");
+    const Vec3 b = catalog::unit_vector(84.0 * kDeg, -1.0 * kDeg);
+    const Vec3 x = Vec3::UnitZ().cross(b).normalized();
+    Mat3 C_i_s;
+    C_i_s.col(0) = x;
+    C_i_s.col(1) = b.cross(x);
+    C_i_s.col(2) = b;
+    p.q_i_s = Quat(C_i_s * Eigen::AngleAxisd(30.0 * kDeg, Vec3::UnitZ()).toRotationMatrix());
+    p.r_i = Vec3(7.0e6, 0.0, 0.0);
+    p.v_i = Vec3(0.0, 7500.0, 0.0);
+    return p;
+  }
+  static catalog::Catalog* catalog_;
+  static catalog::SkyIndex* index_;
+};
+catalog::Catalog* FrameRendererTest::catalog_ = nullptr;
+catalog::SkyIndex* FrameRendererTest::index_ = nullptr;
+
+TEST_F(FrameRendererTest, FitsWcsMapsTruthDirectionsToTruthPixels) {
+  const SensorConfig sensor;
+  FrameRenderer r(sensor, *index_, make_cpu_rasterizer(1024, 1024, sensor.optics.psf_sigma_px));
+  const RenderedFrame f = r.render(orion_pose(), 3);
+  ASSERT_GT(f.truth.size(), 30u);
+  const std::string path = (std::filesystem::temp_directory_path() / "starfix_wcs_test.fits").string();
+  write_frame_fits(path, frame_header(f, sensor, sensor.sensor_seed), r.camera(), f.image.dn, f.truth);
+
+  // wcslib parses the header we wrote and projects each truth star's apparent RA/Dec.
+  fitsfile* ff = nullptr;
+  int status = 0, nkeys = 0;
+  char* header = nullptr;
+  fits_open_file(&ff, path.c_str(), READONLY, &status);
+  fits_hdr2str(ff, 1, nullptr, 0, &header, &nkeys, &status);
+  fits_close_file(ff, &status);
+  ASSERT_EQ(status, 0);
+  int nreject = 0, nwcs = 0;
+  wcsprm* wcs = nullptr;
+  ASSERT_EQ(wcspih(header, nkeys, WCSHDR_all, 0, &nreject, &nwcs, &wcs), 0);
+  ASSERT_EQ(nwcs, 1);
+  ASSERT_EQ(wcsset(wcs), 0);
+  double worst = 0.0;
+  int checked = 0;
+  for (const TruthStar& t : f.truth) {
+    if (t.flags & kTruthPartlyOutside) continue;
+    double world[2] = {t.ra_deg, t.dec_deg}, phi = 0, theta = 0, img[2], pix[2];
+    int stat = 0;
+    ASSERT_EQ(wcss2p(wcs, 1, 2, world, &phi, &theta, img, pix, &stat), 0);
+    worst = std::max(worst, std::hypot(pix[0] - 1.0 - t.x_px, pix[1] - 1.0 - t.y_px));
+    ++checked;
+  }
+  wcsvfree(&nwcs, &wcs);
+  fits_free_memory(header, &status);
+  EXPECT_GT(checked, 30);
+  EXPECT_LT(worst, 0.01);
+}
+
+TEST_F(FrameRendererTest, FrameFileRoundTrip) {
+  const SensorConfig sensor;
+  FrameRenderer r(sensor, *index_, make_cpu_rasterizer(1024, 1024, sensor.optics.psf_sigma_px));
+  RenderOptions o;
+  o.false_stars = 5;
+  const RenderedFrame f = r.render(orion_pose(), 4, o);
+  const std::string path = (std::filesystem::temp_directory_path() / "starfix_roundtrip_frame.fits").string();
+  write_frame_fits(path, frame_header(f, sensor, 1), r.camera(), f.image.dn, f.truth);
+  EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+  const FrameFile back = read_frame_fits(path);
+  EXPECT_EQ(back.width, 1024);
+  EXPECT_EQ(back.dn, f.image.dn);
+  ASSERT_TRUE(back.header);
+  EXPECT_NEAR(back.header->t_mid.seconds_since(f.pose.t), 0.0, 1e-5);
+  EXPECT_LT((back.header->q_i_s.coeffs() - f.pose.q_i_s.normalized().coeffs()).norm(), 1e-15);
+  EXPECT_EQ(back.header->v_i, f.pose.v_i);
+  EXPECT_EQ(back.header->frame_seed, 4u);
+  ASSERT_EQ(back.truth.size(), f.truth.size());
+  int false_stars = 0;
+  for (std::size_t k = 0; k < f.truth.size(); ++k) {
+    EXPECT_EQ(back.truth[k].id, f.truth[k].id);
+    EXPECT_DOUBLE_EQ(back.truth[k].x_px, f.truth[k].x_px);
+    EXPECT_EQ(back.truth[k].flags, f.truth[k].flags);
+    false_stars += (back.truth[k].flags & kTruthFalseStar) != 0;
+  }
+  EXPECT_EQ(false_stars, 5);
+  EXPECT_EQ(read_frame_truth_count(path), static_cast<int>(f.truth.size()));
+}
+
+TEST_F(FrameRendererTest, DeterministicAndOsmesaMatchesCpu) {
+  const SensorConfig sensor;
+  FrameRenderer cpu(sensor, *index_, make_cpu_rasterizer(1024, 1024, sensor.optics.psf_sigma_px));
+  FrameRenderer gl(sensor, *index_, make_osmesa_rasterizer(1024, 1024, sensor.optics.psf_sigma_px));
+  Pose p = orion_pose();
+  p.w_is_s = Vec3(0.002, -0.001, 0.01);  // slewing: smeared stars
+  const RenderedFrame a = gl.render(p, 11), b = gl.render(p, 11), c = cpu.render(p, 11);
+  EXPECT_EQ(a.image.dn, b.image.dn);  // bit for bit
+  double worst = 0.0;
+  for (std::size_t k = 0; k < a.signal.e.size(); ++k) {
+    if (c.signal.e[k] > 1.0f) worst = std::max(worst, static_cast<double>(std::abs(a.signal.e[k] - c.signal.e[k]) / c.signal.e[k]));
+  }
+  EXPECT_LT(worst, 1e-5);
+}
+
+TEST_F(FrameRendererTest, SignalSumsToTheTruthFlux) {
+  const SensorConfig sensor;
+  FrameRenderer r(sensor, *index_, make_cpu_rasterizer(1024, 1024, sensor.optics.psf_sigma_px));
+  RenderOptions o;
+  o.noise = false;
+  const RenderedFrame f = r.render(orion_pose(), 5, o);
+  double truth_flux = 0.0, partial = 0.0;
+  for (const auto& t : f.truth) (t.flags & kTruthPartlyOutside ? partial : truth_flux) += t.flux_e;
+  double image_flux = 0.0;
+  for (float v : f.signal.e) image_flux += v;
+  EXPECT_GE(image_flux, truth_flux * (1 - 1e-6));
+  EXPECT_LE(image_flux, (truth_flux + partial) * (1 + 1e-6));
+  // Orion's belt stars are there: Alnilam (V 1.69) is the brightest within 1 deg of the boresight.
+  EXPECT_LT(f.truth.front().vmag, 2.0);
+}
+
+TEST_F(FrameRendererTest, SmearSpreadsTheStarAlongItsTrack) {
+  const SensorConfig sensor;
+  FrameRenderer r(sensor, *index_, make_cpu_rasterizer(1024, 1024, sensor.optics.psf_sigma_px));
+  RenderOptions o;
+  o.noise = false;
+  Pose p = orion_pose();
+  p.w_is_s = Vec3(0.0, 0.01, 0.0);  // 0.01 rad/s about y: x moves by f * 0.01 * 0.1 s = 4.9 px
+  const RenderedFrame still = r.render(orion_pose(), 1, o), moving = r.render(p, 1, o);
+  const TruthStar& t = moving.truth.front();
+  const int x = static_cast<int>(std::lround(t.x_px)), y = static_cast<int>(std::lround(t.y_px));
+  // Peak drops by roughly the track length over the PSF width; the centroid stays at the mid-exposure position.
+  EXPECT_LT(moving.signal.at(x, y), 0.5f * still.signal.at(x, y));
+  double s = 0, sx = 0;
+  for (int j = y - 10; j <= y + 10; ++j)
+    for (int i = x - 15; i <= x + 15; ++i) {
+      s += moving.signal.at(i, j);
+      sx += i * static_cast<double>(moving.signal.at(i, j));
+    }
+  EXPECT_NEAR(sx / s, t.x_px, 0.02);
+}
+
+}  // namespace
+}  // namespace starfix::render

@@ -1,0 +1,173 @@
+#include "starfix/render/noise.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numeric>
+
+namespace starfix::render {
+namespace {
+
+ElectronImage flat(const SensorConfig& c, double e) {
+  return {c.camera.width_px, c.camera.height_px,
+          std::vector<float>(static_cast<std::size_t>(c.camera.width_px) * c.camera.height_px, static_cast<float>(e))};
+}
+
+struct Stats {
+  double mean = 0.0, var = 0.0;
+  std::size_t n = 0;
+};
+
+// Mean of A and temporal variance from the difference of two frames (fixed patterns cancel): var(A - B) / 2.
+Stats photon_transfer(const SensorNoise& noise, const ElectronImage& signal, const NoiseOptions& o = {}) {
+  const DigitalImage a = noise.apply(signal, 101, o), b = noise.apply(signal, 202, o);
+  std::vector<std::uint8_t> hot(a.dn.size(), 0);
+  for (const auto& h : noise.hot_pixels()) hot[h.index] = 1;
+  Stats s;
+  double sum = 0, sum_d = 0, sum_d2 = 0;
+  for (std::size_t k = 0; k < a.dn.size(); ++k) {
+    if (hot[k]) continue;
+    sum += a.dn[k];
+    const double d = static_cast<double>(a.dn[k]) - b.dn[k];
+    sum_d += d;
+    sum_d2 += d * d;
+    ++s.n;
+  }
+  s.mean = sum / s.n;
+  s.var = (sum_d2 / s.n - (sum_d / s.n) * (sum_d / s.n)) / 2.0;
+  return s;
+}
+
+TEST(SensorNoise, PhotonTransferMatchesTheLinearModel) {
+  const SensorConfig c;
+  const SensorNoise noise(c);
+  const double K = c.detector.adc_gain_dn_per_e;
+  const double dark = noise.dark_mean_e();
+  double mean_dsnu = 0.0, mean_gain = 0.0;
+  std::size_t n = 0;
+  std::vector<std::uint8_t> hot(noise.prnu_gain().size(), 0);
+  for (const auto& h : noise.hot_pixels()) hot[h.index] = 1;
+  for (std::size_t k = 0; k < hot.size(); ++k) {
+    if (hot[k]) continue;
+    mean_dsnu += noise.dsnu_e()[k];
+    mean_gain += noise.prnu_gain()[k];
+    ++n;
+  }
+  mean_dsnu /= n;
+  mean_gain /= n;
+  std::vector<double> means, vars;
+  for (double mu : {0.0, 200.0, 1000.0, 4000.0, 9000.0}) {
+    const Stats s = photon_transfer(noise, flat(c, mu));
+    const double expected_mean = K * (mu * mean_gain + dark + mean_dsnu) + c.detector.adc_offset_dn;
+    // Temporal variance: shot noise of signal and dark, read noise, and quantisation (1/12 DN^2).
+    const double expected_var = K * K * (mu * mean_gain + dark) + K * K * c.detector.read_noise_e * c.detector.read_noise_e + 1.0 / 12.0;
+    // Sampling errors: mean ~ sqrt(var/n) (~0.005 DN); variance ~ var * sqrt(2/n) (0.14 %).
+    EXPECT_NEAR(s.mean, expected_mean, 0.02 + 5.0 * std::sqrt(expected_var / s.n)) << mu;
+    EXPECT_NEAR(s.var / expected_var, 1.0, 6.0 * std::sqrt(2.0 / s.n)) << mu;
+    means.push_back(s.mean);
+    vars.push_back(s.var);
+  }
+  // The photon-transfer slope d(var)/d(mean) is the gain K.
+  const double slope = (vars.back() - vars[1]) / (means.back() - means[1]);
+  EXPECT_NEAR(slope, K, 0.01 * K);
+}
+
+TEST(SensorNoise, ReadNoiseIsGaussianIntoTheTails) {
+  // Only read noise: DN - offset = round(N(0, K sigma_r)). Tail fractions test the normal sampler.
+  const SensorConfig c;
+  const SensorNoise noise(c);
+  NoiseOptions o;
+  o.shot_noise = o.dark = o.prnu = o.cosmic_rays = false;
+  const DigitalImage img = noise.apply(flat(c, 0.0), 7, o);
+  const double sigma = c.detector.adc_gain_dn_per_e * c.detector.read_noise_e;  // 3.9 DN
+  std::size_t beyond2 = 0, beyond4 = 0;
+  double sum2 = 0.0;
+  for (auto v : img.dn) {
+    const double d = v - c.detector.adc_offset_dn;
+    sum2 += d * d;
+    beyond2 += std::abs(d) > 2.0 * sigma + 0.5;
+    beyond4 += std::abs(d) > 4.0 * sigma + 0.5;
+  }
+  const double n = static_cast<double>(img.dn.size());
+  EXPECT_NEAR(sum2 / n, sigma * sigma + 1.0 / 12.0, 0.01 * sigma * sigma);
+  // |d| > 2 sigma + 0.5 DN after rounding: P(|z| > (2 sigma + 0.5 + 0.5)/sigma) + ..., bracketed by the
+  // continuous tails at 2 sigma + 0 and 2 sigma + 1 DN.
+  auto tail = [&](double x) { return std::erfc(x / (sigma * std::sqrt(2.0))); };
+  EXPECT_GT(beyond2 / n, tail(2.0 * sigma + 1.0) * 0.98);
+  EXPECT_LT(beyond2 / n, tail(2.0 * sigma) * 1.02);
+  const double lo4 = tail(4.0 * sigma + 1.0) * n, hi4 = tail(4.0 * sigma) * n;
+  EXPECT_GT(static_cast<double>(beyond4), lo4 - 4.0 * std::sqrt(lo4));
+  EXPECT_LT(static_cast<double>(beyond4), hi4 + 4.0 * std::sqrt(hi4));
+}
+
+TEST(SensorNoise, FixedPatternsFollowTheSensorSeed) {
+  SensorConfig c;
+  const SensorNoise a(c), b(c);
+  c.sensor_seed = 2;
+  const SensorNoise other(c);
+  EXPECT_EQ(a.prnu_gain(), b.prnu_gain());
+  EXPECT_EQ(a.dsnu_e(), b.dsnu_e());
+  EXPECT_NE(a.prnu_gain(), other.prnu_gain());
+  // Hot pixels: 0.05 % of 1,048,576 = 524 +/- 23.
+  EXPECT_NEAR(static_cast<double>(a.hot_pixels().size()), 524.3, 4 * 23.0);
+  for (const auto& h : a.hot_pixels()) {
+    EXPECT_GE(h.dark_e, 10.0f * 12.5f * 0.999f);
+    EXPECT_LE(h.dark_e, 100.0f * 12.5f * 1.001f);
+  }
+  // PRNU 1 % rms, DSNU 3 e- rms.
+  double s2 = 0, d2 = 0;
+  for (std::size_t k = 0; k < a.prnu_gain().size(); ++k) {
+    s2 += (a.prnu_gain()[k] - 1.0) * (a.prnu_gain()[k] - 1.0);
+    d2 += a.dsnu_e()[k] * a.dsnu_e()[k];
+  }
+  EXPECT_NEAR(std::sqrt(s2 / a.prnu_gain().size()), 0.01, 0.0002);
+  EXPECT_NEAR(std::sqrt(d2 / a.dsnu_e().size()), 3.0, 0.02);
+}
+
+TEST(SensorNoise, TemporalNoiseFollowsTheFrameSeed) {
+  const SensorConfig c;
+  const SensorNoise noise(c);
+  const ElectronImage s = flat(c, 50.0);
+  EXPECT_EQ(noise.apply(s, 5).dn, noise.apply(s, 5).dn);
+  EXPECT_NE(noise.apply(s, 5).dn, noise.apply(s, 6).dn);
+}
+
+TEST(SensorNoise, HotPixelsStandOut) {
+  const SensorConfig c;
+  const SensorNoise noise(c);
+  const DigitalImage dark = noise.apply(flat(c, 0.0), 9);
+  double hot_mean = 0.0;
+  for (const auto& h : noise.hot_pixels()) hot_mean += dark.dn[h.index];
+  hot_mean /= noise.hot_pixels().size();
+  // Log-uniform 10-100x of 12.5 e-: mean factor 39.1, i.e. ~489 e- = 147 DN above the offset.
+  EXPECT_NEAR(hot_mean - c.detector.adc_offset_dn, 0.3 * 12.5 * 90.0 / std::log(10.0), 15.0);
+}
+
+TEST(SensorNoise, SaturationClipsAndIsCounted) {
+  const SensorConfig c;
+  const SensorNoise noise(c);
+  ElectronImage s = flat(c, 0.0);
+  for (int k = 0; k < 10; ++k) s.at(100 + k, 100) = 1e6f;
+  NoiseReport report;
+  const DigitalImage img = noise.apply(s, 1, {}, &report);
+  // Full well 13.5 ke- * 0.3 DN/e- + 100 = 4150 DN exceeds the 12-bit range: the ADC clips at 4095.
+  for (int k = 0; k < 10; ++k) EXPECT_EQ(img.at(100 + k, 100), 4095);
+  EXPECT_EQ(report.saturated_pixels, 10);
+}
+
+TEST(SensorNoise, CosmicRaysAtTheConfiguredRate) {
+  SensorConfig c;
+  c.detector.cosmic_ray_rate_cm2_s = 100.0;  // 0.317 cm^2 * 0.1 s * 100 = 3.2 hits per frame
+  const SensorNoise noise(c);
+  int hits = 0;
+  for (std::uint64_t seed = 1; seed <= 100; ++seed) {
+    NoiseReport r;
+    noise.apply(flat(c, 0.0), seed, {}, &r);
+    hits += r.cosmic_ray_hits;
+  }
+  const double expected = 100 * 100.0 * std::pow(1024 * 5.5e-4, 2) * 0.1;
+  EXPECT_NEAR(hits, expected, 4.0 * std::sqrt(expected));
+}
+
+}  // namespace
+}  // namespace starfix::render

@@ -1,0 +1,105 @@
+// Per-frame cost of rendering (1024x1024, the default sensor, a real star field of ~100 stars): the OSMesa draw
+// with readback, the CPU reference for the same stars (the ratio is reported), the noise, the FITS write, and the
+// whole frame. Run with `make bench`.
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <numbers>
+#include <random>
+
+#include "starfix/catalog/io.hpp"
+#include "starfix/render/frame_renderer.hpp"
+
+namespace starfix::render {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+struct Fixture {
+  SensorConfig sensor;
+  catalog::Catalog catalog = catalog::read_catalog_fits(std::string(STARFIX_DATA_DIR) + "/catalog_v8.fits");
+  catalog::SkyIndex index{catalog};
+  std::vector<Pose> poses;
+  Fixture() {
+    std::mt19937_64 rng(1);
+    std::normal_distribution<double> n01;
+    for (int k = 0; k < 64; ++k) {
+      Pose p;
+      p.t = Epoch::parse_utc("2015-01-01T00:00:00");
+      p.q_i_s = Quat(n01(rng), n01(rng), n01(rng), n01(rng)).normalized();
+      poses.push_back(p);
+    }
+  }
+};
+Fixture& fixture() {
+  static Fixture f;
+  return f;
+}
+
+std::vector<std::vector<StarSpot>> spot_lists(FrameRenderer& r) {
+  std::vector<std::vector<StarSpot>> lists;
+  for (const Pose& p : fixture().poses) {
+    std::vector<StarSpot> spots;
+    r.sources(p, {}, 1, &spots);
+    lists.push_back(spots);
+  }
+  return lists;
+}
+
+void draw_bench(benchmark::State& state, std::unique_ptr<StarRasterizer> raster) {
+  Fixture& fx = fixture();
+  FrameRenderer r(fx.sensor, fx.index, make_cpu_rasterizer(1024, 1024, 0.8));
+  const auto lists = spot_lists(r);
+  std::size_t k = 0, stars = 0;
+  for (auto _ : state) {
+    const auto& spots = lists[k++ % lists.size()];
+    stars += spots.size();
+    benchmark::DoNotOptimize(raster->draw(spots).e.data());
+  }
+  state.counters["stars_per_frame"] = static_cast<double>(stars) / static_cast<double>(k);
+}
+void BM_DrawOsmesa(benchmark::State& s) { draw_bench(s, make_osmesa_rasterizer(1024, 1024, 0.8)); }
+void BM_DrawCpuReference(benchmark::State& s) { draw_bench(s, make_cpu_rasterizer(1024, 1024, 0.8)); }
+BENCHMARK(BM_DrawOsmesa)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_DrawCpuReference)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_Noise(benchmark::State& state) {
+  Fixture& fx = fixture();
+  const SensorNoise noise(fx.sensor);
+  FrameRenderer r(fx.sensor, fx.index, make_cpu_rasterizer(1024, 1024, 0.8));
+  RenderOptions o;
+  o.noise = false;
+  const ElectronImage signal = r.render(fx.poses[0], 1, o).signal;
+  std::uint64_t seed = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(noise.apply(signal, ++seed).dn.data());
+}
+BENCHMARK(BM_Noise)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_FitsWrite(benchmark::State& state) {
+  Fixture& fx = fixture();
+  FrameRenderer r(fx.sensor, fx.index, make_cpu_rasterizer(1024, 1024, 0.8));
+  const RenderedFrame f = r.render(fx.poses[0], 1);
+  const std::string path = (std::filesystem::temp_directory_path() / "starfix_bench_frame.fits").string();
+  for (auto _ : state) write_frame_fits(path, frame_header(f, fx.sensor, 1), r.camera(), f.image.dn, f.truth);
+}
+BENCHMARK(BM_FitsWrite)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The whole frame as `starfix render` does it: query, OSMesa draw, noise, FITS write.
+void BM_WholeFrameOsmesa(benchmark::State& state) {
+  Fixture& fx = fixture();
+  FrameRenderer r(fx.sensor, fx.index, make_osmesa_rasterizer(1024, 1024, 0.8));
+  const std::string path = (std::filesystem::temp_directory_path() / "starfix_bench_frame.fits").string();
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const RenderedFrame f = r.render(fx.poses[k % fx.poses.size()], k + 1);
+    ++k;
+    write_frame_fits(path, frame_header(f, fx.sensor, 1), r.camera(), f.image.dn, f.truth);
+  }
+  state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(k), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_WholeFrameOsmesa)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+}  // namespace starfix::render
+
+BENCHMARK_MAIN();
