@@ -1,8 +1,8 @@
 # apps: the `starfix` command. starfix_apps holds the subcommands (linked by tests/apps); the executable is a
 # one-line main. apps is the only folder that links every module.
 starfix_add_library(apps
-  SOURCES src/cli.cpp src/config.cpp src/yaml_config.cpp src/cmd_info.cpp src/cmd_demo.cpp src/cmd_catalog.cpp src/paths.cpp
-  PUBLIC_LINKS starfix::core starfix::catalog yaml-cpp CLI11::CLI11)
+  SOURCES src/cli.cpp src/config.cpp src/yaml_config.cpp src/cmd_info.cpp src/cmd_demo.cpp src/cmd_catalog.cpp src/cmd_render.cpp src/paths.cpp src/pose_csv.cpp src/io_util.cpp
+  PUBLIC_LINKS starfix::core starfix::catalog starfix::render yaml-cpp CLI11::CLI11 opencv_core opencv_imgcodecs)
 target_compile_definitions(starfix_apps PRIVATE STARFIX_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets"
   STARFIX_DATA_DIR="${STARFIX_DATA_DIR}" STARFIX_KSTARS_DAT="${STARFIX_KSTARS_DAT}")
 

@@ -12,6 +12,7 @@ int run_cli(int argc, char** argv) {
   add_info_command(app, commands);
   add_config_command(app, commands);
   add_catalog_commands(app, commands);
+  add_render_command(app, commands);
   add_demo_command(app, commands);
 
   try {

@@ -22,7 +22,9 @@ std::string default_sensor_path() { return std::string(STARFIX_ASSETS_DIR) + "/s
 SensorConfig load_sensor_config(const std::string& path_in, const std::vector<std::string>& overrides) {
   const std::string path = path_in.empty() ? default_sensor_path() : path_in;
   const YAML::Node root = load_yaml_with_overrides(path, overrides);
-  ConfigSection top(root, std::make_shared<const std::string>(path), "");
+  // A sensor file describes a device: every key must be given (a silently defaulted read noise would
+  // misdescribe it). --set overrides any of them.
+  ConfigSection top(root, std::make_shared<const std::string>(path), "", /*required=*/true);
   SensorConfig c;
 
   ConfigSection cam = top.section("camera");

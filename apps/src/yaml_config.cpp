@@ -6,8 +6,8 @@
 
 namespace starfix::apps {
 
-ConfigSection::ConfigSection(YAML::Node node, std::shared_ptr<const std::string> file, std::string prefix)
-    : node_(std::move(node)), file_(std::move(file)), prefix_(std::move(prefix)) {
+ConfigSection::ConfigSection(YAML::Node node, std::shared_ptr<const std::string> file, std::string prefix, bool required)
+    : node_(std::move(node)), file_(std::move(file)), prefix_(std::move(prefix)), required_(required) {
   if (node_ && !node_.IsNull() && !node_.IsMap()) fail("", "expected a mapping of keys");
 }
 
@@ -32,7 +32,10 @@ bool ConfigSection::has(const std::string& key) const {
 
 YAML::Node ConfigSection::lookup(const std::string& key) {
   used_.insert(key);
-  if (!has(key)) return YAML::Node(YAML::NodeType::Undefined);
+  if (!has(key)) {
+    if (required_) throw ConfigError(*file_ + ": missing key '" + (prefix_.empty() ? key : prefix_ + "." + key) + "'");
+    return YAML::Node(YAML::NodeType::Undefined);
+  }
   const YAML::Node& self = node_;
   YAML::Node n = self[key];
   if (!n.IsScalar() && !n.IsSequence()) fail(key, "expected a value, got a mapping");
@@ -116,9 +119,12 @@ void ConfigSection::read(const std::string& key, std::vector<double>& out, std::
 ConfigSection ConfigSection::section(const std::string& key) {
   used_.insert(key);
   const std::string dotted = prefix_.empty() ? key : prefix_ + "." + key;
-  if (!has(key)) return ConfigSection(YAML::Node(YAML::NodeType::Null), file_, dotted);
+  if (!has(key)) {
+    if (required_) throw ConfigError(*file_ + ": missing section '" + dotted + "'");
+    return ConfigSection(YAML::Node(YAML::NodeType::Null), file_, dotted);
+  }
   const YAML::Node& self = node_;
-  return ConfigSection(self[key], file_, dotted);
+  return ConfigSection(self[key], file_, dotted, required_);
 }
 
 void ConfigSection::finish() const {

@@ -90,10 +90,14 @@ DigitalImage SensorNoise::apply(const ElectronImage& signal, std::uint64_t frame
     detail::Xoshiro256 rng(detail::mix_seed(frame_seed, static_cast<std::uint64_t>(s)));
     const detail::Ziggurat normal;
     const int y0 = s * h_ / kStripes, y1 = (s + 1) * h_ / kStripes;
+    int n_saturated = 0;  // local: a shared counter would bounce its cache line between the threads
     for (std::size_t k = static_cast<std::size_t>(y0) * w_; k < static_cast<std::size_t>(y1) * w_; ++k) {
       double mean_signal = signal.e[k] + (cosmic.empty() ? 0.0f : cosmic[k]);
-      if (o.prnu) mean_signal *= prnu_gain_[k];
-      double e = o.shot_noise ? detail::poisson(rng, mean_signal) : mean_signal;
+      double e = 0.0;
+      if (mean_signal > 0.0) {
+        if (o.prnu) mean_signal *= prnu_gain_[k];
+        e = o.shot_noise ? detail::poisson(rng, mean_signal) : mean_signal;
+      }
       if (o.dark) {
         if (is_hot_[k]) {
           const auto it = std::lower_bound(hot_.begin(), hot_.end(), static_cast<std::int32_t>(k),
@@ -112,10 +116,12 @@ DigitalImage SensorNoise::apply(const ElectronImage& signal, std::uint64_t frame
       e = std::clamp(e, 0.0, d.full_well_e);
       double dn = K * e + d.adc_offset_dn;
       if (o.read_noise) dn += read_dn * normal(rng);
-      dn = std::nearbyint(dn);
-      if (dn >= max_dn_) ++saturated[s];
-      out.dn[k] = static_cast<std::uint16_t>(std::clamp(dn, 0.0, max_dn_));
+      // Round half up by truncation after clamping (non-negative): cheaper than a libm rounding call per pixel.
+      const auto code = static_cast<std::uint16_t>(std::clamp(dn, 0.0, max_dn_) + 0.5);
+      n_saturated += code >= max_dn_;
+      out.dn[k] = code;
     }
+    saturated[s] = n_saturated;
   };
   std::thread worker([&] {
     for (int s = 1; s < kStripes; s += 2) stripe(s);

@@ -2,7 +2,7 @@ starfix_add_test(apps_config_test config_test.cpp LINKS starfix::apps)
 
 # The command line: help everywhere, usage errors exit 2, runtime errors exit 1 naming what is at fault.
 starfix_add_cli_test(help RC 0 REGEX "catalog +Build, inspect" ARGS --help)
-foreach(cmd info config demo catalog "catalog;build" "catalog;info" "catalog;cone")
+foreach(cmd info config demo render catalog "catalog;build" "catalog;info" "catalog;cone")
   string(REPLACE ";" "_" cmd_name "${cmd}")
   starfix_add_cli_test(help_${cmd_name} RC 0 REGEX "Usage:" ARGS ${cmd} --help)
 endforeach()
@@ -17,3 +17,13 @@ starfix_add_cli_test(catalog_missing RC 1 REGEX "/nonexistent.fits: no such cata
 starfix_add_cli_test(catalog_cone_sirius RC 0 REGEX "^1,101.28" ARGS catalog cone --ra 101.287 --dec -16.716 --radius 1)
 starfix_add_cli_test(catalog_cone_json RC 0 REGEX "id.: 1, .ra_deg.: 101.29" ARGS catalog cone --ra 101.287 --dec -16.716 --radius 1 --epoch 2015.0 --observer-velocity 0,7000,0 --format json)
 starfix_add_cli_test(catalog_bad_velocity RC 1 REGEX "observer-velocity: expected three" ARGS catalog cone --ra 1 --dec 1 --radius 1 --epoch 2015 --observer-velocity 1,2)
+starfix_add_test(apps_pose_csv_test pose_csv_test.cpp LINKS starfix::apps)
+
+# Rendering from the command line: random frames, a pose file whose bad rows are reported and skipped.
+starfix_add_cli_test(render_random RC 0 REGEX "3 rendered, 0 already complete, 0 failed" ARGS render --random 3 --seed 1 --out ${CMAKE_BINARY_DIR}/cli_test_render_random)
+starfix_add_cli_test(render_bad_rows RC 1 REGEX "2 rendered, 0 already complete, 3 failed" ARGS render --poses ${CMAKE_CURRENT_SOURCE_DIR}/data/poses_with_bad_rows.csv --out ${CMAKE_BINARY_DIR}/cli_test_render_poses)
+starfix_add_cli_test(render_bad_row_line RC 1 REGEX "poses_with_bad_rows.csv:4: quaternion .* has norm 0.9" ARGS render --poses ${CMAKE_CURRENT_SOURCE_DIR}/data/poses_with_bad_rows.csv --out ${CMAKE_BINARY_DIR}/cli_test_render_poses2)
+starfix_add_cli_test(render_missing_pose_file RC 1 REGEX "/nonexistent.csv: cannot open pose file" ARGS render --poses /nonexistent.csv --out ${CMAKE_BINARY_DIR}/cli_test_render_none)
+starfix_add_cli_test(render_missing_column RC 1 REGEX "lacks column 'qz'" ARGS render --poses ${CMAKE_CURRENT_SOURCE_DIR}/data/poses_missing_column.csv --out ${CMAKE_BINARY_DIR}/cli_test_render_none)
+starfix_add_cli_test(render_bad_sensor_value RC 1 REGEX "default.yaml.*detector.quantum_efficiency.*out of range" ARGS render --random 1 --set detector.quantum_efficiency=2 --out ${CMAKE_BINARY_DIR}/cli_test_render_none)
+starfix_add_cli_test(render_needs_one_source RC 1 REGEX "exactly one of --poses FILE or --random N" ARGS render --out ${CMAKE_BINARY_DIR}/cli_test_render_none)

@@ -12,6 +12,32 @@ namespace {
 
 class SensorConfigFile : public ::testing::Test {
  protected:
+  // The default sensor file with the line that starts with `key:` (after indentation) replaced by `line`
+  // (an empty line deletes it), or with `line` appended when no such key exists.
+  std::string variant(const std::string& name, const std::string& key, const std::string& line) {
+    std::ifstream in(default_sensor_path());
+    std::string text, l;
+    bool replaced = false;
+    while (std::getline(in, l)) {
+      const auto first = l.find_first_not_of(' ');
+      if (!replaced && first != std::string::npos && l.compare(first, key.size() + 1, key + ":") == 0) {
+        if (!line.empty()) text += l.substr(0, first) + line + "\n";
+        replaced = true;
+      } else {
+        text += l + "\n";
+      }
+    }
+    if (!replaced) text += line + "\n";
+    return write(name, text);
+  }
+  // Line number (1-based) of `key:` in a file.
+  static int line_of(const std::string& path, const std::string& key) {
+    std::ifstream in(path);
+    std::string l;
+    for (int n = 1; std::getline(in, l); ++n)
+      if (l.find(key + ":") != std::string::npos) return n;
+    return -1;
+  }
   std::string write(const std::string& name, const std::string& text) {
     const auto path = std::filesystem::temp_directory_path() / ("starfix_config_test_" + name + ".yaml");
     std::ofstream(path) << text;
@@ -47,32 +73,32 @@ TEST_F(SensorConfigFile, MissingFileIsNamed) {
 }
 
 TEST_F(SensorConfigFile, WrongTypeNamesFileLineAndKey) {
-  const std::string path = write("type", "camera:\n  width_px: 1024\n  fov_x_deg: wide\n");
+  const std::string path = variant("type", "fov_x_deg", "fov_x_deg: wide");
   const std::string msg = error_of(path);
-  EXPECT_NE(msg.find(path + ":3"), std::string::npos) << msg;
+  EXPECT_NE(msg.find(path + ":" + std::to_string(line_of(path, "fov_x_deg"))), std::string::npos) << msg;
   EXPECT_NE(msg.find("camera.fov_x_deg"), std::string::npos) << msg;
   EXPECT_NE(msg.find("'wide'"), std::string::npos) << msg;
 }
 
 TEST_F(SensorConfigFile, OutOfRangeNamesKeyAndRange) {
-  const std::string path = write("range", "detector:\n  quantum_efficiency: 1.5\n");
+  const std::string path = variant("range", "quantum_efficiency", "quantum_efficiency: 1.5");
   const std::string msg = error_of(path);
-  EXPECT_NE(msg.find(path + ":2"), std::string::npos) << msg;
+  EXPECT_NE(msg.find(path + ":" + std::to_string(line_of(path, "quantum_efficiency"))), std::string::npos) << msg;
   EXPECT_NE(msg.find("detector.quantum_efficiency"), std::string::npos) << msg;
   EXPECT_NE(msg.find("out of range [0, 1]"), std::string::npos) << msg;
 }
 
 TEST_F(SensorConfigFile, UnknownKeyIsAnError) {
-  const std::string path = write("unknown", "optics:\n  psf_sigma_px: 0.8\n  focal_mm: 26.8\n");
+  const std::string path = variant("unknown", "psf_sigma_px", "psf_sigma_px: 0.8\n  focal_mm: 26.8");
   const std::string msg = error_of(path);
-  EXPECT_NE(msg.find(path + ":3"), std::string::npos) << msg;
+  EXPECT_NE(msg.find(path + ":" + std::to_string(line_of(path, "focal_mm"))), std::string::npos) << msg;
   EXPECT_NE(msg.find("unknown key 'optics.focal_mm'"), std::string::npos) << msg;
-  const std::string top = write("unknown_top", "sensor_sed: 3\n");
+  const std::string top = variant("unknown_top", "sensor_sed", "sensor_sed: 3");
   EXPECT_NE(error_of(top).find("unknown key 'sensor_sed'"), std::string::npos);
 }
 
 TEST_F(SensorConfigFile, IntegerKeysRejectFractions) {
-  const std::string path = write("int", "detector:\n  adc_bits: 12.5\n");
+  const std::string path = variant("int", "adc_bits", "adc_bits: 12.5");
   EXPECT_NE(error_of(path).find("detector.adc_bits"), std::string::npos);
 }
 
@@ -84,8 +110,16 @@ TEST_F(SensorConfigFile, SyntaxErrorGivesLine) {
 }
 
 TEST_F(SensorConfigFile, CrossFieldValidation) {
-  const std::string path = write("cross", "detector:\n  hot_pixel_min_factor: 200\n");
+  const std::string path = variant("cross", "hot_pixel_min_factor", "hot_pixel_min_factor: 200");
   EXPECT_NE(error_of(path).find("hot_pixel_min_factor"), std::string::npos);
+}
+
+TEST_F(SensorConfigFile, MissingKeyIsNamed) {
+  const std::string path = variant("missing", "read_noise_e", "");
+  const std::string msg = error_of(path);
+  EXPECT_NE(msg.find(path + ": missing key 'detector.read_noise_e'"), std::string::npos) << msg;
+  const std::string no_section = write("no_section", "camera:\n  width_px: 1024\n");
+  EXPECT_NE(error_of(no_section).find("missing key 'camera.height_px'"), std::string::npos);
 }
 
 TEST_F(SensorConfigFile, SetOverridesAValue) {

@@ -10,8 +10,9 @@ namespace starfix::apps {
 // The sensor file shipped in assets/ (used when --sensor is not given).
 std::string default_sensor_path();
 
-// Reads a sensor YAML file (empty path: the default file) with "--set key=value" overrides. Throws ConfigError
-// naming the file, line and key for a wrong type, an out-of-range value, an unknown key or a missing file.
+// Reads a sensor YAML file (empty path: the default file) with "--set key=value" overrides. Every key must be
+// present. Throws ConfigError naming the file, line and key for a missing key, a wrong type, an out-of-range
+// value, an unknown key or a missing file.
 SensorConfig load_sensor_config(const std::string& path, const std::vector<std::string>& overrides = {});
 
 // The configuration as YAML text (echo of what was loaded, and the documentation of every key).

@@ -20,9 +20,11 @@ class ConfigError : public std::runtime_error {
 
 class ConfigSection {
  public:
-  ConfigSection(YAML::Node node, std::shared_ptr<const std::string> file, std::string prefix);
+  // required: every key read must be present (a missing key is an error naming it); otherwise an absent key
+  // keeps the struct's default. Nested sections inherit it.
+  ConfigSection(YAML::Node node, std::shared_ptr<const std::string> file, std::string prefix, bool required = false);
 
-  // Each reader leaves `out` (the struct's default) untouched when the key is absent.
+  // Each reader leaves `out` (the struct's default) untouched when the key is absent and not required.
   void read(const std::string& key, double& out, double min, double max);
   void read(const std::string& key, int& out, int min, int max);
   void read(const std::string& key, std::uint64_t& out);
@@ -30,7 +32,7 @@ class ConfigSection {
   void read(const std::string& key, std::string& out, const std::vector<std::string>& allowed = {});
   void read(const std::string& key, std::vector<double>& out, std::size_t size);
 
-  // A nested mapping; an absent key gives an empty section (all defaults).
+  // A nested mapping; an absent key gives an empty section (all defaults), or an error when required.
   ConfigSection section(const std::string& key);
   bool has(const std::string& key) const;
 
@@ -48,6 +50,7 @@ class ConfigSection {
   std::shared_ptr<const std::string> file_;
   std::string prefix_;
   std::set<std::string> used_;
+  bool required_ = false;
 };
 
 // Loads a YAML file (or an empty document when path is empty) and applies "--set a.b=value" overrides.

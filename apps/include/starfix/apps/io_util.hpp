@@ -1,0 +1,32 @@
+#pragma once
+// Small terminal and file helpers shared by the subcommands.
+#include <chrono>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace starfix::apps {
+
+// Writes text to path atomically (path.tmp, then rename), creating the parent folder.
+void write_text_atomic(const std::string& path, const std::string& text);
+
+// Progress on stderr: a redrawn line on a terminal, otherwise a line every 10 %.
+class Progress {
+ public:
+  Progress(std::string what, std::size_t total);
+  void step(std::size_t done, const std::string& note = "");
+  void finish(const std::string& summary);
+
+ private:
+  std::string what_;
+  std::size_t total_;
+  bool tty_;
+  int last_decile_ = -1;
+  std::chrono::steady_clock::time_point start_;
+};
+
+// An 8-bit PNG preview of a 16-bit frame: linear stretch between the 1st percentile and a bright level, written
+// atomically with OpenCV.
+void write_png_preview(const std::string& path, int width, int height, const std::vector<std::uint16_t>& dn);
+
+}  // namespace starfix::apps

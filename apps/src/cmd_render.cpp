@@ -1,0 +1,151 @@
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "starfix/apps/commands.hpp"
+#include "starfix/apps/config.hpp"
+#include "starfix/apps/io_util.hpp"
+#include "starfix/apps/paths.hpp"
+#include "starfix/apps/pose_csv.hpp"
+#include "starfix/catalog/io.hpp"
+#include "starfix/render/frame_renderer.hpp"
+
+namespace starfix::apps {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RenderCliOptions {
+  std::string sensor, poses, out, catalog, epoch = "2015-01-01T00:00:00", rasterizer = "osmesa";
+  std::vector<std::string> sets;
+  int random = 0;
+  std::uint64_t seed = 1;
+  double mag_max = 8.0, false_mag_min = 3.0, false_mag_max = 7.0;
+  int false_stars = 0;
+  bool no_smear = false, no_noise = false, png = false, resume = false;
+};
+
+// A frame to render: its pose, or the reason its pose row was rejected.
+struct Job {
+  std::size_t line = 0;  // pose-file line (0 for random frames)
+  std::optional<render::Pose> pose;
+  std::string error;
+};
+
+std::string frame_name(std::size_t k) {
+  std::ostringstream os;
+  os << "frame_" << std::setw(6) << std::setfill('0') << k << ".fits";
+  return os.str();
+}
+
+int run_render(const RenderCliOptions& o) {
+  if (o.poses.empty() == (o.random == 0)) throw std::invalid_argument("give exactly one of --poses FILE or --random N");
+  const SensorConfig sensor = load_sensor_config(o.sensor, o.sets);
+  const std::string catalog_path = o.catalog.empty() ? default_catalog_path() : o.catalog;
+  const catalog::Catalog cat = catalog::read_catalog_fits(catalog_path);
+  const catalog::SkyIndex index(cat);
+
+  std::vector<Job> jobs;
+  if (!o.poses.empty()) {
+    for (auto& row : read_pose_csv(o.poses)) jobs.push_back({row.line, row.pose, row.error});
+  } else {
+    for (const auto& p : random_poses(o.random, o.seed, Epoch::parse_utc(o.epoch))) jobs.push_back({0, p, ""});
+  }
+
+  const int w = sensor.camera.width_px, h = sensor.camera.height_px;
+  std::unique_ptr<render::StarRasterizer> raster = o.rasterizer == "cpu"
+                                                       ? render::make_cpu_rasterizer(w, h, sensor.optics.psf_sigma_px)
+                                                       : render::make_osmesa_rasterizer(w, h, sensor.optics.psf_sigma_px);
+  render::FrameRenderer renderer(sensor, index, std::move(raster));
+  render::RenderOptions ro;
+  ro.mag_max = o.mag_max;
+  ro.false_stars = o.false_stars;
+  ro.false_mag_min = o.false_mag_min;
+  ro.false_mag_max = o.false_mag_max;
+  ro.smear = !o.no_smear;
+  ro.noise = !o.no_noise;
+
+  fs::create_directories(o.out);
+  std::ostringstream index_csv;
+  index_csv << "frame,file,status,time_utc,qw,qx,qy,qz,n_truth,message\n" << std::setprecision(12);
+  Progress progress("render", jobs.size());
+  std::size_t rendered = 0, skipped = 0, failed = 0;
+  for (std::size_t k = 0; k < jobs.size(); ++k) {
+    const Job& job = jobs[k];
+    const std::string name = frame_name(k);
+    const std::string path = (fs::path(o.out) / name).string();
+    auto row = [&](const char* status, int n_truth, const std::string& msg) {
+      index_csv << k << "," << name << "," << status << ",";
+      if (job.pose) {
+        const Quat& q = job.pose->q_i_s;
+        index_csv << job.pose->t.iso8601_utc(3) << "," << q.w() << "," << q.x() << "," << q.y() << "," << q.z();
+      } else {
+        index_csv << ",,,,";
+      }
+      index_csv << "," << (n_truth >= 0 ? std::to_string(n_truth) : "") << "," << msg << "\n";
+    };
+    if (!job.pose) {
+      const std::string msg = o.poses + ":" + std::to_string(job.line) + ": " + job.error;
+      std::cerr << "\nrender: skipping frame " << k << ": " << msg << "\n";
+      row("error", -1, "\"" + msg + "\"");
+      ++failed;
+      continue;
+    }
+    if (o.resume && fs::exists(path)) {
+      if (const auto n = read_frame_truth_count(path)) {
+        row("ok", *n, "resumed");
+        ++skipped;
+        progress.step(k + 1);
+        continue;
+      }
+    }
+    try {
+      const std::uint64_t frame_seed = o.seed * 1000003ULL + k;  // distinct per frame, reproducible per batch
+      const render::RenderedFrame f = renderer.render(*job.pose, frame_seed, ro);
+      write_frame_fits(path, render::frame_header(f, sensor, sensor.sensor_seed), renderer.camera(), f.image.dn, f.truth);
+      if (o.png) write_png_preview((fs::path(o.out) / (name.substr(0, name.size() - 5) + ".png")).string(), w, h, f.image.dn);
+      row("ok", static_cast<int>(f.truth.size()), "");
+      ++rendered;
+    } catch (const std::exception& e) {
+      std::cerr << "\nrender: frame " << k << " failed: " << e.what() << "\n";
+      row("error", -1, std::string("\"") + e.what() + "\"");
+      ++failed;
+    }
+    progress.step(k + 1);
+  }
+  write_text_atomic((fs::path(o.out) / "index.csv").string(), index_csv.str());
+  std::ostringstream summary;
+  summary << rendered << " rendered, " << skipped << " already complete, " << failed << " failed; index: "
+          << (fs::path(o.out) / "index.csv").string();
+  progress.finish(summary.str());
+  return failed ? 1 : 0;
+}
+
+}  // namespace
+
+void add_render_command(CLI::App& parent, CommandList& out) {
+  CLI::App* cmd = parent.add_subcommand("render", "Render star-sensor frames (FITS with WCS and truth) from poses or at random attitudes");
+  auto o = std::make_shared<RenderCliOptions>();
+  cmd->add_option("--sensor", o->sensor, "Sensor YAML (default: assets/sensors/default.yaml)");
+  cmd->add_option("--set", o->sets, "Override a sensor key, e.g. --set optics.psf_sigma_px=0.6");
+  cmd->add_option("--poses", o->poses, "Pose CSV: time_utc,qw,qx,qy,qz,rx_m,ry_m,rz_m,vx_mps,vy_mps,vz_mps[,wx_rad_s,wy_rad_s,wz_rad_s]");
+  cmd->add_option("--random", o->random, "Render N frames at uniformly random attitudes")->check(CLI::Range(1, 10000000));
+  cmd->add_option("--seed", o->seed, "Seed of the random attitudes and of the frames' noise")->capture_default_str();
+  cmd->add_option("--epoch", o->epoch, "UTC epoch of random frames (geocentric observer at rest)")->capture_default_str();
+  cmd->add_option("--out", o->out, "Output folder")->required();
+  cmd->add_option("--catalog", o->catalog, "Catalogue FITS (default: the built one)");
+  cmd->add_option("--mag-max", o->mag_max, "Faintest catalogue star drawn")->capture_default_str();
+  cmd->add_option("--false-stars", o->false_stars, "Objects per frame that are not in the catalogue")->check(CLI::Range(0, 10000));
+  cmd->add_option("--false-mag-min", o->false_mag_min, "Brightest false star")->capture_default_str();
+  cmd->add_option("--false-mag-max", o->false_mag_max, "Faintest false star")->capture_default_str();
+  cmd->add_flag("--no-smear", o->no_smear, "Ignore the angular rate during the exposure");
+  cmd->add_flag("--no-noise", o->no_noise, "Expected signal only (no detector noise)");
+  cmd->add_flag("--png", o->png, "Also write 8-bit PNG previews");
+  cmd->add_flag("--resume", o->resume, "Skip frames whose FITS file is already complete");
+  cmd->add_option("--rasterizer", o->rasterizer, "Star drawing backend")->check(CLI::IsMember({"osmesa", "cpu"}))->capture_default_str();
+  out.push_back({cmd, [o] { return run_render(*o); }});
+}
+
+}  // namespace starfix::apps

@@ -1,0 +1,65 @@
+#include "starfix/apps/io_util.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <stdexcept>
+
+namespace starfix::apps {
+
+void write_text_atomic(const std::string& path, const std::string& text) {
+  const std::filesystem::path p(path);
+  if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path());
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << text;
+    if (!out) throw std::runtime_error(path + ": cannot write");
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+Progress::Progress(std::string what, std::size_t total)
+    : what_(std::move(what)), total_(total), tty_(isatty(STDERR_FILENO) != 0), start_(std::chrono::steady_clock::now()) {}
+
+void Progress::step(std::size_t done, const std::string& note) {
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  const double rate = elapsed > 0 ? static_cast<double>(done) / elapsed : 0.0;
+  const int decile = total_ ? static_cast<int>(10 * done / total_) : 10;
+  if (!tty_ && decile == last_decile_) return;
+  last_decile_ = decile;
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%s: %zu/%zu (%3.0f%%) %.1f/s %s", what_.c_str(), done, total_,
+                total_ ? 100.0 * static_cast<double>(done) / static_cast<double>(total_) : 100.0, rate, note.c_str());
+  if (tty_) std::cerr << "\r" << buf << "\033[K" << std::flush;
+  else std::cerr << buf << "\n";
+}
+
+void Progress::finish(const std::string& summary) {
+  if (tty_) std::cerr << "\r\033[K";
+  std::cerr << what_ << ": " << summary << "\n";
+}
+
+void write_png_preview(const std::string& path, int width, int height, const std::vector<std::uint16_t>& dn) {
+  cv::Mat img(height, width, CV_16UC1, const_cast<std::uint16_t*>(dn.data()));
+  std::vector<std::uint16_t> sorted(dn);
+  const auto q = [&](double f) {
+    auto it = sorted.begin() + static_cast<std::ptrdiff_t>(f * static_cast<double>(sorted.size() - 1));
+    std::nth_element(sorted.begin(), it, sorted.end());
+    return static_cast<double>(*it);
+  };
+  const double lo = q(0.01), hi = std::max(lo + 50.0, q(0.9995));
+  cv::Mat out;
+  img.convertTo(out, CV_8UC1, 255.0 / (hi - lo), -lo * 255.0 / (hi - lo));
+  const std::string tmp = path + ".tmp.png";
+  if (!cv::imwrite(tmp, out)) throw std::runtime_error(path + ": cannot write PNG");
+  std::filesystem::rename(tmp, path);
+}
+
+}  // namespace starfix::apps

@@ -1,0 +1,114 @@
+#include "starfix/apps/pose_csv.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <numbers>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+
+namespace starfix::apps {
+
+namespace {
+
+std::vector<std::string> split_csv(const std::string& line) {
+  std::vector<std::string> f;
+  std::stringstream ss(line);
+  for (std::string v; std::getline(ss, v, ',');) {
+    while (!v.empty() && (v.back() == ' ' || v.back() == '\r')) v.pop_back();
+    while (!v.empty() && v.front() == ' ') v.erase(v.begin());
+    f.push_back(v);
+  }
+  return f;
+}
+
+bool to_double(const std::string& s, double& v) {
+  const char* b = s.data();
+  const char* e = b + s.size();
+  if (b != e && *b == '+') ++b;
+  const auto [ptr, ec] = std::from_chars(b, e, v);
+  return ec == std::errc() && ptr == e && std::isfinite(v);
+}
+
+}  // namespace
+
+std::vector<PoseRow> read_pose_csv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open pose file");
+  std::string line;
+  if (!std::getline(in, line)) throw std::runtime_error(path + ":1: empty pose file (expected a header line)");
+  std::map<std::string, std::size_t> col;
+  const auto header = split_csv(line);
+  for (std::size_t k = 0; k < header.size(); ++k) col[header[k]] = k;
+  const char* required[] = {"time_utc", "qw", "qx", "qy", "qz", "rx_m", "ry_m", "rz_m", "vx_mps", "vy_mps", "vz_mps"};
+  for (const char* r : required) {
+    if (!col.count(r)) throw std::runtime_error(path + ":1: pose file header lacks column '" + std::string(r) + "'");
+  }
+  const bool has_rate = col.count("wx_rad_s") && col.count("wy_rad_s") && col.count("wz_rad_s");
+
+  std::vector<PoseRow> rows;
+  std::size_t line_no = 1;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty() || line == "\r" || line[0] == '#') continue;
+    PoseRow row;
+    row.line = line_no;
+    const auto f = split_csv(line);
+    auto num = [&](const char* name, double& v) {
+      const std::size_t c = col.at(name);
+      if (c >= f.size() || !to_double(f[c], v)) {
+        row.error = std::string("column '") + name + "': '" + (c < f.size() ? f[c] : "") + "' is not a finite number";
+        return false;
+      }
+      return true;
+    };
+    render::Pose p;
+    double q[4];
+    bool ok = num("qw", q[0]) && num("qx", q[1]) && num("qy", q[2]) && num("qz", q[3]) && num("rx_m", p.r_i.x()) &&
+              num("ry_m", p.r_i.y()) && num("rz_m", p.r_i.z()) && num("vx_mps", p.v_i.x()) &&
+              num("vy_mps", p.v_i.y()) && num("vz_mps", p.v_i.z());
+    if (ok && has_rate) ok = num("wx_rad_s", p.w_is_s.x()) && num("wy_rad_s", p.w_is_s.y()) && num("wz_rad_s", p.w_is_s.z());
+    if (ok) {
+      const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+      if (std::abs(norm - 1.0) > 1e-6) {
+        std::ostringstream os;
+        os << "quaternion (qw,qx,qy,qz) has norm " << norm << ", not 1 (tolerance 1e-6)";
+        row.error = os.str();
+        ok = false;
+      }
+      p.q_i_s = Quat(q[0], q[1], q[2], q[3]).normalized();
+    }
+    if (ok) {
+      const std::size_t c = col.at("time_utc");
+      try {
+        p.t = Epoch::parse_utc(c < f.size() ? f[c] : "");
+      } catch (const std::invalid_argument& e) {
+        row.error = std::string("column 'time_utc': ") + e.what();
+        ok = false;
+      }
+    }
+    if (ok) row.pose = p;
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+std::vector<render::Pose> random_poses(int n, std::uint64_t seed, const Epoch& t) {
+  std::mt19937_64 rng(seed);
+  auto u01 = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  std::vector<render::Pose> poses;
+  for (int k = 0; k < n; ++k) {
+    const double u1 = u01(), u2 = u01(), u3 = u01();
+    const double a = std::sqrt(1.0 - u1), b = std::sqrt(u1);
+    const double t2 = 2.0 * std::numbers::pi * u2, t3 = 2.0 * std::numbers::pi * u3;
+    render::Pose p;
+    p.t = t;
+    p.q_i_s = Quat(b * std::cos(t3), a * std::sin(t2), a * std::cos(t2), b * std::sin(t3));
+    poses.push_back(p);
+  }
+  return poses;
+}
+
+}  // namespace starfix::apps
