@@ -32,6 +32,7 @@ set(STARFIX_KSTARS_DAT ${CMAKE_BINARY_DIR}/third_party/kstars/stars.dat)
 add_subdirectory(core)
 add_subdirectory(catalog)
 add_subdirectory(render)
+add_subdirectory(starid)
 add_subdirectory(apps)
 
 enable_testing()

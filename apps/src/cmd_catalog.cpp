@@ -59,7 +59,8 @@ int run_info(const std::string& file_in) {
             << "by V magnitude:\n";
   std::map<int, int> by_mag;
   for (const auto& s : c.stars) ++by_mag[static_cast<int>(std::floor(s.vmag))];
-  for (const auto& [m, n] : by_mag) std::cout << "  [" << std::setw(3) << m << ", " << std::setw(3) << m + 1 << "): " << n << "\n";
+  for (const auto& [m, n] : by_mag)
+    std::cout << "  [" << std::setw(3) << m << ", " << std::setw(3) << m + 1 << "): " << n << "\n";
   return 0;
 }
 
@@ -88,8 +89,10 @@ int run_cone(const ConeOptions& o) {
   }
   const bool json = o.format == "json";
   std::cout << std::fixed;
-  if (json) std::cout << "[\n";
-  else std::cout << "id,ra_deg,dec_deg,vmag,sep_deg\n";
+  if (json)
+    std::cout << "[\n";
+  else
+    std::cout << "id,ra_deg,dec_deg,vmag,sep_deg\n";
   for (std::size_t k = 0; k < found.size(); ++k) {
     const auto& f = found[k];
     double ra = std::atan2(f.u_i.y(), f.u_i.x()) / kDeg;
@@ -121,9 +124,13 @@ void add_catalog_commands(CLI::App& parent, CommandList& out) {
     double mag_max = 8.0;
   };
   auto b = std::make_shared<BuildOpts>();
-  build->add_option("--source", b->source, "Source format")->check(CLI::IsMember({"kstars", "stellarium", "csv"}))->capture_default_str();
+  build->add_option("--source", b->source, "Source format")
+      ->check(CLI::IsMember({"kstars", "stellarium", "csv"}))
+      ->capture_default_str();
   build->add_option("--input", b->input, "Source file (kstars: stars.dat, default: the one `make` imported)");
-  build->add_option("--mag-max", b->mag_max, "Keep stars with V <= this")->capture_default_str()->check(CLI::Range(-2.0, 20.0));
+  build->add_option("--mag-max", b->mag_max, "Keep stars with V <= this")
+      ->capture_default_str()
+      ->check(CLI::Range(-2.0, 20.0));
   build->add_option("--out", b->out, "Output FITS file (default: " + default_catalog_path() + ")");
   out.push_back({build, [b] { return run_build(b->source, b->input, b->mag_max, b->out); }});
 
@@ -141,7 +148,9 @@ void add_catalog_commands(CLI::App& parent, CommandList& out) {
   cone->add_option("--mag-max", o->mag_max, "Faintest V magnitude");
   cone->add_option("--epoch", o->epoch_year, "Julian year (TT) of the apparent places, e.g. 2015.0");
   cone->add_option("--observer-velocity", o->velocity, "Observer velocity vx,vy,vz (m/s, inertial, geocentric)");
-  cone->add_option("--format", o->format, "Output format")->check(CLI::IsMember({"csv", "json"}))->capture_default_str();
+  cone->add_option("--format", o->format, "Output format")
+      ->check(CLI::IsMember({"csv", "json"}))
+      ->capture_default_str();
   out.push_back({cone, [o] { return run_cone(*o); }});
 }
 

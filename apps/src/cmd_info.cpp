@@ -32,8 +32,9 @@ void print_core_selfcheck(std::ostream& os) {
   os << "  C_i_e (Earth-fixed -> inertial, GCRS axes):\n" << std::setprecision(12);
   for (int r = 0; r < 3; ++r) os << "    [" << C(r, 0) << ", " << C(r, 1) << ", " << C(r, 2) << "]\n";
   const Vec3 pole_i = C.col(2);
-  os << std::setprecision(4) << "  Earth pole of date vs inertial pole: "
-     << std::acos(std::clamp(pole_i.z(), -1.0, 1.0)) / kDeg * 3600.0 << " arcsec\n";
+  os << std::setprecision(4)
+     << "  Earth pole of date vs inertial pole: " << std::acos(std::clamp(pole_i.z(), -1.0, 1.0)) / kDeg * 3600.0
+     << " arcsec\n";
   const double ra_deg = std::atan2(s.r_i.y(), s.r_i.x()) / kDeg;
   os << "  launch site right ascension (J2000 axes): " << std::setprecision(4) << (ra_deg < 0 ? ra_deg + 360 : ra_deg)
      << " deg\n";

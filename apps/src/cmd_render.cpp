@@ -55,9 +55,9 @@ int run_render(const RenderCliOptions& o) {
   }
 
   const int w = sensor.camera.width_px, h = sensor.camera.height_px;
-  std::unique_ptr<render::StarRasterizer> raster = o.rasterizer == "cpu"
-                                                       ? render::make_cpu_rasterizer(w, h, sensor.optics.psf_sigma_px)
-                                                       : render::make_osmesa_rasterizer(w, h, sensor.optics.psf_sigma_px);
+  std::unique_ptr<render::StarRasterizer> raster =
+      o.rasterizer == "cpu" ? render::make_cpu_rasterizer(w, h, sensor.optics.psf_sigma_px)
+                            : render::make_osmesa_rasterizer(w, h, sensor.optics.psf_sigma_px);
   render::FrameRenderer renderer(sensor, index, std::move(raster));
   render::RenderOptions ro;
   ro.mag_max = o.mag_max;
@@ -104,8 +104,10 @@ int run_render(const RenderCliOptions& o) {
     try {
       const std::uint64_t frame_seed = o.seed * 1000003ULL + k;  // distinct per frame, reproducible per batch
       const render::RenderedFrame f = renderer.render(*job.pose, frame_seed, ro);
-      write_frame_fits(path, render::frame_header(f, sensor, sensor.sensor_seed), renderer.camera(), f.image.dn, f.truth);
-      if (o.png) write_png_preview((fs::path(o.out) / (name.substr(0, name.size() - 5) + ".png")).string(), w, h, f.image.dn);
+      write_frame_fits(path, render::frame_header(f, sensor, sensor.sensor_seed), renderer.camera(), f.image.dn,
+                       f.truth);
+      if (o.png)
+        write_png_preview((fs::path(o.out) / (name.substr(0, name.size() - 5) + ".png")).string(), w, h, f.image.dn);
       row("ok", static_cast<int>(f.truth.size()), "");
       ++rendered;
     } catch (const std::exception& e) {
@@ -117,8 +119,8 @@ int run_render(const RenderCliOptions& o) {
   }
   write_text_atomic((fs::path(o.out) / "index.csv").string(), index_csv.str());
   std::ostringstream summary;
-  summary << rendered << " rendered, " << skipped << " already complete, " << failed << " failed; index: "
-          << (fs::path(o.out) / "index.csv").string();
+  summary << rendered << " rendered, " << skipped << " already complete, " << failed
+          << " failed; index: " << (fs::path(o.out) / "index.csv").string();
   progress.finish(summary.str());
   return failed ? 1 : 0;
 }
@@ -126,25 +128,32 @@ int run_render(const RenderCliOptions& o) {
 }  // namespace
 
 void add_render_command(CLI::App& parent, CommandList& out) {
-  CLI::App* cmd = parent.add_subcommand("render", "Render star-sensor frames (FITS with WCS and truth) from poses or at random attitudes");
+  CLI::App* cmd = parent.add_subcommand(
+      "render", "Render star-sensor frames (FITS with WCS and truth) from poses or at random attitudes");
   auto o = std::make_shared<RenderCliOptions>();
   cmd->add_option("--sensor", o->sensor, "Sensor YAML (default: assets/sensors/default.yaml)");
   cmd->add_option("--set", o->sets, "Override a sensor key, e.g. --set optics.psf_sigma_px=0.6");
-  cmd->add_option("--poses", o->poses, "Pose CSV: time_utc,qw,qx,qy,qz,rx_m,ry_m,rz_m,vx_mps,vy_mps,vz_mps[,wx_rad_s,wy_rad_s,wz_rad_s]");
-  cmd->add_option("--random", o->random, "Render N frames at uniformly random attitudes")->check(CLI::Range(1, 10000000));
+  cmd->add_option("--poses", o->poses,
+                  "Pose CSV: time_utc,qw,qx,qy,qz,rx_m,ry_m,rz_m,vx_mps,vy_mps,vz_mps[,wx_rad_s,wy_rad_s,wz_rad_s]");
+  cmd->add_option("--random", o->random, "Render N frames at uniformly random attitudes")
+      ->check(CLI::Range(1, 10000000));
   cmd->add_option("--seed", o->seed, "Seed of the random attitudes and of the frames' noise")->capture_default_str();
-  cmd->add_option("--epoch", o->epoch, "UTC epoch of random frames (geocentric observer at rest)")->capture_default_str();
+  cmd->add_option("--epoch", o->epoch, "UTC epoch of random frames (geocentric observer at rest)")
+      ->capture_default_str();
   cmd->add_option("--out", o->out, "Output folder")->required();
   cmd->add_option("--catalog", o->catalog, "Catalogue FITS (default: the built one)");
   cmd->add_option("--mag-max", o->mag_max, "Faintest catalogue star drawn")->capture_default_str();
-  cmd->add_option("--false-stars", o->false_stars, "Objects per frame that are not in the catalogue")->check(CLI::Range(0, 10000));
+  cmd->add_option("--false-stars", o->false_stars, "Objects per frame that are not in the catalogue")
+      ->check(CLI::Range(0, 10000));
   cmd->add_option("--false-mag-min", o->false_mag_min, "Brightest false star")->capture_default_str();
   cmd->add_option("--false-mag-max", o->false_mag_max, "Faintest false star")->capture_default_str();
   cmd->add_flag("--no-smear", o->no_smear, "Ignore the angular rate during the exposure");
   cmd->add_flag("--no-noise", o->no_noise, "Expected signal only (no detector noise)");
   cmd->add_flag("--png", o->png, "Also write 8-bit PNG previews");
   cmd->add_flag("--resume", o->resume, "Skip frames whose FITS file is already complete");
-  cmd->add_option("--rasterizer", o->rasterizer, "Star drawing backend")->check(CLI::IsMember({"osmesa", "cpu"}))->capture_default_str();
+  cmd->add_option("--rasterizer", o->rasterizer, "Star drawing backend")
+      ->check(CLI::IsMember({"osmesa", "cpu"}))
+      ->capture_default_str();
   out.push_back({cmd, [o] { return run_render(*o); }});
 }
 

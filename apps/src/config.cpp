@@ -17,7 +17,9 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 }
 
-std::string default_sensor_path() { return std::string(STARFIX_ASSETS_DIR) + "/sensors/default.yaml"; }
+std::string default_sensor_path() {
+  return std::string(STARFIX_ASSETS_DIR) + "/sensors/default.yaml";
+}
 
 SensorConfig load_sensor_config(const std::string& path_in, const std::vector<std::string>& overrides) {
   const std::string path = path_in.empty() ? default_sensor_path() : path_in;

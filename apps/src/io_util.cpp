@@ -26,7 +26,10 @@ void write_text_atomic(const std::string& path, const std::string& text) {
 }
 
 Progress::Progress(std::string what, std::size_t total)
-    : what_(std::move(what)), total_(total), tty_(isatty(STDERR_FILENO) != 0), start_(std::chrono::steady_clock::now()) {}
+    : what_(std::move(what)),
+      total_(total),
+      tty_(isatty(STDERR_FILENO) != 0),
+      start_(std::chrono::steady_clock::now()) {}
 
 void Progress::step(std::size_t done, const std::string& note) {
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
@@ -37,8 +40,10 @@ void Progress::step(std::size_t done, const std::string& note) {
   char buf[256];
   std::snprintf(buf, sizeof buf, "%s: %zu/%zu (%3.0f%%) %.1f/s %s", what_.c_str(), done, total_,
                 total_ ? 100.0 * static_cast<double>(done) / static_cast<double>(total_) : 100.0, rate, note.c_str());
-  if (tty_) std::cerr << "\r" << buf << "\033[K" << std::flush;
-  else std::cerr << buf << "\n";
+  if (tty_)
+    std::cerr << "\r" << buf << "\033[K" << std::flush;
+  else
+    std::cerr << buf << "\n";
 }
 
 void Progress::finish(const std::string& summary) {

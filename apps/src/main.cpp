@@ -1,3 +1,5 @@
 #include "starfix/apps/commands.hpp"
 
-int main(int argc, char** argv) { return starfix::apps::run_cli(argc, argv); }
+int main(int argc, char** argv) {
+  return starfix::apps::run_cli(argc, argv);
+}

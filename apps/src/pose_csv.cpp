@@ -69,7 +69,8 @@ std::vector<PoseRow> read_pose_csv(const std::string& path) {
     bool ok = num("qw", q[0]) && num("qx", q[1]) && num("qy", q[2]) && num("qz", q[3]) && num("rx_m", p.r_i.x()) &&
               num("ry_m", p.r_i.y()) && num("rz_m", p.r_i.z()) && num("vx_mps", p.v_i.x()) &&
               num("vy_mps", p.v_i.y()) && num("vz_mps", p.v_i.z());
-    if (ok && has_rate) ok = num("wx_rad_s", p.w_is_s.x()) && num("wy_rad_s", p.w_is_s.y()) && num("wz_rad_s", p.w_is_s.z());
+    if (ok && has_rate)
+      ok = num("wx_rad_s", p.w_is_s.x()) && num("wy_rad_s", p.w_is_s.y()) && num("wz_rad_s", p.w_is_s.z());
     if (ok) {
       const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
       if (std::abs(norm - 1.0) > 1e-6) {

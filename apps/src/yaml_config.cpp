@@ -6,7 +6,8 @@
 
 namespace starfix::apps {
 
-ConfigSection::ConfigSection(YAML::Node node, std::shared_ptr<const std::string> file, std::string prefix, bool required)
+ConfigSection::ConfigSection(YAML::Node node, std::shared_ptr<const std::string> file, std::string prefix,
+                             bool required)
     : node_(std::move(node)), file_(std::move(file)), prefix_(std::move(prefix)), required_(required) {
   if (node_ && !node_.IsNull() && !node_.IsMap()) fail("", "expected a mapping of keys");
 }
@@ -65,7 +66,8 @@ void ConfigSection::read(const std::string& key, int& out, int min, int max) {
     fail(key, "expected an integer, got '" + (n.IsScalar() ? n.Scalar() : std::string("a list")) + "'");
   }
   if (v < min || v > max) {
-    fail(key, "value " + std::to_string(v) + " is out of range [" + std::to_string(min) + ", " + std::to_string(max) + "]");
+    fail(key,
+         "value " + std::to_string(v) + " is out of range [" + std::to_string(min) + ", " + std::to_string(max) + "]");
   }
   out = v;
 }
@@ -84,7 +86,8 @@ void ConfigSection::read(const std::string& key, bool& out) {
   const YAML::Node n = lookup(key);
   if (!n) return;
   bool v = false;
-  if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v)) fail(key, "expected true or false, got '" + n.Scalar() + "'");
+  if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v))
+    fail(key, "expected true or false, got '" + n.Scalar() + "'");
   out = v;
 }
 
@@ -111,7 +114,8 @@ void ConfigSection::read(const std::string& key, std::vector<double>& out, std::
   if (!n.IsSequence() || n.size() != size) fail(key, "expected a list of " + std::to_string(size) + " numbers");
   std::vector<double> v(size);
   for (std::size_t k = 0; k < size; ++k) {
-    if (!YAML::convert<double>::decode(n[k], v[k]) || !std::isfinite(v[k])) fail(key, "element " + std::to_string(k) + " is not a finite number");
+    if (!YAML::convert<double>::decode(n[k], v[k]) || !std::isfinite(v[k]))
+      fail(key, "element " + std::to_string(k) + " is not a finite number");
   }
   out = v;
 }

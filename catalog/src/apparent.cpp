@@ -22,7 +22,7 @@ Vec3 unit_vector(double ra_rad, double dec_rad) {
 StarMotion star_motion(const CatalogStar& s) {
   const double a = s.ra_deg * kDegToRad;
   const double d = s.dec_deg * kDegToRad;
-  const Vec3 e_ra(-std::sin(a), std::cos(a), 0.0);                                  // towards increasing RA
+  const Vec3 e_ra(-std::sin(a), std::cos(a), 0.0);                                        // towards increasing RA
   const Vec3 e_dec(-std::sin(d) * std::cos(a), -std::sin(d) * std::sin(a), std::cos(d));  // towards north
   StarMotion m;
   m.p0 = unit_vector(a, d);

@@ -231,8 +231,8 @@ Catalog read_catalog_fits(const std::string& path) {
   fits_read_key(ff.f, TINT, "SFXFMT", &version, nullptr, &status);
   if (status) throw CatalogError(path + ": missing header keyword SFXFMT (format version)");
   if (version != kFitsFormatVersion) {
-    throw CatalogError(path + ": unknown catalogue format version " + std::to_string(version) + " (this starfix reads " +
-                       std::to_string(kFitsFormatVersion) + ")");
+    throw CatalogError(path + ": unknown catalogue format version " + std::to_string(version) +
+                       " (this starfix reads " + std::to_string(kFitsFormatVersion) + ")");
   }
   Catalog c;
   char source[FLEN_VALUE] = "";

@@ -15,7 +15,9 @@ double ra_of(const Vec3& u) {
   const double a = std::atan2(u.y(), u.x());
   return a < 0.0 ? a + kTwoPi : a;
 }
-double dec_of(const Vec3& u) { return std::asin(std::clamp(u.z(), -1.0, 1.0)); }
+double dec_of(const Vec3& u) {
+  return std::asin(std::clamp(u.z(), -1.0, 1.0));
+}
 }  // namespace
 
 SkyIndex::SkyIndex(const Catalog& catalog, double band_deg) {
@@ -61,11 +63,13 @@ SkyIndex::SkyIndex(const Catalog& catalog, double band_deg) {
   entries_.resize(n);
   std::vector<std::int32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
   for (std::size_t k = 0; k < n; ++k) {
-    entries_[fill[cell_of[k]]++] = {motions_[k].p0, static_cast<float>(catalog.stars[k].vmag), static_cast<std::int32_t>(k)};
+    entries_[fill[cell_of[k]]++] = {motions_[k].p0, static_cast<float>(catalog.stars[k].vmag),
+                                    static_cast<std::int32_t>(k)};
   }
   for (std::int32_t c = 0; c < n_cells_total; ++c) {
-    std::sort(entries_.begin() + cell_start_[c], entries_.begin() + cell_start_[c + 1],
-              [](const Entry& a, const Entry& b) { return a.vmag < b.vmag || (a.vmag == b.vmag && a.index < b.index); });
+    std::sort(
+        entries_.begin() + cell_start_[c], entries_.begin() + cell_start_[c + 1],
+        [](const Entry& a, const Entry& b) { return a.vmag < b.vmag || (a.vmag == b.vmag && a.index < b.index); });
   }
 }
 

@@ -14,8 +14,12 @@ CameraModel::CameraModel(const CameraConfig& c)
   cy_ = c.cy_px < 0.0 ? 0.5 * (height_ - 1) : c.cy_px;
 }
 
-double CameraModel::fov_x_rad() const { return 2.0 * std::atan(0.5 * width_ / f_px_); }
-double CameraModel::fov_y_rad() const { return 2.0 * std::atan(0.5 * height_ / f_px_); }
+double CameraModel::fov_x_rad() const {
+  return 2.0 * std::atan(0.5 * width_ / f_px_);
+}
+double CameraModel::fov_y_rad() const {
+  return 2.0 * std::atan(0.5 * height_ / f_px_);
+}
 
 Eigen::Vector2d CameraModel::distort(const Eigen::Vector2d& m) const {
   const double x = m.x(), y = m.y();

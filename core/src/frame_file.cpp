@@ -35,7 +35,9 @@ double ra_of(const Vec3& u) {
   const double a = std::atan2(u.y(), u.x()) * kRadToDeg;
   return a < 0.0 ? a + 360.0 : a;
 }
-double dec_of(const Vec3& u) { return std::asin(std::clamp(u.z(), -1.0, 1.0)) * kRadToDeg; }
+double dec_of(const Vec3& u) {
+  return std::asin(std::clamp(u.z(), -1.0, 1.0)) * kRadToDeg;
+}
 
 }  // namespace
 

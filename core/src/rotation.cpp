@@ -8,9 +8,7 @@ namespace starfix {
 
 Mat3 skew(const Vec3& v) {
   Mat3 S;
-  S << 0.0, -v.z(), v.y(),
-       v.z(), 0.0, -v.x(),
-       -v.y(), v.x(), 0.0;
+  S << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
   return S;
 }
 
@@ -52,7 +50,9 @@ Quat quat_from_dcm(const Mat3& C) {
   return q;
 }
 
-Vec3 rotvec_from_dcm(const Mat3& C) { return rotvec_from_quat(quat_from_dcm(C)); }
+Vec3 rotvec_from_dcm(const Mat3& C) {
+  return rotvec_from_quat(quat_from_dcm(C));
+}
 
 Mat3 dcm_from_euler321(const Euler321& e) {
   return (Eigen::AngleAxisd(e.yaw, Vec3::UnitZ()) * Eigen::AngleAxisd(e.pitch, Vec3::UnitY()) *

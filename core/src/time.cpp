@@ -11,7 +11,8 @@ namespace {
 
 // ERFA returns +1 for "dubious year" (outside the leap-second table's reliable span): still usable.
 void check_erfa(int status, const char* what) {
-  if (status < 0) throw std::invalid_argument(std::string("ERFA ") + what + " failed with status " + std::to_string(status));
+  if (status < 0)
+    throw std::invalid_argument(std::string("ERFA ") + what + " failed with status " + std::to_string(status));
 }
 
 JulianDate normalized(double jd1, double jd2) {
@@ -27,7 +28,8 @@ Epoch Epoch::from_utc(const CalendarUtc& c) {
   const int s = eraDtf2d("UTC", c.year, c.month, c.day, c.hour, c.minute, c.second, &u1, &u2);
   if (s < 0) {
     char buf[96];
-    std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%06.3f", c.year, c.month, c.day, c.hour, c.minute, c.second);
+    std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%06.3f", c.year, c.month, c.day, c.hour, c.minute,
+                  c.second);
     throw std::invalid_argument(std::string("invalid UTC date/time ") + buf);
   }
   double t1 = 0.0, t2 = 0.0;
@@ -56,7 +58,9 @@ Epoch Epoch::from_tt(JulianDate tt) {
   return Epoch(normalized(t1, t2));
 }
 
-Epoch Epoch::plus_seconds(double dt_s) const { return Epoch(normalized(tai_.jd1, tai_.jd2 + dt_s / kSecondsPerDay)); }
+Epoch Epoch::plus_seconds(double dt_s) const {
+  return Epoch(normalized(tai_.jd1, tai_.jd2 + dt_s / kSecondsPerDay));
+}
 
 double Epoch::seconds_since(const Epoch& other) const {
   return ((tai_.jd1 - other.tai_.jd1) + (tai_.jd2 - other.tai_.jd2)) * kSecondsPerDay;
@@ -84,7 +88,9 @@ JulianDate Epoch::tdb() const {
   return b;
 }
 
-JulianDate Epoch::ut1() const { return utc(); }
+JulianDate Epoch::ut1() const {
+  return utc();
+}
 
 double Epoch::tt_minus_utc_s() const {
   const JulianDate t = tt();

@@ -17,8 +17,8 @@ class CpuRasterizer final : public StarRasterizer {
       const int ci = static_cast<int>(std::lround(s.x_px));
       const int cj = static_cast<int>(std::lround(s.y_px));
       for (int k = -radius_; k <= radius_; ++k) {
-        ex[k + radius_] = pixel_fraction(ci + k - s.x_px, sigma_);
-        ey[k + radius_] = pixel_fraction(cj + k - s.y_px, sigma_);
+        ex[k + radius_] = psf_pixel_fraction(ci + k - s.x_px, sigma_);
+        ey[k + radius_] = psf_pixel_fraction(cj + k - s.y_px, sigma_);
       }
       for (int dj = -radius_; dj <= radius_; ++dj) {
         const int j = cj + dj;

@@ -24,13 +24,14 @@ std::vector<TruthStar> FrameRenderer::sources(const Pose& pose, const RenderOpti
   const catalog::ApparentPlace ap(pose.t, pose.v_i, pose.r_i);
   // Half the exposure's rotation, to place the start and end of each star's track.
   const Vec3 half_turn = pose.w_is_s * (0.5 * sensor_.detector.exposure_s);
-  const Mat3 C_end_mid = dcm_from_rotvec(-half_turn);   // s(end) <- s(mid): C_s_i(t) = exp(-[w t]) C_s_i(mid)
+  const Mat3 C_end_mid = dcm_from_rotvec(-half_turn);  // s(end) <- s(mid): C_s_i(t) = exp(-[w t]) C_s_i(mid)
   const Mat3 C_start_mid = dcm_from_rotvec(half_turn);
   const bool smear = o.smear && pose.w_is_s.norm() > 0.0;
 
-  catalog::FieldOfView fov{pose.q_i_s, camera_.fov_x_rad(), camera_.fov_y_rad(),
-                           (radius + 1.0 + (smear ? pose.w_is_s.norm() * sensor_.detector.exposure_s * camera_.focal_px() : 0.0)) /
-                               camera_.focal_px()};
+  catalog::FieldOfView fov{
+      pose.q_i_s, camera_.fov_x_rad(), camera_.fov_y_rad(),
+      (radius + 1.0 + (smear ? pose.w_is_s.norm() * sensor_.detector.exposure_s * camera_.focal_px() : 0.0)) /
+          camera_.focal_px()};
   std::vector<TruthStar> truth;
   for (const catalog::FoundStar& f : index_.field(fov, o.mag_max, ap)) {
     const Vec3 u_s = C_s_i * f.u_i;
@@ -87,7 +88,7 @@ RenderedFrame FrameRenderer::render(const Pose& pose, std::uint64_t frame_seed, 
     f.image = noise_.apply(f.signal, frame_seed, o.noise_options, &f.noise);
   } else {
     NoiseOptions none;
-    none.shot_noise = none.dark = none.prnu = none.read_noise = none.cosmic_rays = false;
+    none.shot_noise = none.dark = none.fixed_patterns = none.read_noise = none.cosmic_rays = false;
     f.image = noise_.apply(f.signal, frame_seed, none, &f.noise);
   }
   // Saturation flag: the star's nearest pixel at the ADC limit.

@@ -13,8 +13,7 @@ constexpr int kStripes = 4;  // fixed partition of rows: results do not depend o
 constexpr int kGuideSize = 1024;
 }  // namespace
 
-SensorNoise::SensorNoise(const SensorConfig& c)
-    : c_(c), w_(c.camera.width_px), h_(c.camera.height_px) {
+SensorNoise::SensorNoise(const SensorConfig& c) : c_(c), w_(c.camera.width_px), h_(c.camera.height_px) {
   const auto& d = c.detector;
   const std::size_t n = static_cast<std::size_t>(w_) * h_;
   dark_mean_e_ = d.dark_current_e_s * d.exposure_s;
@@ -30,7 +29,8 @@ SensorNoise::SensorNoise(const SensorConfig& c)
     dsnu_e_[k] = static_cast<float>(d.dsnu_e * normal(rng));
     if (rng.uniform() < d.hot_pixel_fraction) {
       // Hot pixels: 10-100x the dark current, log-uniform (many mildly hot, a few very hot).
-      const double f = d.hot_pixel_min_factor * std::pow(d.hot_pixel_max_factor / d.hot_pixel_min_factor, rng.uniform());
+      const double f =
+          d.hot_pixel_min_factor * std::pow(d.hot_pixel_max_factor / d.hot_pixel_min_factor, rng.uniform());
       hot_.push_back({static_cast<std::int32_t>(k), static_cast<float>(dark_mean_e_ * f)});
       is_hot_[k] = 1;
     }
@@ -57,7 +57,8 @@ SensorNoise::SensorNoise(const SensorConfig& c)
 
 DigitalImage SensorNoise::apply(const ElectronImage& signal, std::uint64_t frame_seed, const NoiseOptions& o,
                                 NoiseReport* report) const {
-  if (signal.width != w_ || signal.height != h_) throw std::invalid_argument("SensorNoise: image size differs from the sensor");
+  if (signal.width != w_ || signal.height != h_)
+    throw std::invalid_argument("SensorNoise: image size differs from the sensor");
   const auto& d = c_.detector;
   const std::size_t n = static_cast<std::size_t>(w_) * h_;
   DigitalImage out{w_, h_, std::vector<std::uint16_t>(n)};
@@ -78,7 +79,8 @@ DigitalImage SensorNoise::apply(const ElectronImage& signal, std::uint64_t frame
       for (int s = 0; s < steps; ++s) {
         const double t = (s + 0.5) / steps * length;
         const int x = static_cast<int>(x0 + t * std::cos(angle)), y = static_cast<int>(y0 + t * std::sin(angle));
-        if (x >= 0 && x < w_ && y >= 0 && y < h_) cosmic[static_cast<std::size_t>(y) * w_ + x] += static_cast<float>(charge / steps);
+        if (x >= 0 && x < w_ && y >= 0 && y < h_)
+          cosmic[static_cast<std::size_t>(y) * w_ + x] += static_cast<float>(charge / steps);
       }
     }
   }
@@ -95,11 +97,11 @@ DigitalImage SensorNoise::apply(const ElectronImage& signal, std::uint64_t frame
       double mean_signal = signal.e[k] + (cosmic.empty() ? 0.0f : cosmic[k]);
       double e = 0.0;
       if (mean_signal > 0.0) {
-        if (o.prnu) mean_signal *= prnu_gain_[k];
+        if (o.fixed_patterns) mean_signal *= prnu_gain_[k];
         e = o.shot_noise ? detail::poisson(rng, mean_signal) : mean_signal;
       }
       if (o.dark) {
-        if (is_hot_[k]) {
+        if (o.fixed_patterns && is_hot_[k]) {
           const auto it = std::lower_bound(hot_.begin(), hot_.end(), static_cast<std::int32_t>(k),
                                            [](const HotPixel& hp, std::int32_t idx) { return hp.index < idx; });
           e += o.shot_noise ? static_cast<double>(detail::poisson(rng, it->dark_e)) : static_cast<double>(it->dark_e);
@@ -111,7 +113,7 @@ DigitalImage SensorNoise::apply(const ElectronImage& signal, std::uint64_t frame
         } else {
           e += dark_mean_e_;
         }
-        e += dsnu_e_[k];
+        if (o.fixed_patterns) e += dsnu_e_[k];
       }
       e = std::clamp(e, 0.0, d.full_well_e);
       double dn = K * e + d.adc_offset_dn;

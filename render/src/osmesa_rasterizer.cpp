@@ -6,8 +6,8 @@
 // - sprite centres are snapped to pixel centres and the exact sub-pixel offset travels as a flat varying (float
 //   positions near 1000 px would lose 1e-4 px);
 // - GLSL has no erf: a one-sided erfc with 1.2e-7 relative error keeps the PSF tails exact in float.
-#include <GL/osmesa.h>
 #include <GL/glcorearb.h>
+#include <GL/osmesa.h>
 
 #include <cmath>
 #include <stdexcept>
@@ -78,21 +78,53 @@ void load(F& f, const char* name) {
 
 void load_all(Gl& gl) {
 #define STARFIX_GL_LOAD(fn) load(gl.fn, "gl" #fn)
-  STARFIX_GL_LOAD(Clear); STARFIX_GL_LOAD(ClearColor); STARFIX_GL_LOAD(Enable); STARFIX_GL_LOAD(Disable);
-  STARFIX_GL_LOAD(BlendFunc); STARFIX_GL_LOAD(Viewport); STARFIX_GL_LOAD(ReadPixels); STARFIX_GL_LOAD(PixelStorei);
-  STARFIX_GL_LOAD(GetError); STARFIX_GL_LOAD(Finish); STARFIX_GL_LOAD(GetString); STARFIX_GL_LOAD(DrawArrays);
-  STARFIX_GL_LOAD(GenTextures); STARFIX_GL_LOAD(BindTexture); STARFIX_GL_LOAD(TexImage2D);
-  STARFIX_GL_LOAD(TexParameteri); STARFIX_GL_LOAD(DeleteTextures); STARFIX_GL_LOAD(GenFramebuffers);
-  STARFIX_GL_LOAD(BindFramebuffer); STARFIX_GL_LOAD(FramebufferTexture2D); STARFIX_GL_LOAD(CheckFramebufferStatus);
-  STARFIX_GL_LOAD(DeleteFramebuffers); STARFIX_GL_LOAD(CreateShader); STARFIX_GL_LOAD(ShaderSource);
-  STARFIX_GL_LOAD(CompileShader); STARFIX_GL_LOAD(GetShaderiv); STARFIX_GL_LOAD(GetShaderInfoLog);
-  STARFIX_GL_LOAD(CreateProgram); STARFIX_GL_LOAD(AttachShader); STARFIX_GL_LOAD(LinkProgram);
-  STARFIX_GL_LOAD(GetProgramiv); STARFIX_GL_LOAD(GetProgramInfoLog); STARFIX_GL_LOAD(UseProgram);
-  STARFIX_GL_LOAD(DeleteShader); STARFIX_GL_LOAD(DeleteProgram); STARFIX_GL_LOAD(GetUniformLocation);
-  STARFIX_GL_LOAD(Uniform1f); STARFIX_GL_LOAD(Uniform2f); STARFIX_GL_LOAD(GenVertexArrays);
-  STARFIX_GL_LOAD(BindVertexArray); STARFIX_GL_LOAD(DeleteVertexArrays); STARFIX_GL_LOAD(GenBuffers);
-  STARFIX_GL_LOAD(BindBuffer); STARFIX_GL_LOAD(BufferData); STARFIX_GL_LOAD(DeleteBuffers);
-  STARFIX_GL_LOAD(VertexAttribPointer); STARFIX_GL_LOAD(EnableVertexAttribArray);
+  STARFIX_GL_LOAD(Clear);
+  STARFIX_GL_LOAD(ClearColor);
+  STARFIX_GL_LOAD(Enable);
+  STARFIX_GL_LOAD(Disable);
+  STARFIX_GL_LOAD(BlendFunc);
+  STARFIX_GL_LOAD(Viewport);
+  STARFIX_GL_LOAD(ReadPixels);
+  STARFIX_GL_LOAD(PixelStorei);
+  STARFIX_GL_LOAD(GetError);
+  STARFIX_GL_LOAD(Finish);
+  STARFIX_GL_LOAD(GetString);
+  STARFIX_GL_LOAD(DrawArrays);
+  STARFIX_GL_LOAD(GenTextures);
+  STARFIX_GL_LOAD(BindTexture);
+  STARFIX_GL_LOAD(TexImage2D);
+  STARFIX_GL_LOAD(TexParameteri);
+  STARFIX_GL_LOAD(DeleteTextures);
+  STARFIX_GL_LOAD(GenFramebuffers);
+  STARFIX_GL_LOAD(BindFramebuffer);
+  STARFIX_GL_LOAD(FramebufferTexture2D);
+  STARFIX_GL_LOAD(CheckFramebufferStatus);
+  STARFIX_GL_LOAD(DeleteFramebuffers);
+  STARFIX_GL_LOAD(CreateShader);
+  STARFIX_GL_LOAD(ShaderSource);
+  STARFIX_GL_LOAD(CompileShader);
+  STARFIX_GL_LOAD(GetShaderiv);
+  STARFIX_GL_LOAD(GetShaderInfoLog);
+  STARFIX_GL_LOAD(CreateProgram);
+  STARFIX_GL_LOAD(AttachShader);
+  STARFIX_GL_LOAD(LinkProgram);
+  STARFIX_GL_LOAD(GetProgramiv);
+  STARFIX_GL_LOAD(GetProgramInfoLog);
+  STARFIX_GL_LOAD(UseProgram);
+  STARFIX_GL_LOAD(DeleteShader);
+  STARFIX_GL_LOAD(DeleteProgram);
+  STARFIX_GL_LOAD(GetUniformLocation);
+  STARFIX_GL_LOAD(Uniform1f);
+  STARFIX_GL_LOAD(Uniform2f);
+  STARFIX_GL_LOAD(GenVertexArrays);
+  STARFIX_GL_LOAD(BindVertexArray);
+  STARFIX_GL_LOAD(DeleteVertexArrays);
+  STARFIX_GL_LOAD(GenBuffers);
+  STARFIX_GL_LOAD(BindBuffer);
+  STARFIX_GL_LOAD(BufferData);
+  STARFIX_GL_LOAD(DeleteBuffers);
+  STARFIX_GL_LOAD(VertexAttribPointer);
+  STARFIX_GL_LOAD(EnableVertexAttribArray);
 #undef STARFIX_GL_LOAD
 }
 
@@ -148,16 +180,35 @@ class OsmesaRasterizer final : public StarRasterizer {
     fw_ = w_ + 2 * guard_;
     fh_ = h_ + 2 * guard_;
     if (2 * radius_ + 1 > 255) throw std::runtime_error("OSMesa rasteriser: PSF too wide for point sprites");
-    const int attribs_45[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 0, OSMESA_PROFILE, OSMESA_CORE_PROFILE,
-                              OSMESA_CONTEXT_MAJOR_VERSION, 4, OSMESA_CONTEXT_MINOR_VERSION, 5, 0};
+    const int attribs_45[] = {OSMESA_FORMAT,
+                              OSMESA_RGBA,
+                              OSMESA_DEPTH_BITS,
+                              0,
+                              OSMESA_PROFILE,
+                              OSMESA_CORE_PROFILE,
+                              OSMESA_CONTEXT_MAJOR_VERSION,
+                              4,
+                              OSMESA_CONTEXT_MINOR_VERSION,
+                              5,
+                              0};
     ctx_ = OSMesaCreateContextAttribs(attribs_45, nullptr);
     if (!ctx_) {
-      const int attribs_33[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 0, OSMESA_PROFILE, OSMESA_CORE_PROFILE,
-                                OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
+      const int attribs_33[] = {OSMESA_FORMAT,
+                                OSMESA_RGBA,
+                                OSMESA_DEPTH_BITS,
+                                0,
+                                OSMESA_PROFILE,
+                                OSMESA_CORE_PROFILE,
+                                OSMESA_CONTEXT_MAJOR_VERSION,
+                                3,
+                                OSMESA_CONTEXT_MINOR_VERSION,
+                                3,
+                                0};
       ctx_ = OSMesaCreateContextAttribs(attribs_33, nullptr);
     }
     if (!ctx_) throw std::runtime_error("OSMesa: cannot create a GL 3.3+ core context");
-    if (!OSMesaMakeCurrent(ctx_, dummy_, GL_UNSIGNED_BYTE, 4, 4)) throw std::runtime_error("OSMesa: MakeCurrent failed");
+    if (!OSMesaMakeCurrent(ctx_, dummy_, GL_UNSIGNED_BYTE, 4, 4))
+      throw std::runtime_error("OSMesa: MakeCurrent failed");
     load_all(gl_);
     setup(sigma);
   }
@@ -181,8 +232,9 @@ class OsmesaRasterizer final : public StarRasterizer {
       const double ci = std::round(s.x_px), cj = std::round(s.y_px);
       // Centres beyond the guard band cannot touch the image (and GL would drop them anyway).
       if (ci < -guard_ + 1 || ci > w_ + guard_ - 2 || cj < -guard_ + 1 || cj > h_ + guard_ - 2) continue;
-      vertices_.insert(vertices_.end(), {static_cast<float>(ci), static_cast<float>(cj), static_cast<float>(s.x_px - ci),
-                                         static_cast<float>(s.y_px - cj), static_cast<float>(s.flux_e)});
+      vertices_.insert(vertices_.end(),
+                       {static_cast<float>(ci), static_cast<float>(cj), static_cast<float>(s.x_px - ci),
+                        static_cast<float>(s.y_px - cj), static_cast<float>(s.flux_e)});
     }
     gl_.BindFramebuffer(GL_FRAMEBUFFER, fbo_);
     gl_.Viewport(0, 0, fw_, fh_);

@@ -11,16 +11,9 @@ double electrons_from_vmag(const SensorConfig& c, double vmag) {
          c.detector.exposure_s;
 }
 
-double pixel_fraction(double d_px, double sigma_px) {
-  const double k = 1.0 / (std::numbers::sqrt2 * sigma_px);
-  const double a = (d_px - 0.5) * k;
-  const double b = (d_px + 0.5) * k;
-  if (a >= 0.0) return 0.5 * (std::erfc(a) - std::erfc(b));
-  if (b <= 0.0) return 0.5 * (std::erfc(-b) - std::erfc(-a));
-  return 1.0 - 0.5 * (std::erfc(-a) + std::erfc(b));
+int stamp_radius_px(double sigma_px) {
+  return static_cast<int>(std::ceil(7.0 * sigma_px)) + 1;
 }
-
-int stamp_radius_px(double sigma_px) { return static_cast<int>(std::ceil(7.0 * sigma_px)) + 1; }
 
 std::vector<StarSpot> expand_smear(const std::vector<StarSpot>& spots, double sigma_px) {
   std::vector<StarSpot> out;

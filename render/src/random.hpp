@@ -77,7 +77,8 @@ class Ziggurat {
       const std::uint64_t bits = rng();
       const auto hz = static_cast<std::int32_t>(bits & 0xffffffffULL);
       const int iz = static_cast<int>((bits >> 32) & 127);
-      const std::uint32_t abs_hz = hz < 0 ? static_cast<std::uint32_t>(-static_cast<std::int64_t>(hz)) : static_cast<std::uint32_t>(hz);
+      const std::uint32_t abs_hz =
+          hz < 0 ? static_cast<std::uint32_t>(-static_cast<std::int64_t>(hz)) : static_cast<std::uint32_t>(hz);
       if (abs_hz < k_[iz]) return hz * w_[iz];
       const double x = hz * w_[iz];
       if (iz == 0) {  // the tail beyond r

@@ -15,7 +15,9 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kArcsec = kDeg / 3600.0;
 constexpr double kMas = kArcsec / 1000.0;
 
-double angle(const Vec3& a, const Vec3& b) { return std::atan2(a.cross(b).norm(), a.dot(b)); }
+double angle(const Vec3& a, const Vec3& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
 
 const Epoch kEpoch2015 = Epoch::parse_utc("2015-01-01T00:00:00");
 
@@ -30,7 +32,7 @@ TEST(ApparentPlace, ProperMotionAndParallaxAgreeWithErfaPmpx) {
   const CatalogStar stars[] = {
       {1, 101.28715533, -16.71611586, 2000.0, -546.01, -1223.08, 379.21, -1.44, 0.0},  // Sirius
       {2, 316.7247, 38.7494, 2000.0, 4107.4, 3143.7, 287.1, 5.2, 1.1},                 // 61 Cyg A (fast)
-      {3, 37.9546, 89.2641, 2000.0, 44.22, -11.74, 7.56, 1.97, 0.6},                    // Polaris (pole)
+      {3, 37.9546, 89.2641, 2000.0, 44.22, -11.74, 7.56, 1.97, 0.6},                   // Polaris (pole)
       {4, 200.0, 0.0, 1991.25, 100.0, -50.0, 0.0, 6.0, 0.0},                           // Hipparcos epoch
   };
   for (const auto& s : stars) {
@@ -51,9 +53,10 @@ TEST(ApparentPlace, ProperMotionAgreesWithErfaPmsafe) {
   const JulianDate tt = kEpoch2015.tt();
   double ra2 = 0, dec2 = 0, pmr2 = 0, pmd2 = 0, px2 = 0, rv2 = 0;
   const double dec = s.dec_deg * kDeg;
-  ASSERT_EQ(eraPmsafe(s.ra_deg * kDeg, dec, s.pmra_cosdec_mas_yr * kMas / std::cos(dec), s.pmdec_mas_yr * kMas,
-                      s.parallax_mas / 1000.0, 0.0, kJ2000Jd, 0.0, tt.jd1, tt.jd2, &ra2, &dec2, &pmr2, &pmd2, &px2, &rv2),
-            0);
+  ASSERT_EQ(
+      eraPmsafe(s.ra_deg * kDeg, dec, s.pmra_cosdec_mas_yr * kMas / std::cos(dec), s.pmdec_mas_yr * kMas,
+                s.parallax_mas / 1000.0, 0.0, kJ2000Jd, 0.0, tt.jd1, tt.jd2, &ra2, &dec2, &pmr2, &pmd2, &px2, &rv2),
+      0);
   StarMotion m = star_motion(s);
   m.parallax_rad = 0.0;  // eraPmsafe does not apply parallax
   const double moved = angle(m.p0, ApparentPlace(kEpoch2015).astrometric(m));

@@ -13,7 +13,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string temp_path(const std::string& name) { return (fs::temp_directory_path() / ("starfix_io_test_" + name)).string(); }
+std::string temp_path(const std::string& name) {
+  return (fs::temp_directory_path() / ("starfix_io_test_" + name)).string();
+}
 
 std::string error_of(auto&& fn) {
   try {
@@ -168,7 +170,8 @@ TEST(CatalogFits, NotAFitsFileOrMissing) {
   const std::string path = temp_path("junk.fits");
   std::ofstream(path) << "this is not FITS\n";
   EXPECT_NE(error_of([&] { read_catalog_fits(path); }).find(path), std::string::npos);
-  EXPECT_NE(error_of([] { read_catalog_fits("/nonexistent/c.fits"); }).find("no such catalogue file"), std::string::npos);
+  EXPECT_NE(error_of([] { read_catalog_fits("/nonexistent/c.fits"); }).find("no such catalogue file"),
+            std::string::npos);
 }
 
 TEST(CatalogCsv, ReadsDocumentedColumnsAndRejectsBadRows) {

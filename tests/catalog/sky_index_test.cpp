@@ -69,7 +69,8 @@ TEST(SkyIndex, ConeMatchesBruteForceOnRandomCones) {
     const double radius = (0.1 + 20.0 * u01(rng)) * kDeg;
     const double mag_max = -1.0 + 9.5 * u01(rng);
     const Vec3 centre = unit_vector(ra, dec);
-    const auto expected = brute_force(c, mag_max, [&](const StarMotion& m) { return m.p0.dot(centre) >= std::cos(radius); });
+    const auto expected =
+        brute_force(c, mag_max, [&](const StarMotion& m) { return m.p0.dot(centre) >= std::cos(radius); });
     ASSERT_EQ(ids(index.cone(centre, radius, mag_max)), expected) << "trial " << trial;
     nonempty += !expected.empty();
   }

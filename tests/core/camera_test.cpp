@@ -14,7 +14,7 @@ TEST(Camera, DefaultGeometryIsTheDesignPoint) {
   // 512 / tan(6 deg) = 4871.35 (the "4871.6" of the design notes is rounded).
   EXPECT_NEAR(cam.focal_px(), 512.0 / 0.10510423526567647, 1e-9);
   EXPECT_NEAR(cam.focal_px(), 4871.6, 0.3);
-  EXPECT_DOUBLE_EQ(cam.cx(), 511.5);          // centre of a 1024-pixel row in the centre-of-pixel convention
+  EXPECT_DOUBLE_EQ(cam.cx(), 511.5);  // centre of a 1024-pixel row in the centre-of-pixel convention
   EXPECT_DOUBLE_EQ(cam.cy(), 511.5);
   EXPECT_NEAR(cam.fov_x_rad() * 180.0 / std::numbers::pi, 12.0, 1e-12);
   // The boresight lands on the principal point; +x of the sensor frame is along columns.
@@ -68,7 +68,8 @@ TEST(Camera, DistortionMovesOffAxisPointsOnly) {
   const double dy = (lens.project(off)->y - lens.cy()) - (ideal.project(off)->y - ideal.cy());
   const double r2 = 0.08 * 0.08 + 0.06 * 0.06;
   const double radial = -0.05 * r2 + 0.01 * r2 * r2;
-  const double expected_dx = ideal.focal_px() * (0.08 * radial + 2 * 2e-4 * 0.08 * -0.06 + -1e-4 * (r2 + 2 * 0.08 * 0.08));
+  const double expected_dx =
+      ideal.focal_px() * (0.08 * radial + 2 * 2e-4 * 0.08 * -0.06 + -1e-4 * (r2 + 2 * 0.08 * 0.08));
   EXPECT_NEAR(dx, expected_dx, 1e-9);
   EXPECT_LT(dx, -0.1);
   EXPECT_GT(dy, 0.1);

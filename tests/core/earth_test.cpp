@@ -12,9 +12,15 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kArcsec = kDeg / 3600.0;
 
 // Passive rotation of coordinate axes by angle a about axis k (the astronomers' R_k(a)).
-Mat3 R1(double a) { return Eigen::AngleAxisd(-a, Vec3::UnitX()).toRotationMatrix(); }
-Mat3 R2(double a) { return Eigen::AngleAxisd(-a, Vec3::UnitY()).toRotationMatrix(); }
-Mat3 R3(double a) { return Eigen::AngleAxisd(-a, Vec3::UnitZ()).toRotationMatrix(); }
+Mat3 R1(double a) {
+  return Eigen::AngleAxisd(-a, Vec3::UnitX()).toRotationMatrix();
+}
+Mat3 R2(double a) {
+  return Eigen::AngleAxisd(-a, Vec3::UnitY()).toRotationMatrix();
+}
+Mat3 R3(double a) {
+  return Eigen::AngleAxisd(-a, Vec3::UnitZ()).toRotationMatrix();
+}
 
 TEST(Earth, GeodeticClosedForm) {
   const double lat = 40.0 * kDeg, lon = 116.0 * kDeg, h = 1234.5;

@@ -21,8 +21,8 @@ TEST(Time, J2000IsNoonTT) {
 
 TEST(Time, LaunchEpochScales) {
   const Epoch t = Epoch::parse_utc("2015-01-01T00:00:00Z");
-  EXPECT_DOUBLE_EQ(t.utc().jd(), 2457023.5);              // JD of 2015-01-01 0h UTC
-  EXPECT_NEAR(t.tt_minus_utc_s(), 67.184, 1e-6);          // 35 leap seconds + 32.184 s
+  EXPECT_DOUBLE_EQ(t.utc().jd(), 2457023.5);      // JD of 2015-01-01 0h UTC
+  EXPECT_NEAR(t.tt_minus_utc_s(), 67.184, 1e-6);  // 35 leap seconds + 32.184 s
   // SI seconds since J2000.0 (TT): the TT interval, 2015-01-01 0h UTC being 67.184 s later in TT.
   EXPECT_NEAR(t.seconds_since(Epoch::from_tt({kJ2000Jd, 0.0})), (2457023.5 - kJ2000Jd) * 86400.0 + 67.184, 1e-4);
   // TDB - TT is periodic with amplitude 1.66 ms.

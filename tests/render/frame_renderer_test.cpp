@@ -125,7 +125,8 @@ TEST_F(FrameRendererTest, DeterministicAndOsmesaMatchesCpu) {
   EXPECT_EQ(a.image.dn, b.image.dn);  // bit for bit
   double worst = 0.0;
   for (std::size_t k = 0; k < a.signal.e.size(); ++k) {
-    if (c.signal.e[k] > 1.0f) worst = std::max(worst, static_cast<double>(std::abs(a.signal.e[k] - c.signal.e[k]) / c.signal.e[k]));
+    if (c.signal.e[k] > 1.0f)
+      worst = std::max(worst, static_cast<double>(std::abs(a.signal.e[k] - c.signal.e[k]) / c.signal.e[k]));
   }
   EXPECT_LT(worst, 1e-5);
 }

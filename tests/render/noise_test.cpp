@@ -60,7 +60,8 @@ TEST(SensorNoise, PhotonTransferMatchesTheLinearModel) {
     const Stats s = photon_transfer(noise, flat(c, mu));
     const double expected_mean = K * (mu * mean_gain + dark + mean_dsnu) + c.detector.adc_offset_dn;
     // Temporal variance: shot noise of signal and dark, read noise, and quantisation (1/12 DN^2).
-    const double expected_var = K * K * (mu * mean_gain + dark) + K * K * c.detector.read_noise_e * c.detector.read_noise_e + 1.0 / 12.0;
+    const double expected_var =
+        K * K * (mu * mean_gain + dark) + K * K * c.detector.read_noise_e * c.detector.read_noise_e + 1.0 / 12.0;
     // Sampling errors: mean ~ sqrt(var/n) (~0.005 DN); variance ~ var * sqrt(2/n) (0.14 %).
     EXPECT_NEAR(s.mean, expected_mean, 0.02 + 5.0 * std::sqrt(expected_var / s.n)) << mu;
     EXPECT_NEAR(s.var / expected_var, 1.0, 6.0 * std::sqrt(2.0 / s.n)) << mu;
@@ -77,7 +78,7 @@ TEST(SensorNoise, ReadNoiseIsGaussianIntoTheTails) {
   const SensorConfig c;
   const SensorNoise noise(c);
   NoiseOptions o;
-  o.shot_noise = o.dark = o.prnu = o.cosmic_rays = false;
+  o.shot_noise = o.dark = o.fixed_patterns = o.cosmic_rays = false;
   const DigitalImage img = noise.apply(flat(c, 0.0), 7, o);
   const double sigma = c.detector.adc_gain_dn_per_e * c.detector.read_noise_e;  // 3.9 DN
   std::size_t beyond2 = 0, beyond4 = 0;

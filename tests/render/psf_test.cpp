@@ -12,7 +12,9 @@ namespace {
 double simpson_pixel(double d, double sigma) {
   const int n = 2000;
   const double a = d - 0.5, h = 1.0 / n;
-  auto g = [&](double t) { return std::exp(-0.5 * t * t / (sigma * sigma)) / (std::sqrt(2 * std::numbers::pi) * sigma); };
+  auto g = [&](double t) {
+    return std::exp(-0.5 * t * t / (sigma * sigma)) / (std::sqrt(2 * std::numbers::pi) * sigma);
+  };
   double s = g(a) + g(a + 1.0);
   for (int k = 1; k < n; ++k) s += (k % 2 ? 4.0 : 2.0) * g(a + k * h);
   return s * h / 3.0;
@@ -22,7 +24,7 @@ TEST(Psf, PixelFractionMatchesNumericalIntegral) {
   for (double sigma : {0.5, 0.8, 1.0, 2.0}) {
     for (double d = -6.0; d <= 6.0; d += 0.37) {
       const double ref = simpson_pixel(d, sigma);
-      EXPECT_NEAR(pixel_fraction(d, sigma), ref, 1e-12 + 1e-9 * ref) << sigma << " " << d;
+      EXPECT_NEAR(psf_pixel_fraction(d, sigma), ref, 1e-12 + 1e-9 * ref) << sigma << " " << d;
     }
   }
 }
@@ -32,8 +34,8 @@ TEST(Psf, TailsKeepRelativePrecision) {
   const double sigma = 0.8, d = 7.0;
   const double ref = simpson_pixel(d, sigma);
   EXPECT_GT(ref, 0.0);
-  EXPECT_NEAR(pixel_fraction(d, sigma) / ref, 1.0, 1e-6);
-  EXPECT_NEAR(pixel_fraction(-d, sigma) / ref, 1.0, 1e-6);
+  EXPECT_NEAR(psf_pixel_fraction(d, sigma) / ref, 1.0, 1e-6);
+  EXPECT_NEAR(psf_pixel_fraction(-d, sigma) / ref, 1.0, 1e-6);
 }
 
 TEST(Psf, FractionsSumToOneOverTheStamp) {
@@ -41,7 +43,7 @@ TEST(Psf, FractionsSumToOneOverTheStamp) {
   const int r = stamp_radius_px(sigma);
   for (double x0 : {0.0, 0.25, -0.5, 0.4999}) {
     double sum = 0.0;
-    for (int i = -r; i <= r; ++i) sum += pixel_fraction(i - x0, sigma);
+    for (int i = -r; i <= r; ++i) sum += psf_pixel_fraction(i - x0, sigma);
     EXPECT_NEAR(sum, 1.0, 1e-12);
   }
 }

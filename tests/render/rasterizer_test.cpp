@@ -64,7 +64,8 @@ TEST_F(OsmesaVsCpu, NoiseFreeCentroidsMatchTruth) {
   std::mt19937_64 rng(32);
   std::uniform_real_distribution<double> frac(-0.5, 0.5);
   for (int gy = 0; gy < 20; ++gy)
-    for (int gx = 0; gx < 20; ++gx) spots.push_back({30.0 + 48.0 * gx + frac(rng), 30.0 + 48.0 * gy + frac(rng), 5000.0});
+    for (int gx = 0; gx < 20; ++gx)
+      spots.push_back({30.0 + 48.0 * gx + frac(rng), 30.0 + 48.0 * gy + frac(rng), 5000.0});
   const ElectronImage img = gl_->draw(spots);
   double worst = 0.0;
   for (const auto& s : spots) {

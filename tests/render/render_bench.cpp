@@ -58,8 +58,12 @@ void draw_bench(benchmark::State& state, std::unique_ptr<StarRasterizer> raster)
   }
   state.counters["stars_per_frame"] = static_cast<double>(stars) / static_cast<double>(k);
 }
-void BM_DrawOsmesa(benchmark::State& s) { draw_bench(s, make_osmesa_rasterizer(1024, 1024, 0.8)); }
-void BM_DrawCpuReference(benchmark::State& s) { draw_bench(s, make_cpu_rasterizer(1024, 1024, 0.8)); }
+void BM_DrawOsmesa(benchmark::State& s) {
+  draw_bench(s, make_osmesa_rasterizer(1024, 1024, 0.8));
+}
+void BM_DrawCpuReference(benchmark::State& s) {
+  draw_bench(s, make_cpu_rasterizer(1024, 1024, 0.8));
+}
 BENCHMARK(BM_DrawOsmesa)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_DrawCpuReference)->Unit(benchmark::kMillisecond)->UseRealTime();
 

@@ -2,7 +2,6 @@
 // Subcommands of the `starfix` executable. Each add_*_command registers its options on the parent and returns
 // the action to run once parsing succeeded (so parse errors and runtime errors are told apart in main).
 #include <CLI/CLI.hpp>
-
 #include <functional>
 #include <iosfwd>
 #include <vector>

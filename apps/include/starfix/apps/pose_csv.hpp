@@ -13,9 +13,9 @@
 namespace starfix::apps {
 
 struct PoseRow {
-  std::size_t line = 0;               // 1-based line number in the file
-  std::optional<render::Pose> pose;   // empty when the row is bad
-  std::string error;                  // why it is bad
+  std::size_t line = 0;              // 1-based line number in the file
+  std::optional<render::Pose> pose;  // empty when the row is bad
+  std::string error;                 // why it is bad
 };
 
 // Throws std::runtime_error naming the file for an unreadable file or a header without a required column.

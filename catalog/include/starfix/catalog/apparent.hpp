@@ -12,8 +12,8 @@ namespace starfix::catalog {
 
 // A star reduced to what apparent places need, in radians and unit vectors (precomputed once per catalogue).
 struct StarMotion {
-  Vec3 p0 = Vec3::UnitX();          // unit vector at the reference epoch (ICRS)
-  Vec3 pm_rad_yr = Vec3::Zero();    // dp/dt on the sky, rad/yr (perpendicular to p0)
+  Vec3 p0 = Vec3::UnitX();        // unit vector at the reference epoch (ICRS)
+  Vec3 pm_rad_yr = Vec3::Zero();  // dp/dt on the sky, rad/yr (perpendicular to p0)
   double parallax_rad = 0.0;
   double epoch_jyear = 2000.0;
 };
@@ -41,10 +41,10 @@ class ApparentPlace {
 
  private:
   double jyear_ = 2000.0;
-  Vec3 v_total_ = Vec3::Zero();     // m/s
-  Vec3 beta_ = Vec3::Zero();        // v/c
-  double bm1_ = 1.0;                // sqrt(1 - |beta|^2)
-  Vec3 r_obs_au_ = Vec3::Zero();    // barycentric observer position, au
+  Vec3 v_total_ = Vec3::Zero();   // m/s
+  Vec3 beta_ = Vec3::Zero();      // v/c
+  double bm1_ = 1.0;              // sqrt(1 - |beta|^2)
+  Vec3 r_obs_au_ = Vec3::Zero();  // barycentric observer position, au
 };
 
 }  // namespace starfix::catalog

@@ -8,15 +8,15 @@
 namespace starfix::catalog {
 
 struct CatalogStar {
-  std::int64_t id = 0;          // stable catalogue identifier (see docs/catalog.md for its origin per source)
-  double ra_deg = 0.0;          // ICRS right ascension at epoch_jyear
-  double dec_deg = 0.0;         // ICRS declination at epoch_jyear
-  double epoch_jyear = 2000.0;  // reference epoch of the position (Julian year, TT)
+  std::int64_t id = 0;              // stable catalogue identifier (see docs/catalog.md for its origin per source)
+  double ra_deg = 0.0;              // ICRS right ascension at epoch_jyear
+  double dec_deg = 0.0;             // ICRS declination at epoch_jyear
+  double epoch_jyear = 2000.0;      // reference epoch of the position (Julian year, TT)
   double pmra_cosdec_mas_yr = 0.0;  // proper motion in RA, times cos(Dec)
   double pmdec_mas_yr = 0.0;
   double parallax_mas = 0.0;
-  double vmag = 0.0;            // Johnson V (astronomical: larger is fainter)
-  double bv = 0.0;              // B-V colour index
+  double vmag = 0.0;  // Johnson V (astronomical: larger is fainter)
+  double bv = 0.0;    // B-V colour index
 };
 
 struct Catalog {

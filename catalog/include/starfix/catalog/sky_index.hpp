@@ -11,10 +11,10 @@
 namespace starfix::catalog {
 
 struct FoundStar {
-  std::int32_t index = 0;     // row in the catalogue the index was built from
-  std::int64_t id = 0;        // the star's stable id
+  std::int32_t index = 0;  // row in the catalogue the index was built from
+  std::int64_t id = 0;     // the star's stable id
   double vmag = 0.0;
-  Vec3 u_i = Vec3::UnitX();   // direction (catalogue place, or apparent place when asked)
+  Vec3 u_i = Vec3::UnitX();  // direction (catalogue place, or apparent place when asked)
 };
 
 // A rectangular field: the sensor frame s has +z along the boresight; a star is in the field when its
@@ -23,7 +23,7 @@ struct FieldOfView {
   Quat q_i_s = Quat::Identity();
   double fov_x_rad = 0.0;
   double fov_y_rad = 0.0;
-  double margin_rad = 0.0;    // widen the field by this angle (e.g. for stars partly inside the image)
+  double margin_rad = 0.0;  // widen the field by this angle (e.g. for stars partly inside the image)
 };
 
 class SkyIndex {
@@ -42,9 +42,9 @@ class SkyIndex {
 
  private:
   struct Entry {
-    Vec3 p0;                  // catalogue unit vector (at the reference epoch)
+    Vec3 p0;  // catalogue unit vector (at the reference epoch)
     float vmag;
-    std::int32_t index;       // catalogue row
+    std::int32_t index;  // catalogue row
   };
   struct Band {
     double dec_lo = 0.0, dec_hi = 0.0;
@@ -59,8 +59,8 @@ class SkyIndex {
   std::vector<Entry> entries_;            // grouped by cell, each cell sorted by magnitude
   std::vector<std::int32_t> cell_start_;  // entries_[cell_start_[c] .. cell_start_[c+1])
   std::vector<Band> bands_;
-  std::vector<StarMotion> motions_;       // by catalogue row
-  std::vector<std::int64_t> ids_;         // by catalogue row
+  std::vector<StarMotion> motions_;  // by catalogue row
+  std::vector<std::int64_t> ids_;    // by catalogue row
   double band_rad_ = 0.0;
   double max_pm_rad_yr_ = 0.0;
   double max_parallax_rad_ = 0.0;

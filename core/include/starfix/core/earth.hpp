@@ -8,17 +8,17 @@
 namespace starfix {
 
 namespace wgs84 {
-inline constexpr double kA = 6378137.0;                  // semi-major axis, m
-inline constexpr double kF = 1.0 / 298.257223563;        // flattening
-inline constexpr double kB = kA * (1.0 - kF);            // semi-minor axis, m
-inline constexpr double kE2 = kF * (2.0 - kF);           // first eccentricity squared
-inline constexpr double kOmegaIe = 7.292115e-5;          // Earth rotation rate, rad/s
+inline constexpr double kA = 6378137.0;            // semi-major axis, m
+inline constexpr double kF = 1.0 / 298.257223563;  // flattening
+inline constexpr double kB = kA * (1.0 - kF);      // semi-minor axis, m
+inline constexpr double kE2 = kF * (2.0 - kF);     // first eccentricity squared
+inline constexpr double kOmegaIe = 7.292115e-5;    // Earth rotation rate, rad/s
 }  // namespace wgs84
 
-inline constexpr double kMuEarth = 3.986004418e14;      // m^3/s^2 (paper)
-inline constexpr double kJ2 = 1.082627e-3;              // (paper)
-inline constexpr double kSpeedOfLight = 299792458.0;    // m/s
-inline constexpr double kAuM = 149597870700.0;          // m
+inline constexpr double kMuEarth = 3.986004418e14;    // m^3/s^2 (paper)
+inline constexpr double kJ2 = 1.082627e-3;            // (paper)
+inline constexpr double kSpeedOfLight = 299792458.0;  // m/s
+inline constexpr double kAuM = 149597870700.0;        // m
 
 struct Geodetic {
   double lat_rad = 0.0;
@@ -26,15 +26,19 @@ struct Geodetic {
   double h_m = 0.0;
 };
 
-Vec3 ecef_from_geodetic(const Geodetic& g);   // r_e, m
+Vec3 ecef_from_geodetic(const Geodetic& g);  // r_e, m
 Geodetic geodetic_from_ecef(const Vec3& r_e);
 
 // C_e_i: inertial (GCRS axes) -> Earth-fixed at the epoch (eraC2t06a with UT1 = UTC, no polar motion).
 Mat3 C_e_i(const Epoch& t);
-inline Mat3 C_i_e(const Epoch& t) { return C_e_i(t).transpose(); }
+inline Mat3 C_i_e(const Epoch& t) {
+  return C_e_i(t).transpose();
+}
 
 // The Earth's angular velocity w_ie_e (along the e-frame pole).
-inline Vec3 w_ie_e() { return Vec3(0.0, 0.0, wgs84::kOmegaIe); }
+inline Vec3 w_ie_e() {
+  return Vec3(0.0, 0.0, wgs84::kOmegaIe);
+}
 
 // Position and velocity in i of a point fixed on the Earth (velocity from the Earth's spin).
 struct InertialState {

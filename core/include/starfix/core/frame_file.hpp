@@ -25,18 +25,18 @@ enum TruthFlag : std::uint32_t {
 };
 
 struct TruthStar {
-  std::int64_t id = 0;          // catalogue id (false stars: negative)
-  double x_px = 0.0;            // true mid-exposure position, pixel convention
+  std::int64_t id = 0;  // catalogue id (false stars: negative)
+  double x_px = 0.0;    // true mid-exposure position, pixel convention
   double y_px = 0.0;
-  double flux_e = 0.0;          // expected electrons (before PRNU)
+  double flux_e = 0.0;  // expected electrons (before PRNU)
   double vmag = 0.0;
   std::uint32_t flags = 0;
-  double ra_deg = 0.0;          // apparent direction drawn (false stars: the direction of their pixel)
+  double ra_deg = 0.0;  // apparent direction drawn (false stars: the direction of their pixel)
   double dec_deg = 0.0;
 };
 
 struct FrameHeader {
-  Epoch t_mid;                  // mid-exposure
+  Epoch t_mid;  // mid-exposure
   double exposure_s = 0.0;
   Quat q_i_s = Quat::Identity();
   Vec3 r_i = Vec3::Zero();
@@ -51,7 +51,7 @@ struct FrameFile {
   std::string path;
   int width = 0;
   int height = 0;
-  std::vector<std::uint16_t> dn;   // dn[y * width + x]
+  std::vector<std::uint16_t> dn;      // dn[y * width + x]
   std::optional<FrameHeader> header;  // present for files written by starfix (or carrying the same keywords)
   std::vector<TruthStar> truth;
 };

@@ -26,8 +26,10 @@ Quat quat_from_rotvec(const Vec3& phi);
 Vec3 rotvec_from_dcm(const Mat3& C);
 Vec3 rotvec_from_quat(const Quat& q);
 
-Quat quat_from_dcm(const Mat3& C);          // normalised, with w >= 0
-inline Mat3 dcm_from_quat(const Quat& q) { return q.normalized().toRotationMatrix(); }
+Quat quat_from_dcm(const Mat3& C);  // normalised, with w >= 0
+inline Mat3 dcm_from_quat(const Quat& q) {
+  return q.normalized().toRotationMatrix();
+}
 
 // 3-2-1 Euler angles (the paper's convention): a frame b obtained from a by yaw psi about z_a, then pitch theta
 // about the new y, then roll phi about the new x. C_a_b = Rz(yaw) * Ry(pitch) * Rx(roll).

@@ -9,17 +9,17 @@ namespace starfix {
 struct CameraConfig {
   int width_px = 1024;
   int height_px = 1024;
-  double fov_x_deg = 12.0;      // full field across the columns; focal length follows from it
-  double cx_px = -1.0;          // principal point; < 0 means the image centre (width-1)/2
+  double fov_x_deg = 12.0;  // full field across the columns; focal length follows from it
+  double cx_px = -1.0;      // principal point; < 0 means the image centre (width-1)/2
   double cy_px = -1.0;
-  double k1 = 0.0, k2 = 0.0;    // radial distortion (normalised coordinates)
-  double p1 = 0.0, p2 = 0.0;    // tangential distortion
+  double k1 = 0.0, k2 = 0.0;  // radial distortion (normalised coordinates)
+  double p1 = 0.0, p2 = 0.0;  // tangential distortion
 };
 
 struct OpticsConfig {
-  double aperture_cm2 = 2.88;   // entrance pupil area (f = 26.8 mm, f/1.4)
+  double aperture_cm2 = 2.88;  // entrance pupil area (f = 26.8 mm, f/1.4)
   double transmission = 0.7;
-  double psf_sigma_px = 0.8;    // Gaussian PSF (defocused)
+  double psf_sigma_px = 0.8;  // Gaussian PSF (defocused)
 };
 
 struct PhotometryConfig {
@@ -32,15 +32,15 @@ struct DetectorConfig {
   double full_well_e = 13500.0;
   double read_noise_e = 13.0;
   double dark_current_e_s = 125.0;
-  double dsnu_e = 3.0;               // dark signal non-uniformity, rms e- per exposure
-  double prnu = 0.01;                // photo-response non-uniformity, rms fraction
+  double dsnu_e = 3.0;  // dark signal non-uniformity, rms e- per exposure
+  double prnu = 0.01;   // photo-response non-uniformity, rms fraction
   double hot_pixel_fraction = 5e-4;
-  double hot_pixel_min_factor = 10.0;   // hot pixels have 10-100x the dark current
+  double hot_pixel_min_factor = 10.0;  // hot pixels have 10-100x the dark current
   double hot_pixel_max_factor = 100.0;
   double adc_gain_dn_per_e = 0.30;
   double adc_offset_dn = 100.0;
   int adc_bits = 12;
-  double cosmic_ray_rate_cm2_s = 0.0;   // hits per cm^2 of sensor per second (0: off)
+  double cosmic_ray_rate_cm2_s = 0.0;  // hits per cm^2 of sensor per second (0: off)
   double pixel_pitch_um = 5.5;
 };
 
@@ -49,7 +49,7 @@ struct SensorConfig {
   OpticsConfig optics;
   PhotometryConfig photometry;
   DetectorConfig detector;
-  std::uint64_t sensor_seed = 1;   // fixed patterns (DSNU, PRNU, hot pixels) come from this seed
+  std::uint64_t sensor_seed = 1;  // fixed patterns (DSNU, PRNU, hot pixels) come from this seed
 
   // Checks relations between fields that single-field ranges cannot (empty string when valid).
   std::string validate() const;

@@ -14,7 +14,7 @@ struct JulianDate {
 };
 
 inline constexpr double kSecondsPerDay = 86400.0;
-inline constexpr double kJ2000Jd = 2451545.0;         // 2000-01-01 12:00 TT
+inline constexpr double kJ2000Jd = 2451545.0;  // 2000-01-01 12:00 TT
 inline constexpr double kDaysPerJulianYear = 365.25;
 
 struct CalendarUtc {

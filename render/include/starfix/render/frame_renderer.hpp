@@ -16,27 +16,27 @@
 namespace starfix::render {
 
 struct Pose {
-  Epoch t;                          // mid-exposure
-  Quat q_i_s = Quat::Identity();    // sensor attitude
-  Vec3 r_i = Vec3::Zero();          // sensor position, m (geocentric, inertial axes)
-  Vec3 v_i = Vec3::Zero();          // sensor velocity, m/s
-  Vec3 w_is_s = Vec3::Zero();       // angular rate of s relative to i, resolved in s (rad/s), for smear
+  Epoch t;                        // mid-exposure
+  Quat q_i_s = Quat::Identity();  // sensor attitude
+  Vec3 r_i = Vec3::Zero();        // sensor position, m (geocentric, inertial axes)
+  Vec3 v_i = Vec3::Zero();        // sensor velocity, m/s
+  Vec3 w_is_s = Vec3::Zero();     // angular rate of s relative to i, resolved in s (rad/s), for smear
 };
 
 struct RenderOptions {
-  double mag_max = 8.0;             // faintest catalogue star drawn
-  int false_stars = 0;              // objects not in the catalogue, per frame
+  double mag_max = 8.0;  // faintest catalogue star drawn
+  int false_stars = 0;   // objects not in the catalogue, per frame
   double false_mag_min = 3.0;
   double false_mag_max = 7.0;
-  bool smear = true;                // integrate the PSF along the motion during the exposure
-  bool noise = true;                // false: the image is the expected signal, quantised without noise
+  bool smear = true;  // integrate the PSF along the motion during the exposure
+  bool noise = true;  // false: the image is the expected signal, quantised without noise
   NoiseOptions noise_options;
 };
 
 struct RenderedFrame {
   Pose pose;
   std::uint64_t frame_seed = 0;
-  ElectronImage signal;             // expected electrons from the sources (no background)
+  ElectronImage signal;  // expected electrons from the sources (no background)
   DigitalImage image;
   std::vector<TruthStar> truth;
   NoiseReport noise;

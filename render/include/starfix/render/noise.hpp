@@ -21,10 +21,10 @@ struct DigitalImage {
 
 struct NoiseOptions {
   bool shot_noise = true;
-  bool dark = true;           // dark current, its shot noise, DSNU and hot pixels
-  bool prnu = true;
+  bool dark = true;            // dark current (and its shot noise)
+  bool fixed_patterns = true;  // PRNU, DSNU and hot pixels; false = a perfectly calibrated sensor
   bool read_noise = true;
-  bool cosmic_rays = true;    // at the configured rate (0 = none)
+  bool cosmic_rays = true;  // at the configured rate (0 = none)
 };
 
 struct NoiseReport {
@@ -55,9 +55,9 @@ class SensorNoise {
   SensorConfig c_;
   int w_, h_;
   double dark_mean_e_ = 0.0, max_dn_ = 0.0;
-  std::vector<float> prnu_gain_;     // 1 + PRNU_i
-  std::vector<float> dsnu_e_;        // fixed dark offset per pixel, e-
-  std::vector<HotPixel> hot_;        // sorted by index
+  std::vector<float> prnu_gain_;  // 1 + PRNU_i
+  std::vector<float> dsnu_e_;     // fixed dark offset per pixel, e-
+  std::vector<HotPixel> hot_;     // sorted by index
   std::vector<std::uint8_t> is_hot_;
   // Inversion table for Poisson(dark_mean_e_): the constant-rate background of every ordinary pixel.
   std::vector<double> dark_cdf_;

@@ -1,19 +1,16 @@
 #pragma once
 // Star images on the detector: photometry (V magnitude -> photo-electrons) and the pixel-integrated Gaussian PSF.
-// A star at (x0, y0) with N electrons puts N * E(i - x0) * E(j - y0) into pixel (i, j), where
-// E(d) = integral of the unit Gaussian (sigma) over [d - 1/2, d + 1/2], evaluated with one-sided erfc so the
-// tails keep their relative precision.
+// A star at (x0, y0) with N electrons puts N * E(i - x0) * E(j - y0) into pixel (i, j), with E from
+// core/psf.hpp (psf_pixel_fraction).
 #include <vector>
 
+#include "starfix/core/psf.hpp"
 #include "starfix/core/sensor_config.hpp"
 
 namespace starfix::render {
 
 // Expected photo-electrons per exposure from a star of V magnitude (colour terms neglected: docs/render.md).
 double electrons_from_vmag(const SensorConfig& c, double vmag);
-
-// E(d) for PSF width sigma (px): the fraction of a 1-D Gaussian's flux in the pixel whose centre is d from it.
-double pixel_fraction(double d_px, double sigma_px);
 
 // Half-width (px) of the square stamp that holds all but ~1e-12 of a star's flux.
 int stamp_radius_px(double sigma_px);

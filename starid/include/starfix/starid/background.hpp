@@ -1,0 +1,49 @@
+#pragma once
+// Sky background and noise, SExtractor-style: the image is cut into meshes; in each, an iteratively
+// sigma-clipped mean and standard deviation (and the mode 2.5 median - 1.5 mean where the clipping shows the
+// mesh is crowded); a median filter over the mesh grid removes meshes spoiled by bright stars or a limb edge;
+// the grids are interpolated bilinearly between mesh centres.
+#include <opencv2/core.hpp>
+#include <vector>
+
+namespace starfix::starid {
+
+struct BackgroundOptions {
+  int mesh_px = 64;   // mesh size
+  int subsample = 2;  // use every n-th pixel of a mesh in each direction (the background is smooth)
+  double clip_sigma = 3.0;
+  int clip_iterations = 5;
+  int median_filter = 3;  // mesh-grid median filter size (odd; 1 = none)
+};
+
+class BackgroundMap {
+ public:
+  BackgroundMap() = default;
+  BackgroundMap(cv::Mat level_mesh, cv::Mat rms_mesh, int width, int height, int mesh_px);
+
+  double level(double x, double y) const;  // bilinear between mesh centres, pixel convention
+  double rms(double x, double y) const;
+  // One image row of the maps (width values), without allocating: the hot paths use these.
+  void level_row(int y, float* out) const { interpolate_row(level_, y, out); }
+  void rms_row(int y, float* out) const { interpolate_row(rms_, y, out); }
+  // Full-resolution maps (CV_32F), for tools and tests.
+  cv::Mat level_image() const;
+  cv::Mat rms_image() const;
+  const cv::Mat& level_mesh() const { return level_; }
+  const cv::Mat& rms_mesh() const { return rms_; }
+
+ private:
+  double sample(const cv::Mat& mesh, double x, double y) const;
+  void interpolate_row(const cv::Mat& mesh, int y, float* out) const;
+  cv::Mat upsample(const cv::Mat& mesh) const;
+  cv::Mat level_, rms_;  // CV_64F, one value per mesh
+  int width_ = 0, height_ = 0, mesh_px_ = 1;
+  // Per image column: the two mesh columns and the weight of the second (precomputed for row interpolation).
+  std::vector<int> col0_, col1_;
+  std::vector<float> col_t_;
+};
+
+// img: CV_32F. Pixels that are not finite are ignored.
+BackgroundMap estimate_background(const cv::Mat& img, const BackgroundOptions& o = {});
+
+}  // namespace starfix::starid

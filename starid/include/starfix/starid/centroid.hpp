@@ -1,0 +1,48 @@
+#pragma once
+// Sub-pixel centroiding behind one interface (LOST's CentroidAlgorithm idea). Every centroider returns a position
+// in the pixel convention, a flux (DN above background), and an estimated 2x2 covariance (px^2).
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "starfix/starid/background.hpp"
+
+namespace starfix::starid {
+
+struct CentroidOptions {
+  double psf_sigma_px = 0.8;     // PSF width (the Gaussian fit may fit it instead)
+  int window_px = 0;             // window size (odd); 0 = the algorithm's default
+  double threshold_sigma = 3.0;  // thresholded CoG: pixels above background + k rms
+  double gain_dn_per_e = 0.30;   // for the shot noise of the star itself in the weights and covariances
+  int max_iterations = 30;
+};
+
+struct CentroidResult {
+  bool ok = false;
+  double x = 0.0, y = 0.0;                            // pixel convention
+  double flux_dn = 0.0;                               // integrated DN above background
+  double background_dn = 0.0;                         // local background used
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Identity();  // px^2
+  double snr = 0.0;                                   // flux over its standard deviation
+  double fitted_sigma_px = 0.0;                       // Gaussian fits only
+  int iterations = 0;
+};
+
+class Centroider {
+ public:
+  virtual ~Centroider() = default;
+  // Measures the source whose peak pixel is near (x0, y0). img: CV_32F in DN.
+  virtual CentroidResult measure(const cv::Mat& img, const BackgroundMap& bg, int x0, int y0) const = 0;
+  virtual std::string name() const = 0;
+};
+
+// Names: cog (centre of gravity, window_px, default 5), cog3, cog5, cog7 (fixed windows), tcog (thresholded CoG), iwc
+// (iteratively weighted, SExtractor-windowed), gauss (pixel-integrated Gaussian LM fit, known sigma; the default),
+// gauss_free (sigma fitted too). Throws std::invalid_argument for an unknown name.
+std::unique_ptr<Centroider> make_centroider(const std::string& name, const CentroidOptions& o);
+std::vector<std::string> centroider_names();
+
+}  // namespace starfix::starid

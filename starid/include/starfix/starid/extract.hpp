@@ -1,0 +1,71 @@
+#pragma once
+// From an image to measured stars: background, detection, centroiding. Works on any image: a starfix FITS frame
+// or a real 8/16-bit PNG/TIFF/FITS (values in DN).
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "starfix/core/frame_file.hpp"
+#include "starfix/starid/background.hpp"
+#include "starfix/starid/centroid.hpp"
+#include "starfix/starid/detect.hpp"
+
+namespace starfix::starid {
+
+enum StarFlag : std::uint32_t {
+  kStarSaturated = kDetSaturated,
+  kStarEdge = kDetEdge,
+  kStarBlended = kDetBlended,
+  kStarFitFailed = 1u << 3,  // the chosen centroider failed; the position is the 3x3 centre of gravity
+};
+
+struct MeasuredStar {
+  double x = 0.0, y = 0.0;  // pixel convention
+  double flux_dn = 0.0;
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Identity();
+  double snr = 0.0;
+  std::uint32_t flags = 0;
+};
+
+struct ExtractOptions {
+  BackgroundOptions background;
+  DetectionOptions detection;
+  CentroidOptions centroid;
+  std::string algorithm = "gauss";
+};
+
+struct ExtractResult {
+  std::vector<MeasuredStar> stars;  // brightest first
+  DetectionStats detection;
+  BackgroundMap background;
+};
+
+// Background, cosmetic cleaning, detection and centroiding, with buffers kept between frames.
+class StarExtractor {
+ public:
+  explicit StarExtractor(ExtractOptions o);
+  ExtractResult extract(const cv::Mat& img);
+  const ExtractOptions& options() const { return o_; }
+
+ private:
+  ExtractOptions o_;
+  std::unique_ptr<Centroider> centroider_, fallback_;
+  cv::Mat clean_;
+  DetectionWorkspace ws_;
+};
+
+// One-off convenience (a StarExtractor for a single image).
+ExtractResult extract_stars(const cv::Mat& img, const ExtractOptions& o);
+
+// An image in DN as CV_32F, with the starfix header when the file has one. PNG/TIFF through OpenCV (8 or 16 bit,
+// colour converted to grey), FITS through cfitsio. Throws std::runtime_error naming the file.
+struct LoadedImage {
+  cv::Mat dn;
+  std::optional<FrameHeader> header;
+  std::vector<TruthStar> truth;
+};
+LoadedImage load_image(const std::string& path, bool with_truth = false);
+
+}  // namespace starfix::starid

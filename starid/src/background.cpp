@@ -1,0 +1,192 @@
+#include "starfix/starid/background.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+#include <vector>
+
+namespace starfix::starid {
+
+namespace {
+
+// Clipped statistics of one mesh: (background, rms). Empty meshes give NaN (filled from neighbours later).
+std::pair<double, double> clipped_stats(std::vector<float>& v, const BackgroundOptions& o) {
+  if (v.size() < 8) return {NAN, NAN};
+  double lo = -INFINITY, hi = INFINITY, mean = 0.0, sd = 0.0;
+  std::size_t n0 = v.size(), n = 0;
+  for (int it = 0; it < o.clip_iterations; ++it) {
+    double s = 0.0, s2 = 0.0;
+    n = 0;
+    for (float x : v) {
+      if (x < lo || x > hi) continue;
+      s += x;
+      s2 += static_cast<double>(x) * x;
+      ++n;
+    }
+    if (n < 4) return {NAN, NAN};
+    mean = s / static_cast<double>(n);
+    sd = std::sqrt(std::max(0.0, s2 / static_cast<double>(n) - mean * mean));
+    const double new_lo = mean - o.clip_sigma * sd, new_hi = mean + o.clip_sigma * sd;
+    if (new_lo == lo && new_hi == hi) break;
+    lo = new_lo;
+    hi = new_hi;
+  }
+  // SExtractor: where clipping removed little the mesh is not crowded and the clipped mean is the background;
+  // otherwise the mode estimate 2.5 median - 1.5 mean.
+  if (sd > 0.0 && static_cast<double>(n) < 0.8 * static_cast<double>(n0)) {
+    auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+    std::nth_element(v.begin(), mid, v.end());
+    const double median = *mid;
+    if (std::abs(mean - median) / sd < 0.3) return {2.5 * median - 1.5 * mean, sd};
+    return {median, sd};
+  }
+  return {mean, sd};
+}
+
+void fill_missing(cv::Mat& m) {
+  // Meshes without statistics take the mean of their valid neighbours, repeatedly.
+  for (int pass = 0; pass < m.rows + m.cols; ++pass) {
+    bool missing = false;
+    cv::Mat next = m.clone();
+    for (int r = 0; r < m.rows; ++r)
+      for (int c = 0; c < m.cols; ++c) {
+        if (!std::isnan(m.at<double>(r, c))) continue;
+        double s = 0;
+        int k = 0;
+        for (int dr = -1; dr <= 1; ++dr)
+          for (int dc = -1; dc <= 1; ++dc) {
+            const int rr = r + dr, cc = c + dc;
+            if (rr < 0 || cc < 0 || rr >= m.rows || cc >= m.cols) continue;
+            const double v = m.at<double>(rr, cc);
+            if (!std::isnan(v)) s += v, ++k;
+          }
+        if (k)
+          next.at<double>(r, c) = s / k;
+        else
+          missing = true;
+      }
+    m = next;
+    if (!missing) return;
+  }
+  m.setTo(0.0, m != m);  // an image without any valid pixel: zeros
+}
+
+cv::Mat median_filter(const cv::Mat& m, int size) {
+  if (size <= 1) return m.clone();
+  cv::Mat out = m.clone();
+  const int h = size / 2;
+  std::vector<double> v;
+  for (int r = 0; r < m.rows; ++r)
+    for (int c = 0; c < m.cols; ++c) {
+      v.clear();
+      for (int dr = -h; dr <= h; ++dr)
+        for (int dc = -h; dc <= h; ++dc) {
+          const int rr = std::clamp(r + dr, 0, m.rows - 1), cc = std::clamp(c + dc, 0, m.cols - 1);
+          v.push_back(m.at<double>(rr, cc));
+        }
+      std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+      out.at<double>(r, c) = v[v.size() / 2];
+    }
+  return out;
+}
+
+}  // namespace
+
+BackgroundMap::BackgroundMap(cv::Mat level_mesh, cv::Mat rms_mesh, int width, int height, int mesh_px)
+    : level_(std::move(level_mesh)), rms_(std::move(rms_mesh)), width_(width), height_(height), mesh_px_(mesh_px) {
+  col0_.resize(static_cast<std::size_t>(width_));
+  col1_.resize(static_cast<std::size_t>(width_));
+  col_t_.resize(static_cast<std::size_t>(width_));
+  for (int x = 0; x < width_; ++x) {
+    const double fc = std::clamp((x + 0.5) / mesh_px_ - 0.5, 0.0, level_.cols - 1.0);
+    const int c0 = std::min(static_cast<int>(fc), level_.cols - 1);
+    col0_[x] = c0;
+    col1_[x] = std::min(c0 + 1, level_.cols - 1);
+    col_t_[x] = static_cast<float>(fc - c0);
+  }
+}
+
+double BackgroundMap::sample(const cv::Mat& mesh, double x, double y) const {
+  // Mesh (r, c) has its centre at pixel ((c + 0.5) m - 0.5, (r + 0.5) m - 0.5).
+  const double fc = std::clamp((x + 0.5) / mesh_px_ - 0.5, 0.0, mesh.cols - 1.0);
+  const double fr = std::clamp((y + 0.5) / mesh_px_ - 0.5, 0.0, mesh.rows - 1.0);
+  const int c0 = std::min(static_cast<int>(fc), mesh.cols - 1), r0 = std::min(static_cast<int>(fr), mesh.rows - 1);
+  const int c1 = std::min(c0 + 1, mesh.cols - 1), r1 = std::min(r0 + 1, mesh.rows - 1);
+  const double tc = fc - c0, tr = fr - r0;
+  return (1 - tr) * ((1 - tc) * mesh.at<double>(r0, c0) + tc * mesh.at<double>(r0, c1)) +
+         tr * ((1 - tc) * mesh.at<double>(r1, c0) + tc * mesh.at<double>(r1, c1));
+}
+
+double BackgroundMap::level(double x, double y) const {
+  return sample(level_, x, y);
+}
+double BackgroundMap::rms(double x, double y) const {
+  return sample(rms_, x, y);
+}
+
+void BackgroundMap::interpolate_row(const cv::Mat& mesh, int y, float* out) const {
+  // Bilinear between mesh centres, clamped at the edges (as sample()): first along y, then along x.
+  const double fr = std::clamp((y + 0.5) / mesh_px_ - 0.5, 0.0, mesh.rows - 1.0);
+  const int r0 = std::min(static_cast<int>(fr), mesh.rows - 1), r1 = std::min(r0 + 1, mesh.rows - 1);
+  const double tr = fr - r0;
+  const double* m0 = mesh.ptr<double>(r0);
+  const double* m1 = mesh.ptr<double>(r1);
+  float along_y[512];
+  std::vector<float> wide;
+  float* a = along_y;
+  if (mesh.cols > 512) {
+    wide.resize(static_cast<std::size_t>(mesh.cols));
+    a = wide.data();
+  }
+  for (int c = 0; c < mesh.cols; ++c) a[c] = static_cast<float>((1 - tr) * m0[c] + tr * m1[c]);
+  for (int x = 0; x < width_; ++x) out[x] = a[col0_[x]] + col_t_[x] * (a[col1_[x]] - a[col0_[x]]);
+}
+
+cv::Mat BackgroundMap::upsample(const cv::Mat& mesh) const {
+  cv::Mat out(height_, width_, CV_32F);
+  for (int y = 0; y < height_; ++y) interpolate_row(mesh, y, out.ptr<float>(y));
+  return out;
+}
+
+cv::Mat BackgroundMap::level_image() const {
+  return upsample(level_);
+}
+cv::Mat BackgroundMap::rms_image() const {
+  return upsample(rms_);
+}
+
+BackgroundMap estimate_background(const cv::Mat& img, const BackgroundOptions& o) {
+  if (img.type() != CV_32F || img.empty()) throw std::invalid_argument("estimate_background: expected a CV_32F image");
+  if (o.mesh_px < 4 || o.subsample < 1) throw std::invalid_argument("estimate_background: bad mesh options");
+  const int mesh_cols = std::max(1, (img.cols + o.mesh_px / 2) / o.mesh_px);
+  const int mesh_rows = std::max(1, (img.rows + o.mesh_px / 2) / o.mesh_px);
+  cv::Mat level(mesh_rows, mesh_cols, CV_64F), rms(mesh_rows, mesh_cols, CV_64F);
+  // Mesh rows are independent: split them over the available threads.
+  cv::parallel_for_(cv::Range(0, mesh_rows), [&](const cv::Range& range) {
+    std::vector<float> v;
+    for (int r = range.start; r < range.end; ++r) {
+      const int y0 = r * img.rows / mesh_rows, y1 = (r + 1) * img.rows / mesh_rows;
+      for (int c = 0; c < mesh_cols; ++c) {
+        const int x0 = c * img.cols / mesh_cols, x1 = (c + 1) * img.cols / mesh_cols;
+        v.clear();
+        for (int y = y0; y < y1; y += o.subsample) {
+          const float* row = img.ptr<float>(y);
+          for (int x = x0; x < x1; x += o.subsample)
+            if (std::isfinite(row[x])) v.push_back(row[x]);
+        }
+        const auto [b, s] = clipped_stats(v, o);
+        level.at<double>(r, c) = b;
+        rms.at<double>(r, c) = s;
+      }
+    }
+  });
+  fill_missing(level);
+  fill_missing(rms);
+  // The actual mesh size in pixels (meshes are spread evenly over the image).
+  const int mesh_px = img.cols / mesh_cols;
+  return BackgroundMap(median_filter(level, o.median_filter), median_filter(rms, o.median_filter), img.cols, img.rows,
+                       mesh_px);
+}
+
+}  // namespace starfix::starid

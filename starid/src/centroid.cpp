@@ -1,0 +1,320 @@
+#include "starfix/starid/centroid.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "starfix/core/psf.hpp"
+
+namespace starfix::starid {
+
+namespace {
+
+// A square window of pixels around a centre pixel, clipped to the image, with background and noise.
+struct Window {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // inclusive bounds
+  double b = 0.0;                      // background level (DN)
+  double rms = 0.0;                    // background noise (DN)
+};
+
+// The brightest pixel within +-1 px of (x, y): the window centre for every algorithm.
+std::pair<int, int> brightest_near(const cv::Mat& img, int x, int y) {
+  int bx = std::clamp(x, 0, img.cols - 1), by = std::clamp(y, 0, img.rows - 1);
+  float best = img.at<float>(by, bx);
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx) {
+      const int xx = x + dx, yy = y + dy;
+      if (xx < 0 || yy < 0 || xx >= img.cols || yy >= img.rows) continue;
+      if (img.at<float>(yy, xx) > best) best = img.at<float>(yy, xx), bx = xx, by = yy;
+    }
+  return {bx, by};
+}
+
+Window window_at(const cv::Mat& img, const BackgroundMap& bg, int cx, int cy, int size) {
+  const int h = size / 2;
+  Window w;
+  w.x0 = std::max(0, cx - h);
+  w.y0 = std::max(0, cy - h);
+  w.x1 = std::min(img.cols - 1, cx + h);
+  w.y1 = std::min(img.rows - 1, cy + h);
+  w.b = bg.level(cx, cy);
+  w.rms = bg.rms(cx, cy);
+  return w;
+}
+
+// The floor keeps weights finite on noise-free images (rms 0 away from stars).
+double pixel_var(const Window& w, double star_dn, double gain) {
+  return std::max(w.rms * w.rms + gain * std::max(0.0, star_dn), 1e-6);
+}
+
+// Centre of gravity over a window, optionally with a threshold subtracted and pixels below it ignored.
+CentroidResult cog(const cv::Mat& img, const Window& w, double threshold, double gain) {
+  CentroidResult r;
+  double s = 0, sx = 0, sy = 0;
+  for (int y = w.y0; y <= w.y1; ++y)
+    for (int x = w.x0; x <= w.x1; ++x) {
+      const double v = img.at<float>(y, x) - w.b - threshold;
+      if (threshold > 0.0 && v <= 0.0) continue;
+      s += v;
+      sx += v * x;
+      sy += v * y;
+    }
+  if (!(s > 0.0)) return r;
+  r.x = sx / s;
+  r.y = sy / s;
+  // First-order propagation: d xbar / d I_k = (x_k - xbar) / S.
+  double vxx = 0, vyy = 0, vxy = 0, vs = 0, flux = 0;
+  for (int y = w.y0; y <= w.y1; ++y)
+    for (int x = w.x0; x <= w.x1; ++x) {
+      const double star = img.at<float>(y, x) - w.b;
+      if (threshold > 0.0 && star - threshold <= 0.0) continue;
+      const double var = pixel_var(w, star, gain);
+      vxx += (x - r.x) * (x - r.x) * var;
+      vyy += (y - r.y) * (y - r.y) * var;
+      vxy += (x - r.x) * (y - r.y) * var;
+      vs += var;
+      flux += star;
+    }
+  r.cov << vxx, vxy, vxy, vyy;
+  r.cov /= s * s;
+  r.flux_dn = flux;
+  r.snr = flux / std::sqrt(vs);
+  r.background_dn = w.b;
+  r.ok = true;
+  return r;
+}
+
+class CogCentroider final : public Centroider {
+ public:
+  // fixed_size: cog3/cog5/cog7 keep their window; cog and tcog take window_px when given.
+  CogCentroider(const CentroidOptions& o, int size, bool fixed_size, bool thresholded, std::string name)
+      : o_(o),
+        size_(!fixed_size && o.window_px > 0 ? o.window_px : size),
+        thresholded_(thresholded),
+        name_(std::move(name)) {}
+  CentroidResult measure(const cv::Mat& img, const BackgroundMap& bg, int x0, int y0) const override {
+    const auto [cx, cy] = brightest_near(img, x0, y0);
+    const Window w = window_at(img, bg, cx, cy, size_);
+    return cog(img, w, thresholded_ ? o_.threshold_sigma * w.rms : 0.0, o_.gain_dn_per_e);
+  }
+  std::string name() const override { return name_; }
+
+ private:
+  CentroidOptions o_;
+  int size_;
+  bool thresholded_;
+  std::string name_;
+};
+
+// SExtractor's windowed position: Gaussian weights of the PSF width around the current estimate,
+// x <- x + 2 sum w I (x_i - x) / sum w I, until it stops moving.
+class IwcCentroider final : public Centroider {
+ public:
+  explicit IwcCentroider(const CentroidOptions& o)
+      : o_(o), size_(o.window_px > 0 ? o.window_px : 2 * static_cast<int>(std::ceil(4.0 * o.psf_sigma_px)) + 1) {}
+  CentroidResult measure(const cv::Mat& img, const BackgroundMap& bg, int x0, int y0) const override {
+    const auto [cx, cy] = brightest_near(img, x0, y0);
+    const Window w = window_at(img, bg, cx, cy, size_);
+    CentroidResult r = cog(img, window_at(img, bg, cx, cy, 3), 0.0, o_.gain_dn_per_e);
+    if (!r.ok) return r;
+    const double inv2s2 = 1.0 / (2.0 * o_.psf_sigma_px * o_.psf_sigma_px);
+    double swi = 0;
+    for (int it = 0; it < o_.max_iterations; ++it) {
+      double sx = 0, sy = 0;
+      swi = 0;
+      for (int y = w.y0; y <= w.y1; ++y)
+        for (int x = w.x0; x <= w.x1; ++x) {
+          const double v = img.at<float>(y, x) - w.b;
+          const double wt = std::exp(-((x - r.x) * (x - r.x) + (y - r.y) * (y - r.y)) * inv2s2);
+          swi += wt * v;
+          sx += wt * v * (x - r.x);
+          sy += wt * v * (y - r.y);
+        }
+      if (!(swi > 0.0)) return CentroidResult{};
+      const double dx = 2.0 * sx / swi, dy = 2.0 * sy / swi;
+      r.x += dx;
+      r.y += dy;
+      r.iterations = it + 1;
+      if (std::hypot(dx, dy) < 1e-7) break;
+      if (std::abs(r.x - cx) > size_ / 2 || std::abs(r.y - cy) > size_ / 2) return CentroidResult{};
+    }
+    // Error as SExtractor's ERRX2WIN: 4 sum w^2 var (x - xbar)^2 / (sum w I)^2.
+    double vxx = 0, vyy = 0, vxy = 0;
+    for (int y = w.y0; y <= w.y1; ++y)
+      for (int x = w.x0; x <= w.x1; ++x) {
+        const double v = img.at<float>(y, x) - w.b;
+        const double wt = std::exp(-((x - r.x) * (x - r.x) + (y - r.y) * (y - r.y)) * inv2s2);
+        const double var = pixel_var(w, v, o_.gain_dn_per_e);
+        vxx += wt * wt * var * (x - r.x) * (x - r.x);
+        vyy += wt * wt * var * (y - r.y) * (y - r.y);
+        vxy += wt * wt * var * (x - r.x) * (y - r.y);
+      }
+    r.cov << vxx, vxy, vxy, vyy;
+    r.cov *= 4.0 / (swi * swi);
+    return r;
+  }
+  std::string name() const override { return "iwc"; }
+
+ private:
+  CentroidOptions o_;
+  int size_;
+};
+
+// The pixel fractions E(d), -dE/dd (= dE/dx0) and dE/dsigma of n consecutive pixels whose first centre is d0 from
+// the star, from the n + 1 pixel edges (each edge's erfc and density computed once, one-sided as in core/psf).
+void psf_axis(double d0, int n, double sigma, double* e, double* de_dx0, double* de_ds) {
+  constexpr int kMaxEdges = 65;
+  double cdf_tail[kMaxEdges], pdf[kMaxEdges], t[kMaxEdges];
+  const double k = 1.0 / (std::sqrt(2.0) * sigma);
+  const double norm = 1.0 / (std::sqrt(2.0 * M_PI) * sigma);
+  for (int i = 0; i <= n; ++i) {
+    t[i] = d0 + i - 0.5;                                // edge position relative to the star
+    cdf_tail[i] = 0.5 * std::erfc(std::abs(t[i]) * k);  // mass beyond |t| on its side
+    pdf[i] = norm * std::exp(-t[i] * t[i] * k * k);
+  }
+  for (int i = 0; i < n; ++i) {
+    const double a = t[i], b = t[i + 1];
+    if (a >= 0.0)
+      e[i] = cdf_tail[i] - cdf_tail[i + 1];
+    else if (b <= 0.0)
+      e[i] = cdf_tail[i + 1] - cdf_tail[i];
+    else
+      e[i] = 1.0 - cdf_tail[i] - cdf_tail[i + 1];
+    de_dx0[i] = -(pdf[i + 1] - pdf[i]);
+    if (de_ds) de_ds[i] = -(b * pdf[i + 1] - a * pdf[i]) / sigma;
+  }
+}
+
+// Weighted least squares of lambda_ij = F E(i - x) E(j - y) + b (and sigma when free) by Levenberg-Marquardt,
+// with weights 1/(rms^2 + gain * model star DN), re-evaluated from the model at every step (the Poisson ML
+// weighting). The covariance is the inverse Fisher matrix at the solution. NP = 4 (x, y, F, b) or 5 (+ sigma);
+// fixed-size matrices keep the per-pixel work in registers.
+template <int NP>
+class GaussFitCentroider final : public Centroider {
+  using Vec = Eigen::Matrix<double, NP, 1>;
+  using Mat = Eigen::Matrix<double, NP, NP>;
+  static constexpr bool kFreeSigma = NP == 5;
+
+ public:
+  explicit GaussFitCentroider(const CentroidOptions& o)
+      : o_(o), size_(o.window_px > 0 ? o.window_px : 2 * static_cast<int>(std::ceil(3.5 * o.psf_sigma_px)) + 1) {}
+
+  CentroidResult measure(const cv::Mat& img, const BackgroundMap& bg, int x0, int y0) const override {
+    const auto [cx, cy] = brightest_near(img, x0, y0);
+    const Window w = window_at(img, bg, cx, cy, size_);
+    const CentroidResult start = cog(img, window_at(img, bg, cx, cy, 3), 0.0, o_.gain_dn_per_e);
+    if (!start.ok) return CentroidResult{};
+    double f0 = 0.0;
+    for (int y = w.y0; y <= w.y1; ++y)
+      for (int x = w.x0; x <= w.x1; ++x) f0 += img.at<float>(y, x) - w.b;
+    Vec p;
+    p(0) = start.x;
+    p(1) = start.y;
+    p(2) = std::max(f0, 1.0);
+    p(3) = w.b;
+    if constexpr (kFreeSigma) p(4) = o_.psf_sigma_px;
+
+    const int nx = w.x1 - w.x0 + 1, ny = w.y1 - w.y0 + 1;
+    constexpr int kMax = 64;
+    if (nx > kMax || ny > kMax) return CentroidResult{};
+    double ex[kMax], ey[kMax], dex[kMax], dey[kMax], dsx[kMax], dsy[kMax];
+    const double rms2 = w.rms * w.rms;
+    // Normal equations and chi^2 at parameters q.
+    auto normal_equations = [&](const Vec& q, Mat& A, Vec& g) {
+      const double s = kFreeSigma ? q(NP - 1) : o_.psf_sigma_px;
+      psf_axis(w.x0 - q(0), nx, s, ex, dex, kFreeSigma ? dsx : nullptr);
+      psf_axis(w.y0 - q(1), ny, s, ey, dey, kFreeSigma ? dsy : nullptr);
+      A.setZero();
+      g.setZero();
+      double chi2 = 0.0;
+      Vec J;
+      for (int j = 0; j < ny; ++j) {
+        const float* row = img.ptr<float>(w.y0 + j) + w.x0;
+        for (int i = 0; i < nx; ++i) {
+          const double star = q(2) * ex[i] * ey[j];
+          const double weight = 1.0 / std::max(rms2 + o_.gain_dn_per_e * std::max(0.0, star), 1e-6);
+          const double r = row[i] - (star + q(3));
+          J(0) = q(2) * dex[i] * ey[j];
+          J(1) = q(2) * ex[i] * dey[j];
+          J(2) = ex[i] * ey[j];
+          J(3) = 1.0;
+          if constexpr (kFreeSigma) J(4) = q(2) * (dsx[i] * ey[j] + ex[i] * dsy[j]);
+          const Vec wJ = weight * J;
+          A.noalias() += wJ * J.transpose();
+          g += r * wJ;
+          chi2 += weight * r * r;
+        }
+      }
+      return chi2;
+    };
+
+    CentroidResult res;
+    Mat JtWJ, A2;
+    Vec JtWr, g2;
+    double lambda = 1e-3;
+    double chi2 = normal_equations(p, JtWJ, JtWr);
+    int it = 0;
+    for (; it < o_.max_iterations; ++it) {
+      Mat A = JtWJ;
+      A.diagonal() *= 1.0 + lambda;
+      const Vec step = A.ldlt().solve(JtWr);
+      Vec q = p + step;
+      if constexpr (kFreeSigma) q(4) = std::clamp(q(4), 0.2, 10.0);
+      const double chi2_new = normal_equations(q, A2, g2);
+      // Converged when the position moves by < 1e-6 px (far below any CRLB) or chi^2 stops changing.
+      const bool tiny = std::abs(step(0)) < 1e-6 && std::abs(step(1)) < 1e-6;
+      if (chi2_new <= chi2 * (1.0 + 1e-12)) {
+        const bool flat = chi2 - chi2_new < 1e-10 * chi2;
+        p = q;
+        chi2 = chi2_new;
+        JtWJ = A2;
+        JtWr = g2;
+        lambda = std::max(lambda * 0.1, 1e-9);
+        if (tiny || flat) break;
+      } else {
+        lambda *= 10.0;
+        if (tiny || lambda > 1e8) break;
+      }
+    }
+    if (!(p(2) > 0.0) || std::abs(p(0) - cx) > size_ / 2.0 || std::abs(p(1) - cy) > size_ / 2.0) return res;
+    const Mat cov = JtWJ.inverse();
+    res.ok = cov.allFinite();
+    res.x = p(0);
+    res.y = p(1);
+    res.flux_dn = p(2);
+    res.background_dn = p(3);
+    res.cov = cov.template topLeftCorner<2, 2>();
+    res.snr = p(2) / std::sqrt(cov(2, 2));
+    res.fitted_sigma_px = kFreeSigma ? p(NP - 1) : o_.psf_sigma_px;
+    res.iterations = it + 1;
+    return res;
+  }
+  std::string name() const override { return kFreeSigma ? "gauss_free" : "gauss"; }
+
+ private:
+  CentroidOptions o_;
+  int size_;
+};
+
+}  // namespace
+
+std::vector<std::string> centroider_names() {
+  return {"cog", "cog3", "cog5", "cog7", "tcog", "iwc", "gauss", "gauss_free"};
+}
+
+std::unique_ptr<Centroider> make_centroider(const std::string& name, const CentroidOptions& o) {
+  if (name == "cog") return std::make_unique<CogCentroider>(o, 5, false, false, name);
+  if (name == "cog3") return std::make_unique<CogCentroider>(o, 3, true, false, name);
+  if (name == "cog5") return std::make_unique<CogCentroider>(o, 5, true, false, name);
+  if (name == "cog7") return std::make_unique<CogCentroider>(o, 7, true, false, name);
+  if (name == "tcog") return std::make_unique<CogCentroider>(o, 7, false, true, name);
+  if (name == "iwc") return std::make_unique<IwcCentroider>(o);
+  if (name == "gauss") return std::make_unique<GaussFitCentroider<4>>(o);
+  if (name == "gauss_free") return std::make_unique<GaussFitCentroider<5>>(o);
+  std::string list;
+  for (const auto& n : centroider_names()) list += (list.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("unknown centroid algorithm '" + name + "' (known: " + list + ")");
+}
+
+}  // namespace starfix::starid

@@ -1,0 +1,281 @@
+#include "starfix/starid/detect.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "starfix/core/psf.hpp"
+
+namespace starfix::starid {
+
+namespace {
+
+// Peak over the mean of its 8 neighbours for a pixel-centred star of this PSF: E0^2 / ((4 E0 E1 + 4 E1^2)/8),
+// times the allowed factor.
+double sharpness_limit(const DetectionOptions& o) {
+  const double e0 = psf_pixel_fraction(0.0, o.psf_sigma_px), e1 = psf_pixel_fraction(1.0, o.psf_sigma_px);
+  return o.sharpness_factor * e0 * e0 / ((4.0 * e0 * e1 + 4.0 * e1 * e1) / 8.0);
+}
+
+}  // namespace
+
+void render_background(const BackgroundMap& bg, int width, int height, DetectionWorkspace& ws) {
+  ws.level.create(height, width, CV_32F);
+  ws.rms.create(height, width, CV_32F);
+  cv::parallel_for_(cv::Range(0, height), [&](const cv::Range& rows) {
+    for (int y = rows.start; y < rows.end; ++y) {
+      bg.level_row(y, ws.level.ptr<float>(y));
+      bg.rms_row(y, ws.rms.ptr<float>(y));
+    }
+  });
+}
+
+void clean_sharp_pixels(const cv::Mat& img, const BackgroundMap& bg, const DetectionOptions& o, cv::Mat& out,
+                        DetectionStats* stats, DetectionWorkspace* workspace) {
+  DetectionWorkspace local;
+  DetectionWorkspace& ws = workspace ? *workspace : local;
+  if (ws.level.size() != img.size()) render_background(bg, img.cols, img.rows, ws);
+  out.create(img.rows, img.cols, CV_32F);
+  const double limit = sharpness_limit(o);
+  // Neighbours are read from the input (NaN -> background) and replacements written to out: rows can run in
+  // parallel and the result does not depend on the order.
+  auto value = [&](int x, int y) {
+    const float v = img.at<float>(y, x);
+    return std::isfinite(v) ? v : ws.level.at<float>(y, x);
+  };
+  std::atomic<int> cleaned{0};
+  cv::parallel_for_(cv::Range(0, img.rows), [&](const cv::Range& rows) {
+    float nb[8];
+    int local_cleaned = 0;
+    for (int y = rows.start; y < rows.end; ++y) {
+      const float* src = img.ptr<float>(y);
+      const float* level = ws.level.ptr<float>(y);
+      const float* rms = ws.rms.ptr<float>(y);
+      float* dst = out.ptr<float>(y);
+      for (int x = 0; x < img.cols; ++x) {
+        const float v = std::isfinite(src[x]) ? src[x] : level[x];
+        dst[x] = v;
+        if (!o.reject_hot_pixels || v <= level[x] + 5.0f * rms[x] || v >= o.saturation_dn) continue;
+        const double b = level[x];
+        int n = 0;
+        double sum = 0.0;
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int xx = x + dx, yy = y + dy;
+            if ((!dx && !dy) || xx < 0 || yy < 0 || xx >= img.cols || yy >= img.rows) continue;
+            nb[n] = value(xx, yy);
+            sum += nb[n++] - b;
+          }
+        if (v - b > limit * std::max(0.0, sum / n)) {
+          std::nth_element(nb, nb + n / 2, nb + n);
+          dst[x] = nb[n / 2];
+          ++local_cleaned;
+        }
+      }
+    }
+    cleaned += local_cleaned;
+  });
+  if (stats) stats->cleaned_pixels = cleaned;
+}
+
+std::vector<Candidate> detect_sources(const cv::Mat& img, const BackgroundMap& bg, const DetectionOptions& o,
+                                      DetectionStats* stats, DetectionWorkspace* workspace) {
+  DetectionWorkspace local;
+  DetectionWorkspace& ws = workspace ? *workspace : local;
+  if (ws.level.size() != img.size()) render_background(bg, img.cols, img.rows, ws);
+  DetectionStats st;
+  // Matched filter: a normalised Gaussian of the PSF width. For white noise of rms s the filtered noise is
+  // s * sqrt(sum g^2) = s / (2 sqrt(pi) sigma) for a sampled Gaussian.
+  const int ksize = 2 * static_cast<int>(std::ceil(3.0 * o.psf_sigma_px)) + 1;
+  const cv::Mat k1 = cv::getGaussianKernel(ksize, o.psf_sigma_px, CV_32F);
+  double sum_g2 = 0.0;
+  for (int i = 0; i < ksize; ++i)
+    for (int j = 0; j < ksize; ++j) sum_g2 += std::pow(k1.at<float>(i) * k1.at<float>(j), 2);
+  const double noise_gain = std::sqrt(sum_g2);
+
+  const double sharp_limit = sharpness_limit(o);
+  // The image must be finite here (clean_sharp_pixels replaces NaNs by the background).
+  const cv::Mat& clean = img;
+  cv::Mat& filtered = ws.filtered;
+  cv::sepFilter2D(clean, filtered, CV_32F, k1, k1, cv::Point(-1, -1), 0.0, cv::BORDER_REPLICATE);
+
+  // Threshold: background + k * rms * gain. Pixels above it are few: each stripe of rows lists them, and
+  // components are grown from that list (a full-image labelling pass would cost more than everything else).
+  cv::Mat& mask = ws.mask;
+  mask.create(img.rows, img.cols, CV_8U);
+  const float k_thr = static_cast<float>(o.threshold_sigma * noise_gain);
+  constexpr int kStripes = 16;
+  std::vector<std::vector<int>> above(kStripes);
+  cv::parallel_for_(cv::Range(0, kStripes), [&](const cv::Range& stripes) {
+    for (int sidx = stripes.start; sidx < stripes.end; ++sidx) {
+      for (int y = sidx * img.rows / kStripes; y < (sidx + 1) * img.rows / kStripes; ++y) {
+        const float* f = filtered.ptr<float>(y);
+        const float* level = ws.level.ptr<float>(y);
+        const float* rms = ws.rms.ptr<float>(y);
+        std::uint8_t* m = mask.ptr<std::uint8_t>(y);
+        for (int x = 0; x < img.cols; ++x) {
+          m[x] = f[x] > level[x] + k_thr * rms[x];
+          if (m[x]) above[sidx].push_back(y * img.cols + x);
+        }
+      }
+    }
+  });
+
+  std::vector<Candidate> out;
+  const int half = ksize / 2 + 1;
+  std::vector<int> pixels, stack;
+  for (const auto& list : above) {
+    for (const int seed : list) {
+      if (!mask.data[seed]) continue;  // already part of a component
+      // 8-connected flood fill from the seed; consumed pixels are cleared in the mask.
+      pixels.clear();
+      stack.assign(1, seed);
+      mask.data[seed] = 0;
+      while (!stack.empty()) {
+        const int p = stack.back();
+        stack.pop_back();
+        pixels.push_back(p);
+        const int px = p % img.cols, py = p / img.cols;
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int xx = px + dx, yy = py + dy;
+            if (xx < 0 || yy < 0 || xx >= img.cols || yy >= img.rows) continue;
+            const int q = yy * img.cols + xx;
+            if (mask.data[q]) {
+              mask.data[q] = 0;
+              stack.push_back(q);
+            }
+          }
+      }
+      ++st.components;
+      const int area = static_cast<int>(pixels.size());
+      if (area < o.min_area_px) {
+        ++st.rejected_small;
+        continue;
+      }
+      // Shape from background-subtracted raw pixels of the component: second moments, saturation.
+      double s = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
+      bool saturated = false;
+      std::vector<std::pair<int, int>> peaks;
+      float best_filtered = -INFINITY;
+      int best_fx = 0, best_fy = 0;
+      for (const int p : pixels) {
+        const int x = p % img.cols, y = p / img.cols;
+        const float rawv = clean.at<float>(y, x);
+        saturated = saturated || rawv >= o.saturation_dn;
+        const double v = std::max(0.0, static_cast<double>(rawv - ws.level.at<float>(y, x)));
+        s += v;
+        sx += v * x;
+        sy += v * y;
+        sxx += v * x * x;
+        syy += v * y * y;
+        sxy += v * x * y;
+        // Local maxima (3x3) of the raw image are the peaks to deblend: the matched filter would merge a pair
+        // 2-3 px apart. The brightest filtered pixel stands in when no raw maximum is significant.
+        bool is_max = true;
+        for (int dy = -1; dy <= 1 && is_max; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int xx = x + dx, yy = y + dy;
+            if ((dx || dy) && xx >= 0 && yy >= 0 && xx < img.cols && yy < img.rows && clean.at<float>(yy, xx) > rawv) {
+              is_max = false;
+              break;
+            }
+          }
+        if (is_max && v > 3.0 * ws.rms.at<float>(y, x)) peaks.emplace_back(x, y);
+        if (filtered.at<float>(y, x) > best_filtered)
+          best_filtered = filtered.at<float>(y, x), best_fx = x, best_fy = y;
+      }
+      if (s <= 0.0) continue;
+      if (peaks.empty()) peaks.emplace_back(best_fx, best_fy);
+      std::sort(peaks.begin(), peaks.end(), [&](const auto& a, const auto& b) {
+        return clean.at<float>(a.second, a.first) > clean.at<float>(b.second, b.first);
+      });
+      const double mx = sx / s, my = sy / s;
+      const double cxx = sxx / s - mx * mx, cyy = syy / s - my * my, cxy = sxy / s - mx * my;
+      const double tr = cxx + cyy, det = cxx * cyy - cxy * cxy;
+      const double disc = std::sqrt(std::max(0.0, tr * tr / 4 - det));
+      const double l1 = tr / 2 + disc, l2 = std::max(1e-6, tr / 2 - disc);
+      if (o.reject_tracks && !saturated && area > 3 && std::sqrt(l1 / l2) > o.max_elongation &&
+          l2 < o.min_width_fraction * o.psf_sigma_px * o.psf_sigma_px) {
+        ++st.rejected_track;
+        continue;
+      }
+      // Deblending: keep peaks separated from every brighter kept peak by the minimum separation and with a dip
+      // in the filtered image between them (otherwise they are one source).
+      std::vector<std::pair<int, int>> kept;
+      for (const auto& p : peaks) {
+        bool keep = true;
+        for (const auto& q : kept) {
+          const double d = std::hypot(p.first - q.first, p.second - q.second);
+          if (d < o.deblend_min_separation_px) {
+            keep = false;
+            break;
+          }
+          // Minimum of the raw image on the segment between the peaks: a real pair dips between them.
+          double low = INFINITY;
+          const int steps = static_cast<int>(std::ceil(d * 2));
+          for (int k = 1; k < steps; ++k) {
+            const double t = static_cast<double>(k) / steps;
+            const int xx = static_cast<int>(std::lround(q.first + t * (p.first - q.first)));
+            const int yy = static_cast<int>(std::lround(q.second + t * (p.second - q.second)));
+            low = std::min(low, static_cast<double>(clean.at<float>(yy, xx)));
+          }
+          const double fp = clean.at<float>(p.second, p.first);
+          const double b = ws.level.at<float>(p.second, p.first);
+          if (low - b > 0.8 * (fp - b)) {
+            keep = false;
+            break;
+          }
+        }
+        if (keep) kept.push_back(p);
+        if (!o.deblend) break;
+      }
+      for (const auto& p : kept) {
+        const int x = p.first, y = p.second;
+        // Hot pixel / cosmic-ray hit: the brightest raw pixel near the peak against the mean of its neighbours
+        // (only those inside the image).
+        if (o.reject_hot_pixels && !saturated) {
+          int px = x, py = y;
+          float best = -INFINITY;
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+              const int xx = x + dx, yy = y + dy;
+              if (xx < 0 || yy < 0 || xx >= img.cols || yy >= img.rows) continue;
+              if (clean.at<float>(yy, xx) > best) best = clean.at<float>(yy, xx), px = xx, py = yy;
+            }
+          double sum8 = 0.0;
+          int n8 = 0;
+          const double b = ws.level.at<float>(py, px);
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+              const int xx = px + dx, yy = py + dy;
+              if ((!dx && !dy) || xx < 0 || yy < 0 || xx >= img.cols || yy >= img.rows) continue;
+              sum8 += clean.at<float>(yy, xx) - b;
+              ++n8;
+            }
+          if (best - b > sharp_limit * std::max(0.0, sum8 / std::max(1, n8))) {
+            ++st.rejected_hot;
+            continue;
+          }
+        }
+        Candidate cand;
+        cand.x = x;
+        cand.y = y;
+        const double noise = ws.rms.at<float>(y, x) * noise_gain;
+        cand.peak_snr = noise > 0 ? (filtered.at<float>(y, x) - ws.level.at<float>(y, x)) / noise : 0.0;
+        cand.area_px = area;
+        if (saturated) cand.flags |= kDetSaturated;
+        if (x < half || y < half || x >= img.cols - half || y >= img.rows - half) cand.flags |= kDetEdge;
+        if (kept.size() > 1) cand.flags |= kDetBlended;
+        out.push_back(cand);
+      }
+    }
+  }
+  std::sort(out.begin(), out.end(), [](const Candidate& a, const Candidate& b) { return a.peak_snr > b.peak_snr; });
+  if (static_cast<int>(out.size()) > o.max_sources) out.resize(static_cast<std::size_t>(o.max_sources));
+  if (stats) *stats = st;
+  return out;
+}
+
+}  // namespace starfix::starid

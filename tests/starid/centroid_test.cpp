@@ -1,0 +1,186 @@
+#include "starfix/starid/centroid.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "starfix/render/noise.hpp"
+#include "starfix/render/rasterizer.hpp"
+#include "starfix/starid/crlb.hpp"
+
+namespace starfix::starid {
+namespace {
+
+constexpr int kSize = 512;
+constexpr int kSpacing = 24;
+
+struct Field {
+  cv::Mat img;  // DN, CV_32F
+  std::vector<render::StarSpot> truth;
+};
+
+SensorConfig small_sensor(double sigma) {
+  SensorConfig c;
+  c.camera.width_px = c.camera.height_px = kSize;
+  c.optics.psf_sigma_px = sigma;
+  return c;
+}
+
+// Stars on a grid at random sub-pixel positions, all with flux_e electrons.
+std::vector<render::StarSpot> grid_spots(double flux_e, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> frac(-0.5, 0.5);
+  std::vector<render::StarSpot> spots;
+  for (int gy = 1; gy * kSpacing < kSize - 12; ++gy)
+    for (int gx = 1; gx * kSpacing < kSize - 12; ++gx)
+      spots.push_back({gx * kSpacing + frac(rng), gy * kSpacing + frac(rng), flux_e});
+  return spots;
+}
+
+// Noise-free: DN = K e + offset as floats (no quantisation).
+Field noise_free_field(const SensorConfig& c, const std::vector<render::StarSpot>& spots) {
+  const auto raster = render::make_cpu_rasterizer(kSize, kSize, c.optics.psf_sigma_px);
+  const render::ElectronImage e = raster->draw(spots);
+  Field f{cv::Mat(kSize, kSize, CV_32F), spots};
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x)
+      f.img.at<float>(y, x) = static_cast<float>(c.detector.adc_gain_dn_per_e * e.at(x, y) + c.detector.adc_offset_dn);
+  return f;
+}
+
+// The renderer's noise on a calibrated sensor (no PRNU/DSNU/hot pixels, no cosmic rays).
+Field noisy_field(const SensorConfig& c, const std::vector<render::StarSpot>& spots, std::uint64_t seed) {
+  const auto raster = render::make_cpu_rasterizer(kSize, kSize, c.optics.psf_sigma_px);
+  const render::SensorNoise noise(c);
+  render::NoiseOptions o;
+  o.fixed_patterns = false;
+  o.cosmic_rays = false;
+  const render::DigitalImage dn = noise.apply(raster->draw(spots), seed, o);
+  Field f{cv::Mat(kSize, kSize, CV_32F), spots};
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x) f.img.at<float>(y, x) = dn.at(x, y);
+  return f;
+}
+
+CentroidOptions options_for(const SensorConfig& c) {
+  CentroidOptions o;
+  o.psf_sigma_px = c.optics.psf_sigma_px;
+  o.gain_dn_per_e = c.detector.adc_gain_dn_per_e;
+  return o;
+}
+
+TEST(GaussFit, RecoversNoiseFreeStarsTo1e4Px) {
+  for (double sigma : {0.5, 0.8, 1.0}) {
+    const SensorConfig c = small_sensor(sigma);
+    const Field f = noise_free_field(c, grid_spots(5000.0, 41));
+    const BackgroundMap bg = estimate_background(f.img);
+    for (const char* name : {"gauss", "gauss_free"}) {
+      const auto fit = make_centroider(name, options_for(c));
+      double worst = 0.0;
+      for (const auto& s : f.truth) {
+        const CentroidResult r =
+            fit->measure(f.img, bg, static_cast<int>(std::lround(s.x_px)), static_cast<int>(std::lround(s.y_px)));
+        ASSERT_TRUE(r.ok);
+        worst = std::max({worst, std::abs(r.x - s.x_px), std::abs(r.y - s.y_px)});
+      }
+      EXPECT_LT(worst, 1e-4) << name << " sigma " << sigma;
+    }
+  }
+}
+
+TEST(CenterOfGravity, SCurveMatchesTheAnalyticSeries) {
+  // Infinite-window CoG of a pixel-integrated Gaussian: bias(x0) = sum_k (-1)^k/(pi k) exp(-2 pi^2 sigma^2 k^2)
+  // sin(2 pi k x0) (models.md section 7). A 15 px window is infinite for sigma 0.3-0.4.
+  for (double sigma : {0.3, 0.4}) {
+    SensorConfig c = small_sensor(sigma);
+    std::vector<render::StarSpot> spots;
+    for (int k = 0; k < 21; ++k) spots.push_back({40.0 + 20.0 * k + (k / 20.0 - 0.5), 100.0, 5000.0});
+    const Field f = noise_free_field(c, spots);
+    const BackgroundMap bg = estimate_background(f.img);
+    CentroidOptions o = options_for(c);
+    o.window_px = 15;
+    const auto cog = make_centroider("cog", o);
+    for (const auto& s : spots) {
+      const double x0 = s.x_px - std::round(s.x_px);
+      double series = 0.0;
+      for (int k = 1; k <= 10; ++k) {
+        series += std::pow(-1.0, k) / (std::numbers::pi * k) *
+                  std::exp(-2.0 * std::pow(std::numbers::pi * sigma * k, 2)) *
+                  std::sin(2.0 * std::numbers::pi * k * x0);
+      }
+      const CentroidResult r = cog->measure(f.img, bg, static_cast<int>(std::lround(s.x_px)), 100);
+      ASSERT_TRUE(r.ok);
+      EXPECT_NEAR(r.x - s.x_px, series, 2e-5) << "sigma " << sigma << " phase " << x0;
+    }
+  }
+}
+
+// Monte Carlo of the Gaussian fit against the CRLB for the image's noise (dark + read + quantisation).
+double fit_error_over_crlb(double sigma, double snr, int images) {
+  const SensorConfig c = small_sensor(sigma);
+  CrlbInput in;
+  in.psf_sigma_px = sigma;
+  in.background_e = c.detector.dark_current_e_s * c.detector.exposure_s;
+  const double K = c.detector.adc_gain_dn_per_e;
+  // Quantisation adds 1/12 DN^2 = 1/(12 K^2) e^2 of variance per pixel: part of the image's noise floor.
+  in.read_noise_e = std::sqrt(c.detector.read_noise_e * c.detector.read_noise_e + 1.0 / (12.0 * K * K));
+  in.flux_e = flux_for_snr(snr, in);
+  const auto fit = make_centroider("gauss", options_for(c));
+  double sum2 = 0.0;
+  int n = 0;
+  for (int im = 0; im < images; ++im) {
+    const Field f = noisy_field(c, grid_spots(in.flux_e, 100 + im), 200 + im);
+    const BackgroundMap bg = estimate_background(f.img);
+    for (const auto& s : f.truth) {
+      const CentroidResult r =
+          fit->measure(f.img, bg, static_cast<int>(std::lround(s.x_px)), static_cast<int>(std::lround(s.y_px)));
+      if (!r.ok) continue;
+      sum2 += std::pow(r.x - s.x_px, 2) + std::pow(r.y - s.y_px, 2);
+      n += 2;
+    }
+  }
+  return std::sqrt(sum2 / n) / crlb_x_phase_averaged(in);
+}
+
+TEST(GaussFit, SitsAtTheCramerRaoBound) {
+  // 5 images x 400 stars: the ratio's statistical error is ~1.1 %.
+  for (double snr : {10.0, 50.0, 200.0}) {
+    const double ratio = fit_error_over_crlb(0.8, snr, 5);
+    EXPECT_GE(ratio, 0.9) << "snr " << snr;
+    EXPECT_LE(ratio, 1.1) << "snr " << snr;
+    RecordProperty("ratio_snr_" + std::to_string(static_cast<int>(snr)), std::to_string(ratio));
+  }
+  const double narrow = fit_error_over_crlb(0.5, 30.0, 5);
+  EXPECT_GE(narrow, 0.9);
+  EXPECT_LE(narrow, 1.1);
+}
+
+TEST(Centroiders, ReportedCovarianceMatchesScatter) {
+  // The Gaussian fit's inverse-Fisher covariance is what attitude determination will weight by.
+  const SensorConfig c = small_sensor(0.8);
+  const Field f = noisy_field(c, grid_spots(3000.0, 51), 52);
+  const BackgroundMap bg = estimate_background(f.img);
+  for (const char* name : {"gauss", "cog5", "iwc"}) {
+    const auto m = make_centroider(name, options_for(c));
+    double z2 = 0.0;
+    int n = 0;
+    for (const auto& s : f.truth) {
+      const CentroidResult r =
+          m->measure(f.img, bg, static_cast<int>(std::lround(s.x_px)), static_cast<int>(std::lround(s.y_px)));
+      ASSERT_TRUE(r.ok) << name;
+      z2 += std::pow(r.x - s.x_px, 2) / r.cov(0, 0) + std::pow(r.y - s.y_px, 2) / r.cov(1, 1);
+      n += 2;
+    }
+    // Mean normalised squared error ~1 (+-0.07 for 800 samples; the CoG S-curve adds a little for cog5).
+    EXPECT_NEAR(z2 / n, 1.0, 0.25) << name;
+  }
+}
+
+TEST(Centroiders, UnknownNameIsRejected) {
+  EXPECT_THROW(make_centroider("magic", CentroidOptions{}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace starfix::starid

@@ -1,0 +1,162 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <random>
+
+#include "starfix/catalog/io.hpp"
+#include "starfix/render/frame_renderer.hpp"
+#include "starfix/starid/crlb.hpp"
+#include "starfix/starid/extract.hpp"
+
+namespace starfix::starid {
+namespace {
+
+class DetectionOnRenderedFrames : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const std::string path = std::string(STARFIX_DATA_DIR) + "/catalog_v8.fits";
+    ASSERT_TRUE(std::filesystem::exists(path)) << path << " missing: run `make catalog` first";
+    catalog_ = new catalog::Catalog(catalog::read_catalog_fits(path));
+    index_ = new catalog::SkyIndex(*catalog_);
+  }
+  static void TearDownTestSuite() {
+    delete index_;
+    delete catalog_;
+  }
+  static ExtractOptions options(const SensorConfig& c) {
+    ExtractOptions o;
+    o.detection.psf_sigma_px = o.centroid.psf_sigma_px = c.optics.psf_sigma_px;
+    o.centroid.gain_dn_per_e = c.detector.adc_gain_dn_per_e;
+    o.detection.saturation_dn = std::ldexp(1.0, c.detector.adc_bits) - 1;
+    return o;
+  }
+  static cv::Mat to_mat(const render::DigitalImage& d) {
+    cv::Mat m(d.height, d.width, CV_32F);
+    for (int y = 0; y < d.height; ++y)
+      for (int x = 0; x < d.width; ++x) m.at<float>(y, x) = d.at(x, y);
+    return m;
+  }
+  static catalog::Catalog* catalog_;
+  static catalog::SkyIndex* index_;
+};
+catalog::Catalog* DetectionOnRenderedFrames::catalog_ = nullptr;
+catalog::SkyIndex* DetectionOnRenderedFrames::index_ = nullptr;
+
+TEST_F(DetectionOnRenderedFrames, CompleteAtSnr10WithFewFalseDetections) {
+  SensorConfig c;
+  c.detector.cosmic_ray_rate_cm2_s = 30.0;  // ~1 hit per frame, more than in orbit, to exercise the rejection
+  render::FrameRenderer r(c, *index_, render::make_cpu_rasterizer(1024, 1024, 0.8));
+  CrlbInput noise;
+  noise.background_e = 12.5;
+  int bright = 0, found_bright = 0, false_det = 0, frames = 30, hits = 0;
+  std::mt19937_64 rng(61);
+  std::normal_distribution<double> n01;
+  for (int k = 0; k < frames; ++k) {
+    render::Pose p;
+    p.t = Epoch::parse_utc("2015-01-01T00:00:00");
+    p.q_i_s = Quat(n01(rng), n01(rng), n01(rng), n01(rng)).normalized();
+    const render::RenderedFrame f = r.render(p, 1000 + k);
+    hits += f.noise.cosmic_ray_hits;
+    const ExtractResult ex = extract_stars(to_mat(f.image), options(c));
+    std::vector<bool> used(ex.stars.size(), false);
+    for (const TruthStar& t : f.truth) {
+      noise.flux_e = t.flux_e;
+      const bool must_find = star_snr(noise) >= 10.0 && !(t.flags & kTruthPartlyOutside);
+      bool found = false;
+      for (std::size_t j = 0; j < ex.stars.size(); ++j) {
+        if (std::hypot(ex.stars[j].x - t.x_px, ex.stars[j].y - t.y_px) < 1.5) found = used[j] = true;
+      }
+      bright += must_find;
+      found_bright += must_find && found;
+    }
+    // A detection within 2.5 px of any truth source (of any brightness) is not false.
+    for (std::size_t j = 0; j < ex.stars.size(); ++j) {
+      if (used[j]) continue;
+      bool near_truth = false;
+      for (const TruthStar& t : f.truth)
+        near_truth = near_truth || std::hypot(ex.stars[j].x - t.x_px, ex.stars[j].y - t.y_px) < 2.5;
+      false_det += !near_truth;
+    }
+  }
+  const double completeness = static_cast<double>(found_bright) / bright;
+  RecordProperty("completeness", std::to_string(completeness));
+  RecordProperty("false_per_frame", std::to_string(static_cast<double>(false_det) / frames));
+  EXPECT_GT(bright, 500);
+  EXPECT_GT(hits, 10);
+  EXPECT_GE(completeness, 0.99);
+  EXPECT_LE(static_cast<double>(false_det) / frames, 1.0);
+}
+
+TEST_F(DetectionOnRenderedFrames, SaturatedAndEdgeStarsAreFlagged) {
+  SensorConfig c;
+  render::FrameRenderer r(c, *index_, render::make_cpu_rasterizer(1024, 1024, 0.8));
+  // Boresight at Sirius (V -1.44, 1.1e6 e-: far above the 13.5 ke- full well).
+  render::Pose p;
+  p.t = Epoch::parse_utc("2015-01-01T00:00:00");
+  const Vec3 b = catalog::unit_vector(101.287 * M_PI / 180, -16.716 * M_PI / 180);
+  const Vec3 x = Vec3::UnitZ().cross(b).normalized();
+  Mat3 C;
+  C << x, b.cross(x), b;
+  p.q_i_s = Quat(C);
+  const render::RenderedFrame f = r.render(p, 1);
+  const ExtractResult ex = extract_stars(to_mat(f.image), options(c));
+  ASSERT_FALSE(ex.stars.empty());
+  const MeasuredStar& sirius = ex.stars.front();
+  EXPECT_TRUE(sirius.flags & kStarSaturated);
+  EXPECT_NEAR(sirius.x, 511.5, 1.0);
+  EXPECT_NEAR(sirius.y, 511.5, 1.0);
+  // Edge flags on an image with a star in the corner.
+  cv::Mat img(64, 64, CV_32F, cv::Scalar(100.0f));
+  img.at<float>(1, 1) = 900.0f;
+  img.at<float>(0, 1) = img.at<float>(1, 0) = img.at<float>(2, 1) = img.at<float>(1, 2) = 500.0f;
+  const ExtractResult corner = extract_stars(img, options(c));
+  ASSERT_EQ(corner.stars.size(), 1u);
+  EXPECT_TRUE(corner.stars[0].flags & kStarEdge);
+}
+
+TEST(DetectionEdgeCases, BlankNanAndZeroImagesDoNotCrash) {
+  ExtractOptions o;
+  const cv::Mat zero(256, 256, CV_32F, cv::Scalar(0.0f));
+  EXPECT_TRUE(extract_stars(zero, o).stars.empty());
+  cv::Mat nan(256, 256, CV_32F, cv::Scalar(std::nanf("")));
+  EXPECT_TRUE(extract_stars(nan, o).stars.empty());
+  cv::Mat partly(256, 256, CV_32F);
+  cv::randn(partly, 100.0, 4.0);
+  partly(cv::Rect(0, 0, 128, 256)).setTo(std::nanf(""));
+  EXPECT_LE(extract_stars(partly, o).stars.size(), 1u);
+  const cv::Mat saturated(256, 256, CV_32F, cv::Scalar(4095.0f));
+  EXPECT_TRUE(extract_stars(saturated, o).stars.empty());
+}
+
+TEST_F(DetectionOnRenderedFrames, Real8BitPngInputWorks) {
+  SensorConfig c;
+  render::FrameRenderer r(c, *index_, render::make_cpu_rasterizer(1024, 1024, 0.8));
+  render::Pose p;
+  p.t = Epoch::parse_utc("2015-01-01T00:00:00");
+  p.q_i_s = Quat(0.3, -0.2, 0.9, 0.1).normalized();
+  const render::RenderedFrame f = r.render(p, 2);
+  cv::Mat img8;
+  // An 8-bit PNG as a camera with an 8-bit output might write it: DN - 50, clipped to 0-255.
+  to_mat(f.image).convertTo(img8, CV_8U, 1.0, -50.0);
+  const std::string path = (std::filesystem::temp_directory_path() / "starfix_8bit.png").string();
+  ASSERT_TRUE(cv::imwrite(path, img8));
+  const LoadedImage loaded = load_image(path);
+  EXPECT_EQ(loaded.dn.type(), CV_32F);
+  EXPECT_FALSE(loaded.header);
+  ExtractOptions o = options(c);
+  o.detection.saturation_dn = 255.0;
+  const ExtractResult ex = extract_stars(loaded.dn, o);
+  // The brightest unsaturated truth stars are found at their positions.
+  int matched = 0;
+  for (const TruthStar& t : f.truth) {
+    if (t.flux_e < 3000 || t.flux_e > 15000 || (t.flags & kTruthPartlyOutside)) continue;
+    for (const auto& s : ex.stars) matched += std::hypot(s.x - t.x_px, s.y - t.y_px) < 0.5;
+  }
+  EXPECT_GE(matched, 3);
+  EXPECT_THROW(load_image("/nonexistent.png"), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace starfix::starid

@@ -1,0 +1,96 @@
+// Detection + centroiding of full default frames (1024^2, ~30-100 stars), per-star fit cost and background
+// estimation. Run with `make bench`.
+#include <benchmark/benchmark.h>
+
+#include <random>
+
+#include "starfix/catalog/io.hpp"
+#include "starfix/render/frame_renderer.hpp"
+#include "starfix/starid/extract.hpp"
+
+namespace starfix::starid {
+namespace {
+
+struct Frames {
+  std::vector<cv::Mat> images;
+  Frames() {
+    const SensorConfig c;
+    const catalog::Catalog cat = catalog::read_catalog_fits(std::string(STARFIX_DATA_DIR) + "/catalog_v8.fits");
+    const catalog::SkyIndex index(cat);
+    render::FrameRenderer r(c, index, render::make_cpu_rasterizer(1024, 1024, 0.8));
+    std::mt19937_64 rng(1);
+    std::normal_distribution<double> n01;
+    for (int k = 0; k < 16; ++k) {
+      render::Pose p;
+      p.t = Epoch::parse_utc("2015-01-01T00:00:00");
+      p.q_i_s = Quat(n01(rng), n01(rng), n01(rng), n01(rng)).normalized();
+      const auto f = r.render(p, k + 1);
+      cv::Mat m(1024, 1024, CV_32F);
+      for (int y = 0; y < 1024; ++y)
+        for (int x = 0; x < 1024; ++x) m.at<float>(y, x) = f.image.at(x, y);
+      images.push_back(m);
+    }
+  }
+};
+const Frames& frames() {
+  static const Frames f;
+  return f;
+}
+
+void BM_ExtractGauss(benchmark::State& state) {
+  StarExtractor extractor{ExtractOptions{}};
+  std::size_t k = 0, stars = 0;
+  for (auto _ : state) {
+    const auto r = extractor.extract(frames().images[k++ % frames().images.size()]);
+    stars += r.stars.size();
+  }
+  state.counters["stars_per_frame"] = static_cast<double>(stars) / static_cast<double>(k);
+}
+BENCHMARK(BM_ExtractGauss)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_Background(benchmark::State& state) {
+  std::size_t k = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(estimate_background(frames().images[k++ % frames().images.size()]));
+}
+BENCHMARK(BM_Background)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_Detect(benchmark::State& state) {
+  const BackgroundMap bg = estimate_background(frames().images[0]);
+  DetectionWorkspace ws;
+  cv::Mat clean;
+  render_background(bg, 1024, 1024, ws);
+  clean_sharp_pixels(frames().images[0], bg, DetectionOptions{}, clean, nullptr, &ws);
+  for (auto _ : state) benchmark::DoNotOptimize(detect_sources(clean, bg, DetectionOptions{}, nullptr, &ws));
+}
+
+void BM_CleanSharpPixels(benchmark::State& state) {
+  const BackgroundMap bg = estimate_background(frames().images[0]);
+  cv::Mat clean;
+  DetectionWorkspace ws;
+  for (auto _ : state) {
+    render_background(bg, 1024, 1024, ws);
+    clean_sharp_pixels(frames().images[0], bg, DetectionOptions{}, clean, nullptr, &ws);
+  }
+}
+BENCHMARK(BM_CleanSharpPixels)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Detect)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_FitPerStar(benchmark::State& state, const char* name) {
+  const cv::Mat& img = frames().images[0];
+  const BackgroundMap bg = estimate_background(img);
+  const auto cands = detect_sources(img, bg, DetectionOptions{});
+  const auto c = make_centroider(name, CentroidOptions{});
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const Candidate& cd = cands[k++ % cands.size()];
+    benchmark::DoNotOptimize(c->measure(img, bg, cd.x, cd.y));
+  }
+}
+BENCHMARK_CAPTURE(BM_FitPerStar, gauss, "gauss")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_FitPerStar, iwc, "iwc")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_FitPerStar, cog5, "cog5")->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+}  // namespace starfix::starid
+
+BENCHMARK_MAIN();
