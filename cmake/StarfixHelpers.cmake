@@ -43,8 +43,15 @@ endfunction()
 
 # starfix_add_cli_test(<name> RC <code> REGEX <regex> ARGS ...): runs `starfix ARGS` and checks the exit code and
 # that the output matches the regex (usage errors exit 2, runtime errors 1, both with a message naming the fault).
+# SETUP / REQUIRES name ctest fixtures (a test that renders frames for another to read).
 function(starfix_add_cli_test name)
-  cmake_parse_arguments(ARG "" "RC;REGEX" "ARGS" ${ARGN})
+  cmake_parse_arguments(ARG "" "RC;REGEX;SETUP;REQUIRES" "ARGS" ${ARGN})
   add_test(NAME cli.${name}
     COMMAND ${PROJECT_SOURCE_DIR}/tests/apps/expect_cli.sh ${ARG_RC} ${ARG_REGEX} -- $<TARGET_FILE:starfix> ${ARG_ARGS})
+  if(ARG_SETUP)
+    set_tests_properties(cli.${name} PROPERTIES FIXTURES_SETUP ${ARG_SETUP})
+  endif()
+  if(ARG_REQUIRES)
+    set_tests_properties(cli.${name} PROPERTIES FIXTURES_REQUIRED ${ARG_REQUIRES})
+  endif()
 endfunction()

@@ -13,6 +13,8 @@ int run_cli(int argc, char** argv) {
   add_config_command(app, commands);
   add_catalog_commands(app, commands);
   add_render_command(app, commands);
+  add_detect_command(app, commands);
+  add_tune_command(app, commands);
   add_demo_command(app, commands);
 
   try {

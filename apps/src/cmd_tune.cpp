@@ -1,0 +1,102 @@
+#include <cstdlib>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "starfix/apps/centroid_tune.hpp"
+#include "starfix/apps/commands.hpp"
+#include "starfix/apps/config.hpp"
+#include "starfix/apps/io_util.hpp"
+#include "starfix/starid/centroid.hpp"
+
+#ifndef STARFIX_SCRIPTS_DIR
+#error "STARFIX_SCRIPTS_DIR must be defined by the build"
+#endif
+
+namespace starfix::apps {
+
+namespace {
+
+struct TuneCliOptions {
+  std::vector<std::string> sweeps, sets;
+  std::string algorithms = "cog5,iwc,gauss", out, sensor, rasterizer = "osmesa";
+  int stars = 2000;
+  std::uint64_t seed = 1;
+  bool fixed_patterns = false, no_plots = false;
+};
+
+int run_tune(const TuneCliOptions& o) {
+  TuneSettings st;
+  st.sensor = load_sensor_config(o.sensor, o.sets);
+  st.stars = o.stars;
+  st.seed = o.seed;
+  st.fixed_patterns = o.fixed_patterns;
+  st.rasterizer = o.rasterizer;
+  st.algorithms.clear();
+  std::stringstream ss(o.algorithms);
+  for (std::string a; std::getline(ss, a, ',');) {
+    starid::make_centroider(a, starid::CentroidOptions{});  // validates the name
+    st.algorithms.push_back(a);
+  }
+  std::vector<Sweep> sweeps;
+  for (const auto& s : o.sweeps) sweeps.push_back(parse_sweep(s));
+  if (sweeps.empty()) sweeps = {parse_sweep("snr=10,20,50,100,200")};
+  const std::vector<TunePoint> points = sweep_points(sweeps);
+
+  std::ostringstream tune, scurve;
+  tune << "algorithm,psf_sigma_px,snr,flux_e,background_e,read_noise_e,window_px,threshold_sigma,n_stars,failures,"
+          "rms_error_px,crlb_px,ratio,bias_px,saturated_fraction\n";
+  scurve << "algorithm,psf_sigma_px,snr,phase_px,bias_px,n\n";
+  Progress progress("centroid-tune", points.size());
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    for (const TuneRow& r : run_tune_point(st, points[k], k)) {
+      tune << r.algorithm << "," << std::setprecision(6) << r.psf_sigma_px << "," << r.snr << "," << r.flux_e << ","
+           << r.background_e << "," << r.read_noise_e << "," << r.window_px << "," << r.threshold_sigma << ","
+           << r.n_stars << "," << r.failures << "," << r.rms_error_px << "," << r.crlb_px << "," << r.ratio << ","
+           << r.bias_px << "," << r.saturated_fraction << "\n";
+      const int bins = static_cast<int>(r.scurve_n.size());
+      for (int b = 0; b < bins; ++b) {
+        scurve << r.algorithm << "," << r.psf_sigma_px << "," << r.snr << "," << (b + 0.5) / bins - 0.5 << ","
+               << r.scurve_bias_px[static_cast<std::size_t>(b)] << "," << r.scurve_n[static_cast<std::size_t>(b)] << "\n";
+      }
+    }
+    progress.step(k + 1);
+  }
+  namespace fs = std::filesystem;
+  fs::create_directories(o.out);
+  write_text_atomic((fs::path(o.out) / "tune.csv").string(), tune.str());
+  write_text_atomic((fs::path(o.out) / "scurve.csv").string(), scurve.str());
+  std::string plots = "plots skipped";
+  if (!o.no_plots) {
+    // Debian's matplotlib lives with /usr/bin/python3 (another python3 may come first on PATH).
+    const std::string cmd = "/usr/bin/python3 " + std::string(STARFIX_SCRIPTS_DIR) + "/plot_tune.py '" + o.out + "'";
+    plots = std::system(cmd.c_str()) == 0 ? "plots tune.png, scurve.png" : "plotting failed (needs python3-matplotlib)";
+  }
+  progress.finish(std::to_string(points.size()) + " points x " + std::to_string(st.algorithms.size()) +
+                  " algorithms -> " + o.out + "/tune.csv, scurve.csv; " + plots);
+  return 0;
+}
+
+}  // namespace
+
+void add_tune_command(CLI::App& parent, CommandList& out) {
+  CLI::App* cmd = parent.add_subcommand(
+      "centroid-tune", "Measure centroiders against truth and the Cramer-Rao bound over parameter sweeps");
+  auto o = std::make_shared<TuneCliOptions>();
+  cmd->add_option("--sweep", o->sweeps,
+                  "name=a:b:step or name=v1,v2 with name in psf_sigma, snr, mag, background, read_noise, window, "
+                  "threshold (repeatable; default snr=10,20,50,100,200)");
+  cmd->add_option("--algorithms", o->algorithms, "Comma-separated centroiders")->capture_default_str();
+  cmd->add_option("--stars", o->stars, "Stars per sweep point")->check(CLI::Range(10, 10000000))->capture_default_str();
+  cmd->add_option("--seed", o->seed, "Seed")->capture_default_str();
+  cmd->add_option("--out", o->out, "Output folder")->required();
+  cmd->add_option("--sensor", o->sensor, "Sensor YAML");
+  cmd->add_option("--set", o->sets, "Override a sensor key");
+  cmd->add_flag("--fixed-patterns", o->fixed_patterns, "Keep PRNU, DSNU and hot pixels (default: calibrated sensor)");
+  cmd->add_option("--rasterizer", o->rasterizer, "Star drawing backend")->check(CLI::IsMember({"osmesa", "cpu"}))->capture_default_str();
+  cmd->add_flag("--no-plots", o->no_plots, "Write the CSV files only");
+  out.push_back({cmd, [o] { return run_tune(*o); }});
+}
+
+}  // namespace starfix::apps
