@@ -15,7 +15,8 @@ namespace starfix::apps {
 
 namespace {
 
-const std::vector<std::string> kSweepNames{"psf_sigma", "snr", "mag", "background", "read_noise", "window", "threshold"};
+const std::vector<std::string> kSweepNames{"psf_sigma",  "snr",    "mag",      "background",
+                                           "read_noise", "window", "threshold"};
 
 double param(const TunePoint& p, const std::string& name, double fallback) {
   const auto it = p.params.find(name);
@@ -26,7 +27,8 @@ double param(const TunePoint& p, const std::string& name, double fallback) {
 
 Sweep parse_sweep(const std::string& text) {
   const auto eq = text.find('=');
-  if (eq == std::string::npos) throw std::invalid_argument("--sweep '" + text + "': expected name=a:b:step or name=v1,v2");
+  if (eq == std::string::npos)
+    throw std::invalid_argument("--sweep '" + text + "': expected name=a:b:step or name=v1,v2");
   Sweep s;
   s.name = text.substr(0, eq);
   bool known = false;
@@ -35,7 +37,8 @@ Sweep parse_sweep(const std::string& text) {
     known = known || n == s.name;
     names += (names.empty() ? "" : ", ") + n;
   }
-  if (!known) throw std::invalid_argument("--sweep '" + text + "': unknown parameter '" + s.name + "' (known: " + names + ")");
+  if (!known)
+    throw std::invalid_argument("--sweep '" + text + "': unknown parameter '" + s.name + "' (known: " + names + ")");
   const std::string spec = text.substr(eq + 1);
   auto number = [&](const std::string& t) {
     std::size_t used = 0;
@@ -45,7 +48,8 @@ Sweep parse_sweep(const std::string& text) {
     } catch (const std::exception&) {
       used = 0;
     }
-    if (used != t.size() || !std::isfinite(v)) throw std::invalid_argument("--sweep '" + text + "': '" + t + "' is not a number");
+    if (used != t.size() || !std::isfinite(v))
+      throw std::invalid_argument("--sweep '" + text + "': '" + t + "' is not a number");
     return v;
   };
   if (spec.find(':') != std::string::npos) {
@@ -96,9 +100,12 @@ std::vector<TuneRow> run_tune_point(const TuneSettings& st, const TunePoint& p, 
   crlb.psf_sigma_px = sigma;
   crlb.background_e = background_e;
   const double dsnu2 = st.fixed_patterns ? sensor.detector.dsnu_e * sensor.detector.dsnu_e : 0.0;
-  crlb.read_noise_e = std::sqrt(sensor.detector.read_noise_e * sensor.detector.read_noise_e + 1.0 / (12.0 * K * K) + dsnu2);
-  if (p.params.count("mag")) crlb.flux_e = render::electrons_from_vmag(sensor, p.params.at("mag"));
-  else crlb.flux_e = starid::flux_for_snr(param(p, "snr", 50.0), crlb);
+  crlb.read_noise_e =
+      std::sqrt(sensor.detector.read_noise_e * sensor.detector.read_noise_e + 1.0 / (12.0 * K * K) + dsnu2);
+  if (p.params.count("mag"))
+    crlb.flux_e = render::electrons_from_vmag(sensor, p.params.at("mag"));
+  else
+    crlb.flux_e = starid::flux_for_snr(param(p, "snr", 50.0), crlb);
   const double snr = starid::star_snr(crlb);
   const double bound = starid::crlb_x_phase_averaged(crlb);
 
@@ -109,7 +116,8 @@ std::vector<TuneRow> run_tune_point(const TuneSettings& st, const TunePoint& p, 
   const int per_image = per_row * per_col;
   const int images = (st.stars + per_image - 1) / per_image;
 
-  const auto raster = st.rasterizer == "cpu" ? render::make_cpu_rasterizer(w, h, sigma) : render::make_osmesa_rasterizer(w, h, sigma);
+  const auto raster =
+      st.rasterizer == "cpu" ? render::make_cpu_rasterizer(w, h, sigma) : render::make_osmesa_rasterizer(w, h, sigma);
   const render::SensorNoise noise(sensor);
   render::NoiseOptions no;
   no.fixed_patterns = st.fixed_patterns;
@@ -120,6 +128,7 @@ std::vector<TuneRow> run_tune_point(const TuneSettings& st, const TunePoint& p, 
   for (std::size_t a = 0; a < st.algorithms.size(); ++a) {
     starid::CentroidOptions co = extract_options_for(sensor).centroid;
     co.window_px = static_cast<int>(param(p, "window", 0));
+    co.prnu = st.fixed_patterns ? sensor.detector.prnu : 0.0;  // the weights model the noise that is in the image
     co.threshold_sigma = param(p, "threshold", co.threshold_sigma);
     algos.push_back(starid::make_centroider(st.algorithms[a], co));
     TuneRow& r = rows[a];

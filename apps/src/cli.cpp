@@ -15,6 +15,7 @@ int run_cli(int argc, char** argv) {
   add_render_command(app, commands);
   add_detect_command(app, commands);
   add_tune_command(app, commands);
+  add_process_commands(app, commands);
   add_demo_command(app, commands);
 
   try {

@@ -58,7 +58,8 @@ int run_tune(const TuneCliOptions& o) {
       const int bins = static_cast<int>(r.scurve_n.size());
       for (int b = 0; b < bins; ++b) {
         scurve << r.algorithm << "," << r.psf_sigma_px << "," << r.snr << "," << (b + 0.5) / bins - 0.5 << ","
-               << r.scurve_bias_px[static_cast<std::size_t>(b)] << "," << r.scurve_n[static_cast<std::size_t>(b)] << "\n";
+               << r.scurve_bias_px[static_cast<std::size_t>(b)] << "," << r.scurve_n[static_cast<std::size_t>(b)]
+               << "\n";
       }
     }
     progress.step(k + 1);
@@ -94,7 +95,9 @@ void add_tune_command(CLI::App& parent, CommandList& out) {
   cmd->add_option("--sensor", o->sensor, "Sensor YAML");
   cmd->add_option("--set", o->sets, "Override a sensor key");
   cmd->add_flag("--fixed-patterns", o->fixed_patterns, "Keep PRNU, DSNU and hot pixels (default: calibrated sensor)");
-  cmd->add_option("--rasterizer", o->rasterizer, "Star drawing backend")->check(CLI::IsMember({"osmesa", "cpu"}))->capture_default_str();
+  cmd->add_option("--rasterizer", o->rasterizer, "Star drawing backend")
+      ->check(CLI::IsMember({"osmesa", "cpu"}))
+      ->capture_default_str();
   cmd->add_flag("--no-plots", o->no_plots, "Write the CSV files only");
   out.push_back({cmd, [o] { return run_tune(*o); }});
 }

@@ -19,10 +19,13 @@ std::vector<std::string> expand_image_list(const std::vector<std::string>& input
     std::vector<std::string> fits, other;
     for (const auto& e : fs::directory_iterator(in)) {
       std::string ext = e.path().extension().string();
-      std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+      std::transform(ext.begin(), ext.end(), ext.begin(),
+                     [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
       if (!e.is_regular_file()) continue;
-      if (ext == ".fits" || ext == ".fit") fits.push_back(e.path().string());
-      else if (ext == ".png" || ext == ".tif" || ext == ".tiff") other.push_back(e.path().string());
+      if (ext == ".fits" || ext == ".fit")
+        fits.push_back(e.path().string());
+      else if (ext == ".png" || ext == ".tif" || ext == ".tiff")
+        other.push_back(e.path().string());
     }
     std::vector<std::string>& found = fits.empty() ? other : fits;
     std::sort(found.begin(), found.end());

@@ -47,6 +47,7 @@ SkyIndex::SkyIndex(const Catalog& catalog, double band_deg) {
     const CatalogStar& s = catalog.stars[k];
     motions_.push_back(star_motion(s));
     ids_.push_back(s.id);
+    vmags_.push_back(static_cast<float>(s.vmag));
     max_pm_rad_yr_ = std::max(max_pm_rad_yr_, motions_.back().pm_rad_yr.norm());
     max_parallax_rad_ = std::max(max_parallax_rad_, std::abs(motions_.back().parallax_rad));
     min_epoch_ = k == 0 ? s.epoch_jyear : std::min(min_epoch_, s.epoch_jyear);

@@ -43,13 +43,15 @@ Window window_at(const cv::Mat& img, const BackgroundMap& bg, int cx, int cy, in
   return w;
 }
 
-// The floor keeps weights finite on noise-free images (rms 0 away from stars).
-double pixel_var(const Window& w, double star_dn, double gain) {
-  return std::max(w.rms * w.rms + gain * std::max(0.0, star_dn), 1e-6);
+// Variance of a pixel holding star_dn above the background: background noise, the star's shot noise and its
+// PRNU (a fixed pattern, but random from star to star). The floor keeps weights finite on noise-free images.
+double pixel_var(const Window& w, double star_dn, double gain, double prnu = 0.0) {
+  const double s = std::max(0.0, star_dn);
+  return std::max(w.rms * w.rms + gain * s + prnu * prnu * s * s, 1e-6);
 }
 
 // Centre of gravity over a window, optionally with a threshold subtracted and pixels below it ignored.
-CentroidResult cog(const cv::Mat& img, const Window& w, double threshold, double gain) {
+CentroidResult cog(const cv::Mat& img, const Window& w, double threshold, double gain, double prnu) {
   CentroidResult r;
   double s = 0, sx = 0, sy = 0;
   for (int y = w.y0; y <= w.y1; ++y)
@@ -69,7 +71,7 @@ CentroidResult cog(const cv::Mat& img, const Window& w, double threshold, double
     for (int x = w.x0; x <= w.x1; ++x) {
       const double star = img.at<float>(y, x) - w.b;
       if (threshold > 0.0 && star - threshold <= 0.0) continue;
-      const double var = pixel_var(w, star, gain);
+      const double var = pixel_var(w, star, gain, prnu);
       vxx += (x - r.x) * (x - r.x) * var;
       vyy += (y - r.y) * (y - r.y) * var;
       vxy += (x - r.x) * (y - r.y) * var;
@@ -96,7 +98,7 @@ class CogCentroider final : public Centroider {
   CentroidResult measure(const cv::Mat& img, const BackgroundMap& bg, int x0, int y0) const override {
     const auto [cx, cy] = brightest_near(img, x0, y0);
     const Window w = window_at(img, bg, cx, cy, size_);
-    return cog(img, w, thresholded_ ? o_.threshold_sigma * w.rms : 0.0, o_.gain_dn_per_e);
+    return cog(img, w, thresholded_ ? o_.threshold_sigma * w.rms : 0.0, o_.gain_dn_per_e, o_.prnu);
   }
   std::string name() const override { return name_; }
 
@@ -116,7 +118,7 @@ class IwcCentroider final : public Centroider {
   CentroidResult measure(const cv::Mat& img, const BackgroundMap& bg, int x0, int y0) const override {
     const auto [cx, cy] = brightest_near(img, x0, y0);
     const Window w = window_at(img, bg, cx, cy, size_);
-    CentroidResult r = cog(img, window_at(img, bg, cx, cy, 3), 0.0, o_.gain_dn_per_e);
+    CentroidResult r = cog(img, window_at(img, bg, cx, cy, 3), 0.0, o_.gain_dn_per_e, o_.prnu);
     if (!r.ok) return r;
     const double inv2s2 = 1.0 / (2.0 * o_.psf_sigma_px * o_.psf_sigma_px);
     double swi = 0;
@@ -145,7 +147,7 @@ class IwcCentroider final : public Centroider {
       for (int x = w.x0; x <= w.x1; ++x) {
         const double v = img.at<float>(y, x) - w.b;
         const double wt = std::exp(-((x - r.x) * (x - r.x) + (y - r.y) * (y - r.y)) * inv2s2);
-        const double var = pixel_var(w, v, o_.gain_dn_per_e);
+        const double var = pixel_var(w, v, o_.gain_dn_per_e, o_.prnu);
         vxx += wt * wt * var * (x - r.x) * (x - r.x);
         vyy += wt * wt * var * (y - r.y) * (y - r.y);
         vxy += wt * wt * var * (x - r.x) * (y - r.y);
@@ -203,7 +205,7 @@ class GaussFitCentroider final : public Centroider {
   CentroidResult measure(const cv::Mat& img, const BackgroundMap& bg, int x0, int y0) const override {
     const auto [cx, cy] = brightest_near(img, x0, y0);
     const Window w = window_at(img, bg, cx, cy, size_);
-    const CentroidResult start = cog(img, window_at(img, bg, cx, cy, 3), 0.0, o_.gain_dn_per_e);
+    const CentroidResult start = cog(img, window_at(img, bg, cx, cy, 3), 0.0, o_.gain_dn_per_e, o_.prnu);
     if (!start.ok) return CentroidResult{};
     double f0 = 0.0;
     for (int y = w.y0; y <= w.y1; ++y)
@@ -232,8 +234,10 @@ class GaussFitCentroider final : public Centroider {
       for (int j = 0; j < ny; ++j) {
         const float* row = img.ptr<float>(w.y0 + j) + w.x0;
         for (int i = 0; i < nx; ++i) {
+          if (row[i] >= o_.saturation_dn) continue;  // a clipped pixel carries no position information we can model
           const double star = q(2) * ex[i] * ey[j];
-          const double weight = 1.0 / std::max(rms2 + o_.gain_dn_per_e * std::max(0.0, star), 1e-6);
+          const double sp = std::max(0.0, star);
+          const double weight = 1.0 / std::max(rms2 + o_.gain_dn_per_e * sp + o_.prnu * o_.prnu * sp * sp, 1e-6);
           const double r = row[i] - (star + q(3));
           J(0) = q(2) * dex[i] * ey[j];
           J(1) = q(2) * ex[i] * dey[j];
@@ -249,6 +253,9 @@ class GaussFitCentroider final : public Centroider {
       return chi2;
     };
 
+    int unsaturated = 0;
+    for (int y = w.y0; y <= w.y1; ++y)
+      for (int x = w.x0; x <= w.x1; ++x) unsaturated += img.at<float>(y, x) < o_.saturation_dn;
     CentroidResult res;
     Mat JtWJ, A2;
     Vec JtWr, g2;
@@ -278,6 +285,7 @@ class GaussFitCentroider final : public Centroider {
       }
     }
     if (!(p(2) > 0.0) || std::abs(p(0) - cx) > size_ / 2.0 || std::abs(p(1) - cy) > size_ / 2.0) return res;
+    if (unsaturated < NP + 4) return res;  // too few pixels left to fit
     const Mat cov = JtWJ.inverse();
     res.ok = cov.allFinite();
     res.x = p(0);

@@ -37,6 +37,8 @@ ExtractResult StarExtractor::extract(const cv::Mat& img) {
       }
       // A fit that wandered off the image (sources cut by the edge) has no meaningful position.
       if (m.x < -0.5 || m.y < -0.5 || m.x > img.cols - 0.5 || m.y > img.rows - 0.5) continue;
+      // A saturated star fitted on its wings, or one measured by the fallback, is worth at most 0.1 px.
+      if (flags & (kStarSaturated | kStarFitFailed)) m.cov = m.cov.cwiseMax(Eigen::Matrix2d::Identity() * 0.01);
       measured[static_cast<std::size_t>(k)] = MeasuredStar{m.x, m.y, m.flux_dn, m.cov, m.snr, flags};
     }
   });

@@ -43,7 +43,8 @@ TEST(CentroidTune, GaussAtTheBoundAndCog3ShowsItsSCurveFloor) {
     const double x0 = (b + 0.5) / bias.size() - 0.5;
     double num = 0.0, den = 0.0;
     for (int i = -1; i <= 1; ++i) {
-      const double e = 0.5 * (std::erfc((i - x0 - 0.5) / (std::sqrt(2.0) * 0.8)) - std::erfc((i - x0 + 0.5) / (std::sqrt(2.0) * 0.8)));
+      const double e = 0.5 * (std::erfc((i - x0 - 0.5) / (std::sqrt(2.0) * 0.8)) -
+                              std::erfc((i - x0 + 0.5) / (std::sqrt(2.0) * 0.8)));
       num += i * e;
       den += e;
     }

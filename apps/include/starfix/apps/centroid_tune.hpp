@@ -27,7 +27,7 @@ std::vector<TunePoint> sweep_points(const std::vector<Sweep>& sweeps);
 struct TuneSettings {
   SensorConfig sensor;
   std::vector<std::string> algorithms{"cog5", "iwc", "gauss"};
-  int stars = 2000;             // per point
+  int stars = 2000;  // per point
   std::uint64_t seed = 1;
   bool fixed_patterns = false;  // false: a calibrated sensor (no PRNU, DSNU, hot pixels)
   std::string rasterizer = "osmesa";

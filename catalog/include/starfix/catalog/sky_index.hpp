@@ -39,6 +39,7 @@ class SkyIndex {
 
   std::size_t size() const { return entries_.size(); }
   const StarMotion& motion(std::int32_t index) const { return motions_[index]; }
+  double vmag(std::int32_t index) const { return vmags_[index]; }
 
  private:
   struct Entry {
@@ -61,6 +62,7 @@ class SkyIndex {
   std::vector<Band> bands_;
   std::vector<StarMotion> motions_;  // by catalogue row
   std::vector<std::int64_t> ids_;    // by catalogue row
+  std::vector<float> vmags_;         // by catalogue row
   double band_rad_ = 0.0;
   double max_pm_rad_yr_ = 0.0;
   double max_parallax_rad_ = 0.0;

@@ -17,7 +17,9 @@ struct CentroidOptions {
   int window_px = 0;             // window size (odd); 0 = the algorithm's default
   double threshold_sigma = 3.0;  // thresholded CoG: pixels above background + k rms
   double gain_dn_per_e = 0.30;   // for the shot noise of the star itself in the weights and covariances
+  double prnu = 0.0;             // pixel response non-uniformity (rms fraction): noise (prnu * star)^2 per pixel
   int max_iterations = 30;
+  double saturation_dn = 1e30;  // pixels at or above are left out of fits (their value is not the model's)
 };
 
 struct CentroidResult {

@@ -1,0 +1,85 @@
+#pragma once
+// Star identification and attitude: lost-in-space by 4-star pattern hashing with a false-match probability test
+// against every catalogue star predicted in the field, and tracking from a prior attitude. Both end in the same
+// verification and refinement, so a solution always carries its matches, residuals and covariance.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "starfix/catalog/apparent.hpp"
+#include "starfix/catalog/sky_index.hpp"
+#include "starfix/core/camera.hpp"
+#include "starfix/starid/attitude.hpp"
+#include "starfix/starid/extract.hpp"
+#include "starfix/starid/pattern_db.hpp"
+
+namespace starfix::starid {
+
+struct IdentifyOptions {
+  int pattern_stars = 16;          // brightest detections that form patterns (false stars crowd the brightest)
+  double ratio_tolerance = 0.006;  // on the edge ratios
+  double edge_tolerance_px = 4.0;  // on the largest edge
+  double match_radius_px = 5.0;    // verification after the 4-star attitude
+  double final_gate_sigma = 5.0;   // after refinement: matches within this many sigma (at least min_gate_px)
+  double min_gate_px = 1.5;
+  double verify_mag_max = 7.0;      // catalogue stars predicted in the field
+  int verify_stars = 40;            // brightest detections used in verification
+  double false_probability = 1e-9;  // accept when random matches this good are less likely than this
+  int min_matches = 6;
+  int max_candidates = 2000;  // patterns verified before giving up (bounds the worst-case time)
+  double track_sigma_floor_rad = 1e-5;
+  // Catalogue stars with a neighbour closer than this (px) and less than companion_delta_mag fainter are not
+  // used: an unresolved or partly resolved pair biases the centroid far beyond its covariance.
+  double companion_radius_px = 5.0;
+  double companion_delta_mag = 3.0;
+};
+
+enum class SolveStatus { kOk, kTooFewStars, kNoMatch };
+const char* to_string(SolveStatus s);
+
+struct Solution {
+  SolveStatus status = SolveStatus::kNoMatch;
+  std::string mode;  // "lis" or "track"
+  Mat3 C_s_i = Mat3::Identity();
+  Quat q_i_s = Quat::Identity();
+  Eigen::Matrix3d P = Eigen::Matrix3d::Identity();  // rad^2, sensor frame (x, y cross-boresight; z roll)
+  std::vector<StarMatch> matches;
+  std::vector<int> detection_index;  // per match: index into the detections
+  std::vector<Eigen::Vector2d> residuals_px;
+  double false_probability = 1.0;
+  int candidates_tried = 0;
+};
+
+class StarIdentifier {
+ public:
+  StarIdentifier(const catalog::SkyIndex& index, const PatternDatabase& db, const CameraModel& camera,
+                 IdentifyOptions o = {});
+
+  // stars: brightest first (as extract_stars returns them).
+  Solution lost_in_space(const std::vector<MeasuredStar>& stars, const catalog::ApparentPlace& ap) const;
+  Solution track(const std::vector<MeasuredStar>& stars, const catalog::ApparentPlace& ap, const Quat& q_i_s_prior,
+                 double sigma_prior_rad) const;
+  const IdentifyOptions& options() const { return o_; }
+
+ private:
+  struct Verified {
+    int matched = 0;
+    double false_probability = 1.0;
+    std::vector<StarMatch> matches;
+    std::vector<int> detection_index;
+  };
+  // Matches detections to the catalogue stars predicted for C_s_i within radius_px (or the per-star gate).
+  Verified verify(const std::vector<MeasuredStar>& stars, const catalog::ApparentPlace& ap, const Mat3& C_s_i,
+                  double radius_px, bool sigma_gate, int n_prior) const;
+  // Refine, re-match with the tight gate, refine again.
+  Solution finish(const std::vector<MeasuredStar>& stars, const catalog::ApparentPlace& ap, Verified v,
+                  const std::string& mode, int tried) const;
+
+  const catalog::SkyIndex& index_;
+  const PatternDatabase& db_;
+  CameraModel camera_;
+  IdentifyOptions o_;
+  std::vector<std::uint8_t> has_companion_;  // by catalogue row
+};
+
+}  // namespace starfix::starid

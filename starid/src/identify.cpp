@@ -1,0 +1,233 @@
+#include "starfix/starid/identify.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace starfix::starid {
+
+namespace {
+
+// log P(X >= k) for X ~ Binomial(n, p).
+double log_binomial_tail(int n, int k, double p) {
+  if (k <= 0) return 0.0;
+  if (k > n || p <= 0.0) return -INFINITY;
+  if (p >= 1.0) return 0.0;
+  double log_sum = -INFINITY;
+  for (int j = k; j <= n; ++j) {
+    const double lt = std::lgamma(n + 1.0) - std::lgamma(j + 1.0) - std::lgamma(n - j + 1.0) + j * std::log(p) +
+                      (n - j) * std::log1p(-p);
+    log_sum = std::max(log_sum, lt) + std::log1p(std::exp(-std::abs(log_sum - lt)));
+  }
+  return log_sum;
+}
+
+Vec3 direction_of(const CameraModel& cam, const MeasuredStar& s) {
+  return cam.unproject({s.x, s.y});
+}
+
+}  // namespace
+
+const char* to_string(SolveStatus s) {
+  switch (s) {
+    case SolveStatus::kOk:
+      return "ok";
+    case SolveStatus::kTooFewStars:
+      return "too_few_stars";
+    case SolveStatus::kNoMatch:
+      return "no_match";
+  }
+  return "unknown";
+}
+
+StarIdentifier::StarIdentifier(const catalog::SkyIndex& index, const PatternDatabase& db, const CameraModel& camera,
+                               IdentifyOptions o)
+    : index_(index), db_(db), camera_(camera), o_(o), has_companion_(index.size(), 0) {
+  const double radius = o_.companion_radius_px / camera_.focal_px();
+  for (std::size_t k = 0; k < index_.size(); ++k) {
+    const auto row = static_cast<std::int32_t>(k);
+    const double v = index_.vmag(row);
+    if (v > o_.verify_mag_max) continue;
+    for (const auto& f : index_.cone(index_.motion(row).p0, radius, v + o_.companion_delta_mag)) {
+      if (f.index != row) {
+        has_companion_[k] = 1;
+        break;
+      }
+    }
+  }
+}
+
+StarIdentifier::Verified StarIdentifier::verify(const std::vector<MeasuredStar>& stars,
+                                                const catalog::ApparentPlace& ap, const Mat3& C_s_i, double radius_px,
+                                                bool sigma_gate, int n_prior) const {
+  Verified v;
+  catalog::FieldOfView fov{quat_from_dcm(C_s_i.transpose()), camera_.fov_x_rad(), camera_.fov_y_rad(), 0.0};
+  const auto predicted = index_.field(fov, o_.verify_mag_max, ap);
+  struct Predicted {
+    Pixel p;
+    Vec3 r_i;
+    std::int64_t id;
+  };
+  std::vector<Predicted> pred;
+  pred.reserve(predicted.size());
+  for (const auto& f : predicted) {
+    if (has_companion_[static_cast<std::size_t>(f.index)]) continue;
+    const auto p = camera_.project(C_s_i * f.u_i);
+    if (p && camera_.inside(*p)) pred.push_back({*p, f.u_i, f.id});
+  }
+  const int n_det = std::min<int>(static_cast<int>(stars.size()), o_.verify_stars);
+  std::vector<int> taken(pred.size(), -1);
+  std::vector<double> taken_d2(pred.size(), INFINITY);
+  for (int d = 0; d < n_det; ++d) {
+    const double gate =
+        sigma_gate ? std::max(o_.min_gate_px, o_.final_gate_sigma * std::sqrt(stars[d].cov.trace())) : radius_px;
+    int best = -1;
+    double best_d2 = gate * gate;
+    for (std::size_t k = 0; k < pred.size(); ++k) {
+      const double dx = stars[d].x - pred[k].p.x, dy = stars[d].y - pred[k].p.y;
+      const double d2 = dx * dx + dy * dy;
+      if (d2 < best_d2) best_d2 = d2, best = static_cast<int>(k);
+    }
+    if (best < 0) continue;
+    if (taken[best] >= 0 && taken_d2[best] <= best_d2) continue;  // a closer detection has it
+    taken[best] = d;
+    taken_d2[best] = best_d2;
+  }
+  for (std::size_t k = 0; k < pred.size(); ++k) {
+    if (taken[k] < 0) continue;
+    const MeasuredStar& s = stars[taken[k]];
+    v.matches.push_back({{s.x, s.y}, s.cov, pred[k].r_i, pred[k].id});
+    v.detection_index.push_back(taken[k]);
+  }
+  v.matched = static_cast<int>(v.matches.size());
+  // Chance that a detection falls within the radius of some predicted star at random.
+  const double p_single = std::min(
+      1.0, static_cast<double>(pred.size()) * M_PI * radius_px * radius_px / (camera_.width() * camera_.height()));
+  v.false_probability = std::exp(log_binomial_tail(n_det - n_prior, v.matched - n_prior, p_single));
+  return v;
+}
+
+Solution StarIdentifier::finish(const std::vector<MeasuredStar>& stars, const catalog::ApparentPlace& ap, Verified v,
+                                const std::string& mode, int tried) const {
+  Solution sol;
+  sol.mode = mode;
+  sol.candidates_tried = tried;
+  sol.false_probability = v.false_probability;
+  auto quest_of = [&](const std::vector<StarMatch>& m) {
+    std::vector<VectorPair> pairs;
+    for (const auto& s : m) {
+      const double var = 0.5 * s.cov_px.trace() / (camera_.focal_px() * camera_.focal_px());
+      pairs.push_back({camera_.unproject(s.p), s.r_i, 1.0 / var});
+    }
+    return quest(pairs);
+  };
+  // Robust refinement: drop the single worst star while any normalised residual exceeds chi^2(2 dof) at 1e-4,
+  // one at a time (one bright outlier, e.g. a false star on a real one, drags the whole fit and makes every
+  // star look bad at once).
+  constexpr double kGate = 18.42;
+  auto prune = [&](std::vector<StarMatch>& m, std::vector<int>& idx, AttitudeEstimate& e) {
+    for (;;) {
+      std::size_t worst = 0;
+      double worst_z2 = -1.0;
+      for (std::size_t k = 0; k < m.size(); ++k) {
+        const Eigen::Vector2d& r = e.residuals_px[k];
+        const double z2 = r.dot(m[k].cov_px.inverse() * r);
+        if (z2 > worst_z2) worst_z2 = z2, worst = k;
+      }
+      if (worst_z2 <= kGate || static_cast<int>(m.size()) <= o_.min_matches) return worst_z2 <= kGate;
+      m.erase(m.begin() + static_cast<std::ptrdiff_t>(worst));
+      idx.erase(idx.begin() + static_cast<std::ptrdiff_t>(worst));
+      e = refine_attitude(m, camera_, e.C_s_i);
+    }
+  };
+  AttitudeEstimate est = refine_attitude(v.matches, camera_, quest_of(v.matches));
+  prune(v.matches, v.detection_index, est);
+  bool clean = false;
+  for (int pass = 0; pass < 2; ++pass) {
+    // Re-match every detection with the tight gate around the refined prediction.
+    Verified tight = verify(stars, ap, est.C_s_i, 0.0, true, 0);
+    if (tight.matched < o_.min_matches) break;
+    est = refine_attitude(tight.matches, camera_, est.C_s_i);
+    clean = prune(tight.matches, tight.detection_index, est);
+    v.matches = std::move(tight.matches);
+    v.detection_index = std::move(tight.detection_index);
+  }
+  // The refined attitude must hold up under the tight gate with every residual inside it; a loose-gate match
+  // alone is never returned.
+  if (!clean || static_cast<int>(v.matches.size()) < o_.min_matches) {
+    sol.status = SolveStatus::kNoMatch;
+    return sol;
+  }
+  sol.status = static_cast<int>(v.matches.size()) >= 4 ? SolveStatus::kOk : SolveStatus::kNoMatch;
+  sol.C_s_i = est.C_s_i;
+  sol.q_i_s = quat_from_dcm(est.C_s_i.transpose());
+  sol.P = est.P;
+  sol.matches = v.matches;
+  sol.detection_index = v.detection_index;
+  sol.residuals_px = est.residuals_px;
+  return sol;
+}
+
+Solution StarIdentifier::lost_in_space(const std::vector<MeasuredStar>& stars, const catalog::ApparentPlace& ap) const {
+  Solution fail;
+  fail.mode = "lis";
+  const int n = std::min<int>(static_cast<int>(stars.size()), o_.pattern_stars);
+  if (n < 4) {
+    fail.status = SolveStatus::kTooFewStars;
+    return fail;
+  }
+  std::vector<Vec3> u(static_cast<std::size_t>(n));
+  for (int k = 0; k < n; ++k) u[k] = direction_of(camera_, stars[k]);
+  const double edge_tol = o_.edge_tolerance_px / camera_.focal_px();
+  const double max_edge = db_.options().max_edge_deg * M_PI / 180.0 + edge_tol;
+  int tried = 0;
+  // Combinations in order of their faintest member, so the brightest stars are tried first.
+  for (int l = 3; l < n; ++l)
+    for (int i = 0; i < l; ++i)
+      for (int j = i + 1; j < l; ++j)
+        for (int k = j + 1; k < l; ++k) {
+          const std::array<int, 4> det{i, j, k, l};
+          const PatternShape shape = pattern_shape({u[i], u[j], u[k], u[l]});
+          if (shape.largest_rad > max_edge) continue;
+          for (const std::int32_t pk : db_.lookup(shape, o_.ratio_tolerance, edge_tol)) {
+            if (++tried > o_.max_candidates) {
+              fail.candidates_tried = tried - 1;
+              return fail;
+            }
+            const auto& pat = db_.pattern(pk);
+            std::vector<VectorPair> pairs;
+            for (int m = 0; m < 4; ++m) {
+              pairs.push_back({u[det[shape.order[m]]], ap.apparent(index_.motion(pat.star[m])), 1.0});
+            }
+            const Mat3 C = svd_attitude(pairs);
+            // The 4 pattern stars must agree with this attitude before anything else is checked.
+            bool consistent = true;
+            for (const auto& pr : pairs) consistent = consistent && (C * pr.r_i - pr.b_s).norm() < 3.0 * edge_tol;
+            if (!consistent) continue;
+            Verified v = verify(stars, ap, C, o_.match_radius_px, false, 4);
+            if (v.matched >= o_.min_matches && v.false_probability < o_.false_probability) {
+              Solution s = finish(stars, ap, std::move(v), "lis", tried);
+              if (s.status == SolveStatus::kOk) return s;
+            }
+          }
+        }
+  fail.candidates_tried = tried;
+  return fail;
+}
+
+Solution StarIdentifier::track(const std::vector<MeasuredStar>& stars, const catalog::ApparentPlace& ap,
+                               const Quat& q_i_s_prior, double sigma_prior_rad) const {
+  Solution fail;
+  fail.mode = "track";
+  if (stars.size() < 4) {
+    fail.status = SolveStatus::kTooFewStars;
+    return fail;
+  }
+  const Mat3 C_prior = q_i_s_prior.normalized().toRotationMatrix().transpose();
+  const double radius =
+      o_.match_radius_px + 3.0 * std::max(sigma_prior_rad, o_.track_sigma_floor_rad) * camera_.focal_px();
+  Verified v = verify(stars, ap, C_prior, radius, false, 0);
+  if (v.matched < o_.min_matches || v.false_probability >= o_.false_probability) return fail;
+  return finish(stars, ap, std::move(v), "track", 1);
+}
+
+}  // namespace starfix::starid
