@@ -135,14 +135,14 @@ int run_score(const ScoreCliOptions& o) {
     if (f.size() < header.size())
       throw std::runtime_error(o.results + ":" + std::to_string(line_no) + ": too few columns");
     ++frames;
-    const std::string path = (std::filesystem::path(o.frames) / f[col["frame"]]).string();
-    const FrameFile truth = read_frame_fits(path, false);
-    if (!truth.header) throw std::runtime_error(path + ": no truth attitude in the header");
     if (f[col["status"]] != "ok") {
       ++unsolved;
       per_frame << f[col["frame"]] << ",unsolved,,,\n";
       continue;
     }
+    const std::string path = (std::filesystem::path(o.frames) / f[col["frame"]]).string();
+    const FrameFile truth = read_frame_fits(path, false, false);
+    if (!truth.header) throw std::runtime_error(path + ": no truth attitude in the header");
     const Quat q(std::stod(f[col["qw"]]), std::stod(f[col["qx"]]), std::stod(f[col["qy"]]), std::stod(f[col["qz"]]));
     const Mat3 C_est = q.normalized().toRotationMatrix().transpose();
     const Mat3 C_true = truth.header->q_i_s.normalized().toRotationMatrix().transpose();

@@ -155,7 +155,7 @@ void write_frame_fits(const std::string& path, const FrameHeader& h, const Camer
   std::filesystem::rename(tmp, path);
 }
 
-FrameFile read_frame_fits(const std::string& path, bool with_truth) {
+FrameFile read_frame_fits(const std::string& path, bool with_truth, bool with_pixels) {
   if (!std::filesystem::exists(path)) throw FrameFileError(path + ": no such file");
   Fits ff;
   int status = 0;
@@ -173,12 +173,14 @@ FrameFile read_frame_fits(const std::string& path, bool with_truth) {
   out.path = path;
   out.width = static_cast<int>(naxes[0]);
   out.height = static_cast<int>(naxes[1]);
-  out.dn.resize(static_cast<std::size_t>(out.width) * out.height);
   int anynul = 0;
-  unsigned short nulval = 0;
-  // cfitsio converts any BITPIX to unsigned 16-bit (clipping out-of-range values).
-  fits_read_img(ff.f, TUSHORT, 1, static_cast<LONGLONG>(out.dn.size()), &nulval, out.dn.data(), &anynul, &status);
-  check(status, path, "pixels (truncated or corrupt file?)");
+  if (with_pixels) {
+    out.dn.resize(static_cast<std::size_t>(out.width) * out.height);
+    unsigned short nulval = 0;
+    // cfitsio converts any BITPIX to unsigned 16-bit (clipping out-of-range values).
+    fits_read_img(ff.f, TUSHORT, 1, static_cast<LONGLONG>(out.dn.size()), &nulval, out.dn.data(), &anynul, &status);
+    check(status, path, "pixels (truncated or corrupt file?)");
+  }
 
   FrameHeader h;
   int s = 0;

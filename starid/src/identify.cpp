@@ -222,10 +222,21 @@ Solution StarIdentifier::track(const std::vector<MeasuredStar>& stars, const cat
     fail.status = SolveStatus::kTooFewStars;
     return fail;
   }
-  const Mat3 C_prior = q_i_s_prior.normalized().toRotationMatrix().transpose();
-  const double radius =
-      o_.match_radius_px + 3.0 * std::max(sigma_prior_rad, o_.track_sigma_floor_rad) * camera_.focal_px();
-  Verified v = verify(stars, ap, C_prior, radius, false, 0);
+  Mat3 C = q_i_s_prior.normalized().toRotationMatrix().transpose();
+  // Shrinking gates: match each detection to its nearest prediction within the prior's 3-sigma radius, solve,
+  // and repeat with a quarter of the radius until the verification radius is reached (the nearest neighbours are
+  // mostly right as long as the prior error is small against the spacing of the stars).
+  double radius = o_.match_radius_px + 3.0 * std::max(sigma_prior_rad, o_.track_sigma_floor_rad) * camera_.focal_px();
+  int stages = 0;
+  while (radius > o_.match_radius_px * 1.01 && stages++ < 6) {
+    const Verified coarse = verify(stars, ap, C, radius, false, 0);
+    if (coarse.matched < 4) return fail;
+    std::vector<VectorPair> pairs;
+    for (const auto& m : coarse.matches) pairs.push_back({camera_.unproject(m.p), m.r_i, 1.0});
+    C = quest(pairs);
+    radius = std::max(o_.match_radius_px, radius / 4.0);
+  }
+  Verified v = verify(stars, ap, C, o_.match_radius_px, false, 0);
   if (v.matched < o_.min_matches || v.false_probability >= o_.false_probability) return fail;
   return finish(stars, ap, std::move(v), "track", 1);
 }

@@ -2,6 +2,8 @@ starfix_add_test(apps_config_test config_test.cpp LINKS starfix::apps)
 
 # The command line: help everywhere, usage errors exit 2, runtime errors exit 1 naming what is at fault.
 starfix_add_cli_test(help RC 0 REGEX "catalog +Build, inspect" ARGS --help)
+starfix_add_cli_test(help_process RC 0 REGEX "--mode" ARGS process --help)
+starfix_add_cli_test(help_score RC 0 REGEX "--results" ARGS score --help)
 foreach(cmd info config demo render detect centroid-tune catalog "catalog;build" "catalog;info" "catalog;cone")
   string(REPLACE ";" "_" cmd_name "${cmd}")
   starfix_add_cli_test(help_${cmd_name} RC 0 REGEX "Usage:" ARGS ${cmd} --help)
@@ -37,3 +39,4 @@ starfix_add_cli_test(tune_small RC 0 REGEX "2 points x 2 algorithms" ARGS centro
 starfix_add_cli_test(tune_bad_sweep RC 1 REGEX "unknown parameter 'sigma'" ARGS centroid-tune --sweep sigma=1 --out ${CMAKE_BINARY_DIR}/cli_test_none)
 starfix_add_cli_test(tune_bad_algorithm RC 1 REGEX "unknown centroid algorithm 'magic'" ARGS centroid-tune --algorithms gauss,magic --out ${CMAKE_BINARY_DIR}/cli_test_none)
 starfix_add_test(apps_centroid_tune_test centroid_tune_test.cpp LINKS starfix::apps)
+starfix_add_test(apps_process_test process_test.cpp LINKS starfix::apps)

@@ -62,7 +62,7 @@ void write_frame_fits(const std::string& path, const FrameHeader& h, const Camer
 
 // Reads pixels (any 8/16-bit or float FITS image is accepted and converted), the starfix header when present and
 // the TRUTH table when asked. Throws FrameFileError naming the file and what is wrong.
-FrameFile read_frame_fits(const std::string& path, bool with_truth = true);
+FrameFile read_frame_fits(const std::string& path, bool with_truth = true, bool with_pixels = true);
 
 // Reads only the header keyword NTRUTH (number of truth rows) of a complete frame file; empty when unreadable.
 std::optional<int> read_frame_truth_count(const std::string& path);
