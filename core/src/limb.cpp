@@ -1,0 +1,109 @@
+#include "starfix/core/limb.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "starfix/core/earth.hpp"
+
+namespace starfix {
+
+TangentPoint tangent_point(const Vec3& r_s_i, const Vec3& u_i, const Mat3& C_e_i) {
+  const Vec3 r = C_e_i * r_s_i, u = (C_e_i * u_i).normalized();
+  auto height = [&](double s) { return geodetic_from_ecef(r + s * u).h_m; };
+  TangentPoint tp;
+  // Start from the sphere's answer and refine on the ellipsoid by golden-section search (h(s) is unimodal there).
+  double s0 = -r.dot(u);
+  if (s0 <= 0.0) {
+    tp.ahead = false;
+    s0 = 0.0;
+  }
+  double lo = std::max(0.0, s0 - 3.0e5), hi = s0 + 3.0e5;
+  constexpr double g = 0.6180339887498949;
+  double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
+  double f1 = height(x1), f2 = height(x2);
+  while (hi - lo > 0.5) {
+    if (f1 < f2) {
+      hi = x2, x2 = x1, f2 = f1, x1 = hi - g * (hi - lo), f1 = height(x1);
+    } else {
+      lo = x1, x1 = x2, f1 = f2, x2 = lo + g * (hi - lo), f2 = height(x2);
+    }
+  }
+  tp.s_m = 0.5 * (lo + hi);
+  if (tp.s_m < 1.0) tp.ahead = false;
+  const Vec3 p_e = r + tp.s_m * u;
+  const Geodetic geo = geodetic_from_ecef(p_e);
+  tp.height_m = geo.h_m;
+  tp.local_radius_m = ecef_from_geodetic({geo.lat_rad, geo.lon_rad, 0.0}).norm();
+  tp.r_i = C_e_i.transpose() * p_e;
+  return tp;
+}
+
+bool ray_hits_earth(const Vec3& r_s_i, const Vec3& u_i, const Mat3& C_e_i) {
+  // Scale z by a/b: the ellipsoid becomes a sphere of radius a.
+  const Vec3 r = C_e_i * r_s_i, u = C_e_i * u_i;
+  const double k = wgs84::kA / wgs84::kB;
+  const Vec3 p(r.x(), r.y(), r.z() * k), d(u.x(), u.y(), u.z() * k);
+  const double b = p.dot(d), c = p.squaredNorm() - wgs84::kA * wgs84::kA;
+  const double disc = b * b - d.squaredNorm() * c;
+  return disc >= 0.0 && (-b - std::sqrt(disc)) > 0.0;
+}
+
+RefractionTable::RefractionTable(const RefractionAtmosphere& atm, double r0_m) : r0_(r0_m) {
+  for (double h = h0_; h <= 100000.0 + 1.0; h += dh_) rays_.push_back(trace_grazing_ray(atm, h, r0_m));
+}
+
+GrazingRay RefractionTable::at(double h) const {
+  if (h >= max_height_m()) {
+    GrazingRay g;
+    g.tangent_height_m = g.apparent_height_m = h;
+    return g;
+  }
+  const double f = std::clamp((h - h0_) / dh_, 0.0, static_cast<double>(rays_.size() - 1));
+  const std::size_t i = std::min(static_cast<std::size_t>(f), rays_.size() - 2);
+  const double t = f - static_cast<double>(i);
+  const GrazingRay &a = rays_[i], &b = rays_[i + 1];
+  GrazingRay g;
+  g.tangent_height_m = h;
+  // R is close to exponential in h: interpolate its logarithm.
+  g.bending_rad = std::exp((1 - t) * std::log(a.bending_rad) + t * std::log(b.bending_rad));
+  g.dR_dh = (1 - t) * a.dR_dh + t * b.dR_dh;
+  g.apparent_height_m = h + ((1 - t) * (a.apparent_height_m - a.tangent_height_m) + t * (b.apparent_height_m - b.tangent_height_m));
+  g.transmission = std::exp((1 - t) * std::log(a.transmission) + t * std::log(b.transmission));
+  return g;
+}
+
+RefractedStar refract_star(const Vec3& r_s_i, const Vec3& u_star_i, const Mat3& C_e_i, const RefractionTable& table,
+                           double min_height_m) {
+  RefractedStar out;
+  out.u_obs_i = u_star_i;
+  const TangentPoint straight = tangent_point(r_s_i, u_star_i, C_e_i);
+  if (!straight.ahead || straight.height_m >= table.max_height_m()) return out;
+  out.grazing = true;
+  // "Up" at the tangent point, perpendicular to the line of sight: the star is raised along it.
+  const Vec3 up = (straight.r_i.normalized() - straight.r_i.normalized().dot(u_star_i) * u_star_i).normalized();
+  auto observed = [&](double R) { return (std::cos(R) * u_star_i + std::sin(R) * up).normalized(); };
+  // f(h_g) = straight-line height of the raised direction - apparent height of the bent ray: decreasing in h_g.
+  auto f = [&](double h_g) {
+    const GrazingRay g = table.at(h_g);
+    return tangent_point(r_s_i, observed(g.bending_rad), C_e_i).height_m - g.apparent_height_m;
+  };
+  double lo = std::max(min_height_m, table.min_height_m()), hi = table.max_height_m();
+  if (f(lo) < 0.0) {
+    out.visible = false;  // even the lowest usable ray cannot reach the star: occulted
+    return out;
+  }
+  for (int it = 0; it < 40 && hi - lo > 0.5; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (f(mid) > 0.0 ? lo : hi) = mid;
+  }
+  const GrazingRay g = table.at(0.5 * (lo + hi));
+  out.tangent_height_m = g.tangent_height_m;
+  out.bending_rad = g.bending_rad;
+  out.apparent_height_m = g.apparent_height_m;
+  out.u_obs_i = observed(g.bending_rad);
+  const double L = tangent_point(r_s_i, out.u_obs_i, C_e_i).s_m;
+  out.attenuation = refractive_dilution(g, L) * g.transmission;
+  return out;
+}
+
+}  // namespace starfix
