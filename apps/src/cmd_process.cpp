@@ -5,6 +5,7 @@
 #include <iostream>
 #include <map>
 #include <numbers>
+#include <set>
 #include <sstream>
 
 #include "starfix/apps/commands.hpp"
@@ -14,6 +15,7 @@
 #include "starfix/apps/pipeline.hpp"
 #include "starfix/apps/sensor_bridge.hpp"
 #include "starfix/core/frame_file.hpp"
+#include "starfix/starid/crlb.hpp"
 
 namespace starfix::apps {
 
@@ -23,7 +25,7 @@ constexpr double kArcsec = std::numbers::pi / 180.0 / 3600.0;
 
 struct ProcessCliOptions {
   std::vector<std::string> inputs, sets;
-  std::string out, sensor, catalog, pattern_db, mode = "auto", stars_out, epoch = "2015-01-01T00:00:00";
+  std::string out, sensor, catalog, pattern_db, mode = "auto", stars_out, refraction_out, epoch = "2015-01-01T00:00:00";
   double track_sigma_deg = 0.5;
   int pattern_stars = 0, max_candidates = 0;
 };
@@ -43,6 +45,8 @@ int run_process(const ProcessCliOptions& o) {
          "cov_xx_arcsec2,cov_xy_arcsec2,cov_xz_arcsec2,cov_yy_arcsec2,cov_yz_arcsec2,cov_zz_arcsec2,"
          "false_probability,candidates,detect_ms,solve_ms\n";
   stars << "frame,id,x,y,residual_x_px,residual_y_px\n";
+  std::ostringstream refr;
+  refr << "frame,id,refraction_arcsec,sigma_arcsec,h_g_km,predicted_arcsec,h_a_km,x,y,ux,uy,uz\n";
   Progress progress("process", images.size());
   std::optional<Quat> prior;
   double prior_sigma = 0.0;
@@ -73,6 +77,12 @@ int run_process(const ProcessCliOptions& o) {
         ++solved;
         prior = s.q_i_s;
         prior_sigma = o.track_sigma_deg * std::numbers::pi / 180.0;
+        for (const auto& m : fr.refraction) {
+          refr << name << "," << m.id << "," << std::setprecision(6) << m.refraction_rad / kArcsec << ","
+               << m.sigma_rad / kArcsec << "," << m.tangent_height_m / 1000.0 << "," << m.predicted_rad / kArcsec << ","
+               << m.apparent_height_m / 1000.0 << "," << m.x_px << "," << m.y_px << "," << std::setprecision(12)
+               << m.u_obs_i.x() << "," << m.u_obs_i.y() << "," << m.u_obs_i.z() << "\n";
+        }
         for (std::size_t m = 0; m < s.matches.size(); ++m) {
           stars << name << "," << s.matches[m].id << "," << std::setprecision(4) << s.matches[m].p.x << ","
                 << s.matches[m].p.y << "," << s.residuals_px[m].x() << "," << s.residuals_px[m].y() << "\n";
@@ -91,6 +101,7 @@ int run_process(const ProcessCliOptions& o) {
   }
   write_text_atomic(o.out, csv.str());
   if (!o.stars_out.empty()) write_text_atomic(o.stars_out, stars.str());
+  if (!o.refraction_out.empty()) write_text_atomic(o.refraction_out, refr.str());
   progress.finish(std::to_string(solved) + " of " + std::to_string(images.size()) + " frames solved, " +
                   std::to_string(failed_io) + " unreadable -> " + o.out);
   return 0;
@@ -107,9 +118,56 @@ std::vector<std::string> split(const std::string& line) {
 }
 
 struct ScoreCliOptions {
-  std::string results, frames, out;
+  std::string results, frames, out, refraction;
   double false_threshold_arcsec = 60.0;
 };
+
+// Refraction measurements against the TRUTH tables of the correctly solved frames.
+void score_refraction(const ScoreCliOptions& o, const std::set<std::string>& solved) {
+  std::ifstream in(o.refraction);
+  if (!in) throw std::runtime_error(o.refraction + ": cannot open refraction measurements");
+  std::string line;
+  std::getline(in, line);
+  std::map<std::string, std::map<std::int64_t, std::pair<double, double>>> measured;  // frame -> id -> (R, sigma)
+  while (std::getline(in, line)) {
+    const auto f = split(line);
+    if (f.size() < 5) continue;
+    measured[f[0]][std::stoll(f[1])] = {std::stod(f[2]), std::stod(f[3])};
+  }
+  int n = 0, unrefracted = 0, eligible = 0, recalled = 0, bright = 0;
+  double sum_z = 0, sum_z2 = 0, max_sigma_bright = 0;
+  starid::CrlbInput noise;  // SNR with the default sensor's dark and read noise
+  for (const std::string& frame : solved) {
+    const FrameFile truth = read_frame_fits((std::filesystem::path(o.frames) / frame).string(), true, false);
+    const auto it = measured.find(frame);
+    for (const TruthStar& t : truth.truth) {
+      noise.flux_e = t.flux_e;
+      if (t.refracted && t.h_g_km >= 20.0 && t.h_g_km <= 50.0 && !(t.flags & kTruthPartlyOutside) &&
+          starid::star_snr(noise) >= 10.0) {
+        ++eligible;
+        recalled += it != measured.end() && it->second.count(t.id);
+      }
+      if (it == measured.end() || !it->second.count(t.id)) continue;
+      const auto [R, sigma] = it->second.at(t.id);
+      if (!t.refracted) {
+        ++unrefracted;
+        continue;
+      }
+      const double z = (R - t.refraction_arcsec) / sigma;
+      sum_z += z;
+      sum_z2 += z * z;
+      ++n;
+      if (t.vmag <= 5.0) max_sigma_bright = std::max(max_sigma_bright, sigma), ++bright;
+    }
+  }
+  std::cout << std::fixed << std::setprecision(3) << "refraction stars measured:    " << n << "\n"
+            << "  normalised error mean / RMS: " << sum_z / std::max(1, n) << " / "
+            << std::sqrt(sum_z2 / std::max(1, n)) << "\n"
+            << "  recall (20-50 km, SNR >= 10): " << recalled << " of " << eligible << " ("
+            << 100.0 * recalled / std::max(1, eligible) << " %)\n"
+            << "  unrefracted stars flagged:   " << unrefracted << "\n"
+            << "  largest sigma for V <= 5:    " << max_sigma_bright << " arcsec (" << bright << " stars)\n";
+}
 
 int run_score(const ScoreCliOptions& o) {
   std::ifstream in(o.results);
@@ -123,6 +181,7 @@ int run_score(const ScoreCliOptions& o) {
     if (!col.count(c)) throw std::runtime_error(o.results + ":1: missing column '" + std::string(c) + "'");
   }
   int frames = 0, correct = 0, wrong = 0, unsolved = 0;
+  std::set<std::string> solved_frames;
   double sum_cross2 = 0, sum_roll2 = 0, sum_pred_cross2 = 0, sum_nees = 0;
   std::vector<double> solve_ms;
   std::ostringstream per_frame;
@@ -156,6 +215,7 @@ int run_score(const ScoreCliOptions& o) {
       continue;
     }
     ++correct;
+    solved_frames.insert(f[col["frame"]]);
     Eigen::Matrix3d P;
     P << std::stod(f[col["cov_xx_arcsec2"]]), std::stod(f[col["cov_xy_arcsec2"]]), std::stod(f[col["cov_xz_arcsec2"]]),
         std::stod(f[col["cov_xy_arcsec2"]]), std::stod(f[col["cov_yy_arcsec2"]]), std::stod(f[col["cov_yz_arcsec2"]]),
@@ -173,6 +233,7 @@ int run_score(const ScoreCliOptions& o) {
     return solve_ms.empty() ? 0.0 : solve_ms[static_cast<std::size_t>(p * static_cast<double>(solve_ms.size() - 1))];
   };
   const double n = static_cast<double>(std::max(1, correct));
+  if (!o.refraction.empty()) score_refraction(o, solved_frames);
   std::cout << std::fixed << std::setprecision(3);
   std::cout << "frames:                 " << frames << "\n"
             << "correct:                " << correct << " (" << 100.0 * correct / std::max(1, frames) << " %)\n"
@@ -208,6 +269,9 @@ void add_process_commands(CLI::App& parent, CommandList& out) {
   cmd->add_option("--pattern-stars", o->pattern_stars, "Brightest detections that form lost-in-space patterns");
   cmd->add_option("--max-candidates", o->max_candidates, "Patterns verified before a frame is given up");
   cmd->add_option("--stars-out", o->stars_out, "Per-star CSV: frame,id,x,y,residual_x_px,residual_y_px");
+  cmd->add_option(
+      "--refraction-out", o->refraction_out,
+      "Refraction stars: frame,id,refraction_arcsec,sigma_arcsec,h_g_km,predicted_arcsec,h_a_km,x,y,ux,uy,uz");
   cmd->add_option("--epoch", o->epoch, "UTC epoch for images without a starfix header")->capture_default_str();
   out.push_back({cmd, [o] { return run_process(*o); }});
 
@@ -216,6 +280,7 @@ void add_process_commands(CLI::App& parent, CommandList& out) {
   score->add_option("--results", so->results, "CSV written by starfix process")->required();
   score->add_option("--frames", so->frames, "Folder of the FITS frames (truth in their headers)")->required();
   score->add_option("--out", so->out, "Per-frame CSV: frame,status,error_cross_arcsec,error_roll_arcsec,nees");
+  score->add_option("--refraction", so->refraction, "Refraction CSV from process --refraction-out, scored too");
   score
       ->add_option("--false-threshold", so->false_threshold_arcsec,
                    "Attitude error that makes a solution false, arcsec")

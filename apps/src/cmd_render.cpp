@@ -25,6 +25,8 @@ struct RenderCliOptions {
   double mag_max = 8.0, false_mag_min = 3.0, false_mag_max = 7.0;
   int false_stars = 0;
   bool no_smear = false, no_noise = false, png = false, resume = false;
+  bool limb = false;
+  double altitude_km = 1000.0, limb_height_km = 35.0, limb_offset_px = 0.0;
 };
 
 // A frame to render: its pose, or the reason its pose row was rejected.
@@ -50,6 +52,11 @@ int run_render(const RenderCliOptions& o) {
   std::vector<Job> jobs;
   if (!o.poses.empty()) {
     for (auto& row : read_pose_csv(o.poses)) jobs.push_back({row.line, row.pose, row.error});
+  } else if (o.limb) {
+    for (const auto& p : limb_poses(o.random, o.seed, Epoch::parse_utc(o.epoch), o.altitude_km * 1e3,
+                                    o.limb_height_km * 1e3, o.limb_offset_px, CameraModel(sensor.camera))) {
+      jobs.push_back({0, p, ""});
+    }
   } else {
     for (const auto& p : random_poses(o.random, o.seed, Epoch::parse_utc(o.epoch))) jobs.push_back({0, p, ""});
   }
@@ -147,6 +154,14 @@ void add_render_command(CLI::App& parent, CommandList& out) {
       ->check(CLI::Range(0, 10000));
   cmd->add_option("--false-mag-min", o->false_mag_min, "Brightest false star")->capture_default_str();
   cmd->add_option("--false-mag-max", o->false_mag_max, "Faintest false star")->capture_default_str();
+  cmd->add_flag("--limb", o->limb,
+                "With --random: frames looking at the Earth's limb from random positions at --altitude-km on circular "
+                "orbits, random azimuths, the image centre grazing at --limb-height-km");
+  cmd->add_option("--altitude-km", o->altitude_km, "Altitude of --limb frames")->capture_default_str();
+  cmd->add_option("--limb-height-km", o->limb_height_km, "Tangent height at the image centre (--limb)")
+      ->capture_default_str();
+  cmd->add_option("--limb-offset-px", o->limb_offset_px, "Move the limb this many rows below the centre (--limb)")
+      ->capture_default_str();
   cmd->add_flag("--no-smear", o->no_smear, "Ignore the angular rate during the exposure");
   cmd->add_flag("--no-noise", o->no_noise, "Expected signal only (no detector noise)");
   cmd->add_flag("--png", o->png, "Also write 8-bit PNG previews");

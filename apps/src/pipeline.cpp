@@ -9,6 +9,7 @@
 #include "starfix/apps/paths.hpp"
 #include "starfix/apps/sensor_bridge.hpp"
 #include "starfix/catalog/io.hpp"
+#include "starfix/core/earth.hpp"
 
 namespace starfix::apps {
 
@@ -71,12 +72,21 @@ FrameResult AttitudePipeline::process(const cv::Mat& dn, const Epoch& t, const V
   fr.n_detected = static_cast<int>(last_.stars.size());
   t0 = std::chrono::steady_clock::now();
   const catalog::ApparentPlace ap(t, v_i, r_i);
+  // Away from the geocentre the Earth may be in view: grazing stars are kept out of the attitude.
+  std::optional<starid::ObserverGeometry> geo;
+  if (r_i.norm() > wgs84::kA) geo = starid::ObserverGeometry{r_i, C_e_i(t)};
+  const starid::ObserverGeometry* g = geo ? &*geo : nullptr;
   const bool tracking = mode != SolveMode::kLostInSpace && prior_q_i_s.has_value();
-  if (tracking) fr.solution = identifier_->track(last_.stars, ap, *prior_q_i_s, prior_sigma_rad);
+  if (tracking) fr.solution = identifier_->track(last_.stars, ap, *prior_q_i_s, prior_sigma_rad, g);
   if (!tracking || (fr.solution.status != starid::SolveStatus::kOk && mode == SolveMode::kAuto)) {
-    fr.solution = identifier_->lost_in_space(last_.stars, ap);
+    fr.solution = identifier_->lost_in_space(last_.stars, ap, g);
   }
   fr.solve_ms = ms_since(t0);
+  if (geo && fr.solution.status == starid::SolveStatus::kOk) {
+    starid::RefractionOptions ro;
+    ro.mag_max = identifier_->options().verify_mag_max;
+    fr.refraction = starid::measure_refraction(last_.stars, fr.solution, *index_, ap, *geo, camera_, ro);
+  }
   return fr;
 }
 

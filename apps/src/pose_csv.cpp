@@ -9,6 +9,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "starfix/core/earth.hpp"
+
 namespace starfix::apps {
 
 namespace {
@@ -107,6 +109,32 @@ std::vector<render::Pose> random_poses(int n, std::uint64_t seed, const Epoch& t
     render::Pose p;
     p.t = t;
     p.q_i_s = Quat(b * std::cos(t3), a * std::sin(t2), a * std::cos(t2), b * std::sin(t3));
+    poses.push_back(p);
+  }
+  return poses;
+}
+
+}  // namespace starfix::apps
+
+namespace starfix::apps {
+
+std::vector<render::Pose> limb_poses(int n, std::uint64_t seed, const Epoch& t, double altitude_m,
+                                     double tangent_height_m, double offset_px, const CameraModel& camera) {
+  std::mt19937_64 rng(seed);
+  auto u01 = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  const Mat3 C = C_e_i(t);
+  std::vector<render::Pose> poses;
+  for (int k = 0; k < n; ++k) {
+    render::Pose p;
+    p.t = t;
+    const double z = 2.0 * u01() - 1.0, phi = 2.0 * std::numbers::pi * u01();
+    const Vec3 up(std::sqrt(1 - z * z) * std::cos(phi), std::sqrt(1 - z * z) * std::sin(phi), z);
+    p.r_i = up * (wgs84::kA + altitude_m);
+    const double v = std::sqrt(kMuEarth / p.r_i.norm());
+    const Vec3 a = up.unitOrthogonal(), b = up.cross(a);
+    const double psi = 2.0 * std::numbers::pi * u01();
+    p.v_i = v * (std::cos(psi) * a + std::sin(psi) * b);
+    p.q_i_s = render::limb_pointing(p.r_i, C, 2.0 * std::numbers::pi * u01(), tangent_height_m, offset_px, camera);
     poses.push_back(p);
   }
   return poses;

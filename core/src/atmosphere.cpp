@@ -101,7 +101,7 @@ void integrate(const RefractionAtmosphere& atm, double h_g, double r0, double& R
   tau = 0.0;
   for (int i = 0; i < kSteps; ++i) {
     const double u = (i + 0.5) / kSteps;
-    const double t = t_max * u * u;            // grading: t = t_max u^2
+    const double t = t_max * u * u;  // grading: t = t_max u^2
     const double dt = t_max * 2.0 * u / kSteps;
     const double r = r_g + t * t;
     const double z = r - r0;
@@ -115,8 +115,8 @@ void integrate(const RefractionAtmosphere& atm, double h_g, double r0, double& R
     const double sq = std::sqrt(nr_minus_a * (n * r + a));
     R += -2.0 * a * dn_dr / n / sq * 2.0 * t * dt;
     // Column along the ray (straight-line geometry): 2 int N r / sqrt(r^2 - r_g^2) dr, r^2 - r_g^2 = t^2 (r + r_g).
-    const double column = us76_number_density(z) * kRayleighCrossSection +
-                          atm.ozone_scale * ozone_number_density(z) * kOzoneCrossSection;
+    const double column =
+        us76_number_density(z) * kRayleighCrossSection + atm.ozone_scale * ozone_number_density(z) * kOzoneCrossSection;
     tau += 2.0 * column * r / std::sqrt(r + r_g) * 2.0 * dt;
   }
 }

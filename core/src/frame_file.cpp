@@ -113,19 +113,23 @@ void write_frame_fits(const std::string& path, const FrameHeader& h, const Camer
     fits_write_img(ff.f, TUSHORT, 1, static_cast<LONGLONG>(dn.size()), const_cast<std::uint16_t*>(dn.data()), &status);
     check(status, tmp, "pixels");
 
-    const char* names[] = {"ID", "X", "Y", "FLUX_E", "VMAG", "FLAGS", "RA", "DEC"};
-    const char* forms[] = {"1K", "1D", "1D", "1D", "1E", "1J", "1D", "1D"};
-    const char* units[] = {"", "px", "px", "electron", "mag", "", "deg", "deg"};
-    fits_create_tbl(ff.f, BINARY_TBL, 0, 8, const_cast<char**>(names), const_cast<char**>(forms),
+    const char* names[] = {"ID",  "X",         "Y",      "FLUX_E",           "VMAG", "FLAGS", "RA",
+                           "DEC", "REFRACTED", "H_G_KM", "REFRACTION_ARCSEC"};
+    const char* forms[] = {"1K", "1D", "1D", "1D", "1E", "1J", "1D", "1D", "1J", "1D", "1D"};
+    const char* units[] = {"", "px", "px", "electron", "mag", "", "deg", "deg", "", "km", "arcsec"};
+    fits_create_tbl(ff.f, BINARY_TBL, 0, 11, const_cast<char**>(names), const_cast<char**>(forms),
                     const_cast<char**>(units), "TRUTH", &status);
     fits_write_comment(ff.f, "X, Y: 0-based pixel convention (centre of the top-left pixel is 0,0).", &status);
     fits_write_comment(ff.f, "FLAGS: 1 false star, 2 partly outside, 4 saturated.", &status);
     const std::size_t n = truth.size();
     std::vector<long long> id(n);
-    std::vector<double> x(n), y(n), flux(n), ra(n), dec(n);
+    std::vector<double> x(n), y(n), flux(n), ra(n), dec(n), hg(n), refr(n);
     std::vector<float> vmag(n);
-    std::vector<int> flags(n);
+    std::vector<int> flags(n), refracted(n);
     for (std::size_t k = 0; k < n; ++k) {
+      refracted[k] = truth[k].refracted ? 1 : 0;
+      hg[k] = truth[k].h_g_km;
+      refr[k] = truth[k].refraction_arcsec;
       id[k] = truth[k].id;
       x[k] = truth[k].x_px;
       y[k] = truth[k].y_px;
@@ -145,6 +149,9 @@ void write_frame_fits(const std::string& path, const FrameHeader& h, const Camer
       fits_write_col(ff.f, TINT, 6, 1, 1, nn, flags.data(), &status);
       fits_write_col(ff.f, TDOUBLE, 7, 1, 1, nn, ra.data(), &status);
       fits_write_col(ff.f, TDOUBLE, 8, 1, 1, nn, dec.data(), &status);
+      fits_write_col(ff.f, TINT, 9, 1, 1, nn, refracted.data(), &status);
+      fits_write_col(ff.f, TDOUBLE, 10, 1, 1, nn, hg.data(), &status);
+      fits_write_col(ff.f, TDOUBLE, 11, 1, 1, nn, refr.data(), &status);
     }
     check(status, tmp, "TRUTH table");
     int close_status = 0;
@@ -227,8 +234,8 @@ FrameFile read_frame_fits(const std::string& path, bool with_truth, bool with_pi
       check(st, path, "TRUTH rows");
       const auto n = static_cast<std::size_t>(nrows);
       std::vector<long long> id(n);
-      std::vector<double> x(n), y(n), flux(n), vmag(n), ra(n), dec(n);
-      std::vector<int> flags(n);
+      std::vector<double> x(n), y(n), flux(n), vmag(n), ra(n), dec(n), hg(n, std::nan("")), refr(n, 0.0);
+      std::vector<int> flags(n), refracted(n, 0);
       auto col = [&](const char* name, int type, void* data) {
         int c = 0;
         fits_get_colnum(ff.f, CASEINSEN, const_cast<char*>(name), &c, &st);
@@ -244,9 +251,15 @@ FrameFile read_frame_fits(const std::string& path, bool with_truth, bool with_pi
       col("FLAGS", TINT, flags.data());
       col("RA", TDOUBLE, ra.data());
       col("DEC", TDOUBLE, dec.data());
+      col("REFRACTED", TINT, refracted.data());
+      col("H_G_KM", TDOUBLE, hg.data());
+      col("REFRACTION_ARCSEC", TDOUBLE, refr.data());
       out.truth.resize(n);
       for (std::size_t k = 0; k < n; ++k) {
-        out.truth[k] = {id[k], x[k], y[k], flux[k], vmag[k], static_cast<std::uint32_t>(flags[k]), ra[k], dec[k]};
+        out.truth[k] = {id[k],   x[k],    y[k],
+                        flux[k], vmag[k], static_cast<std::uint32_t>(flags[k]),
+                        ra[k],   dec[k],  refracted[k] != 0,
+                        hg[k],   refr[k]};
       }
     }
   }

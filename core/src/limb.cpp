@@ -67,15 +67,28 @@ GrazingRay RefractionTable::at(double h) const {
   // R is close to exponential in h: interpolate its logarithm.
   g.bending_rad = std::exp((1 - t) * std::log(a.bending_rad) + t * std::log(b.bending_rad));
   g.dR_dh = (1 - t) * a.dR_dh + t * b.dR_dh;
-  g.apparent_height_m = h + ((1 - t) * (a.apparent_height_m - a.tangent_height_m) + t * (b.apparent_height_m - b.tangent_height_m));
+  g.apparent_height_m =
+      h + ((1 - t) * (a.apparent_height_m - a.tangent_height_m) + t * (b.apparent_height_m - b.tangent_height_m));
   g.transmission = std::exp((1 - t) * std::log(a.transmission) + t * std::log(b.transmission));
   return g;
 }
 
-RefractedStar refract_star(const Vec3& r_s_i, const Vec3& u_star_i, const Mat3& C_e_i, const RefractionTable& table,
+GrazingRay FittedRefraction::at(double h_g_m) const {
+  GrazingRay g;
+  g.tangent_height_m = h_g_m;
+  g.bending_rad = fit_.bending_rad(h_g_m);
+  g.apparent_height_m = fit_.apparent_height_m(g.bending_rad, r0_);
+  g.dR_dh = -g.bending_rad / (fit_.b_km * 1000.0);
+  return g;
+}
+
+RefractedStar refract_star(const Vec3& r_s_i, const Vec3& u_star_i, const Mat3& C_e_i, const RefractionModel& table,
                            double min_height_m) {
   RefractedStar out;
   out.u_obs_i = u_star_i;
+  // Fast rejection on a sphere 30 km above the equatorial radius: rays that climb, or pass well above the table.
+  const double s0 = -r_s_i.dot(u_star_i);
+  if (s0 <= 0.0 || (r_s_i + s0 * u_star_i).norm() > wgs84::kA + table.max_height_m() + 30e3) return out;
   const TangentPoint straight = tangent_point(r_s_i, u_star_i, C_e_i);
   if (!straight.ahead || straight.height_m >= table.max_height_m()) return out;
   out.grazing = true;

@@ -5,6 +5,7 @@
 
 #include "random.hpp"
 #include "starfix/catalog/apparent.hpp"
+#include "starfix/core/earth.hpp"
 
 namespace starfix::render {
 
@@ -14,7 +15,60 @@ constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 FrameRenderer::FrameRenderer(const SensorConfig& sensor, const catalog::SkyIndex& index,
                              std::unique_ptr<StarRasterizer> rasterizer)
-    : sensor_(sensor), camera_(sensor.camera), index_(index), rasterizer_(std::move(rasterizer)), noise_(sensor) {}
+    : sensor_(sensor),
+      camera_(sensor.camera),
+      index_(index),
+      rasterizer_(std::move(rasterizer)),
+      noise_(sensor) {}
+
+namespace {
+// The ray-traced refraction table is the same for every renderer: built once, on first use (it takes ~0.5 s).
+const RefractionTable& refraction_table() {
+  static const RefractionTable table;
+  return table;
+}
+}  // namespace
+
+namespace {
+
+// The Earth seen from r_i along u_i: the night-side disk, or the limb glow above it.
+double earth_radiance(const Vec3& r_e, const Vec3& u_e, const RenderOptions& o) {
+  // Scale z by a/b so the ellipsoid is a sphere of radius a; closest approach there ~ tangent height + a.
+  const double k = wgs84::kA / wgs84::kB;
+  const Vec3 p(r_e.x(), r_e.y(), r_e.z() * k), d = Vec3(u_e.x(), u_e.y(), u_e.z() * k);
+  const double dd = d.squaredNorm(), b = p.dot(d);
+  const double s = -b / dd;
+  if (s <= 0.0) return 0.0;
+  const double closest = (p + s * d).norm();
+  if (closest <= wgs84::kA) return o.earth_disk_e;
+  const double h = closest - wgs84::kA;
+  return h < 150e3 ? o.limb_glow_e * std::exp(-h / 8000.0) : 0.0;
+}
+
+}  // namespace
+
+Quat limb_pointing(const Vec3& r_i, const Mat3& C_e_i, double azimuth_rad, double tangent_height_m, double offset_px,
+                   const CameraModel& camera) {
+  const Vec3 up = r_i.normalized();
+  const Vec3 pole_i = C_e_i.transpose() * Vec3::UnitZ();
+  Vec3 north = pole_i - pole_i.dot(up) * up;
+  if (north.norm() < 1e-9) north = up.unitOrthogonal();
+  north.normalize();
+  const Vec3 east = north.cross(up);
+  const Vec3 horizontal = std::cos(azimuth_rad) * north + std::sin(azimuth_rad) * east;
+  // Dip to the chosen tangent height (sphere of the local radius below), then tilt up by the offset.
+  const double r_local = ecef_from_geodetic({geodetic_from_ecef(C_e_i * r_i).lat_rad, 0.0, 0.0}).norm();
+  const double dip = std::acos(std::clamp((r_local + tangent_height_m) / r_i.norm(), -1.0, 1.0));
+  const Vec3 grazing = std::cos(dip) * horizontal - std::sin(dip) * up;
+  const Vec3 up_perp = (up - up.dot(grazing) * grazing).normalized();
+  const double alpha = std::atan(offset_px / camera.focal_px());
+  const Vec3 z = std::cos(alpha) * grazing + std::sin(alpha) * up_perp;
+  const Vec3 y = -(up - up.dot(z) * z).normalized();  // image rows grow towards the Earth
+  const Vec3 x = y.cross(z);
+  Mat3 C_i_s;
+  C_i_s << x, y, z;
+  return quat_from_dcm(C_i_s);
+}
 
 std::vector<TruthStar> FrameRenderer::sources(const Pose& pose, const RenderOptions& o, std::uint64_t frame_seed,
                                               std::vector<StarSpot>* spots) const {
@@ -28,21 +82,40 @@ std::vector<TruthStar> FrameRenderer::sources(const Pose& pose, const RenderOpti
   const Mat3 C_start_mid = dcm_from_rotvec(half_turn);
   const bool smear = o.smear && pose.w_is_s.norm() > 0.0;
 
+  // The Earth matters for an observer away from the geocentre: refraction can raise stars from below the field.
+  const bool earth = o.earth && pose.r_i.norm() > wgs84::kA;
+  const Mat3 C_e_i_now = earth ? C_e_i(pose.t) : Mat3::Identity();
+  const double refraction_margin = earth ? 0.6 * std::numbers::pi / 180.0 : 0.0;
   catalog::FieldOfView fov{
       pose.q_i_s, camera_.fov_x_rad(), camera_.fov_y_rad(),
       (radius + 1.0 + (smear ? pose.w_is_s.norm() * sensor_.detector.exposure_s * camera_.focal_px() : 0.0)) /
-          camera_.focal_px()};
+              camera_.focal_px() +
+          refraction_margin};
   std::vector<TruthStar> truth;
   for (const catalog::FoundStar& f : index_.field(fov, o.mag_max, ap)) {
-    const Vec3 u_s = C_s_i * f.u_i;
+    Vec3 u_i = f.u_i;
+    double attenuation = 1.0;
+    TruthStar t;
+    if (earth) {
+      const RefractedStar rs = refract_star(pose.r_i, u_i, C_e_i_now, refraction_table(), o.min_tangent_height_km * 1e3);
+      if (rs.grazing) {
+        if (!rs.visible) continue;  // occulted by the Earth, or grazing too low
+        u_i = rs.u_obs_i;
+        attenuation = rs.attenuation;
+        t.refracted = true;
+        t.h_g_km = rs.tangent_height_m / 1000.0;
+        t.refraction_arcsec = rs.bending_rad * kRadToDeg * 3600.0;
+      }
+    }
+    const Vec3 u_s = C_s_i * u_i;
     const auto p = camera_.project(u_s);
     if (!p || !camera_.inside(*p, radius)) continue;
-    TruthStar t;
     t.id = f.id;
     t.x_px = p->x;
     t.y_px = p->y;
     t.vmag = f.vmag;
-    t.flux_e = electrons_from_vmag(sensor_, f.vmag);
+    t.flux_e = electrons_from_vmag(sensor_, f.vmag) * attenuation;
+    // The catalogue's apparent direction (before refraction): what the identifier predicts.
     t.ra_deg = std::fmod(std::atan2(f.u_i.y(), f.u_i.x()) * kRadToDeg + 360.0, 360.0);
     t.dec_deg = std::asin(f.u_i.z()) * kRadToDeg;
     if (!camera_.inside(*p, -radius)) t.flags |= kTruthPartlyOutside;
@@ -84,6 +157,24 @@ RenderedFrame FrameRenderer::render(const Pose& pose, std::uint64_t frame_seed, 
   std::vector<StarSpot> spots;
   f.truth = sources(pose, o, frame_seed, &spots);
   f.signal = rasterizer_->draw(expand_smear(spots, sensor_.optics.psf_sigma_px));
+  if (o.earth && pose.r_i.norm() > wgs84::kA) {
+    // The Earth's disk and limb: only when the Earth can be in the field (angle from the boresight to the Earth's
+    // centre within the Earth's angular radius plus the half diagonal).
+    const Mat3 C_i_s = pose.q_i_s.normalized().toRotationMatrix();
+    const Vec3 boresight = C_i_s.col(2);
+    const double earth_radius_angle = std::asin(std::min(1.0, (wgs84::kA + 150e3) / pose.r_i.norm()));
+    const double half_diag = std::atan(std::hypot(camera_.width(), camera_.height()) / (2.0 * camera_.focal_px()));
+    if (std::acos(std::clamp(boresight.dot(-pose.r_i.normalized()), -1.0, 1.0)) < earth_radius_angle + half_diag) {
+      const Mat3 C_e_s = C_e_i(pose.t) * C_i_s;
+      const Vec3 r_e = C_e_i(pose.t) * pose.r_i;
+      for (int y = 0; y < camera_.height(); ++y)
+        for (int x = 0; x < camera_.width(); ++x) {
+          const double e =
+              earth_radiance(r_e, C_e_s * camera_.unproject({static_cast<double>(x), static_cast<double>(y)}), o);
+          if (e > 0.0) f.signal.at(x, y) += static_cast<float>(e);
+        }
+    }
+  }
   if (o.noise) {
     f.image = noise_.apply(f.signal, frame_seed, o.noise_options, &f.noise);
   } else {

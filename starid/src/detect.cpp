@@ -115,7 +115,8 @@ std::vector<Candidate> detect_sources(const cv::Mat& img, const BackgroundMap& b
         const float* rms = ws.rms.ptr<float>(y);
         std::uint8_t* m = mask.ptr<std::uint8_t>(y);
         for (int x = 0; x < img.cols; ++x) {
-          m[x] = f[x] > level[x] + k_thr * rms[x];
+          // The floor keeps noise-free (synthetic) images from turning flat areas into one component.
+          m[x] = f[x] > level[x] + std::max(k_thr * rms[x], 1e-4f * (1.0f + std::abs(level[x])));
           if (m[x]) above[sidx].push_back(y * img.cols + x);
         }
       }
@@ -124,12 +125,14 @@ std::vector<Candidate> detect_sources(const cv::Mat& img, const BackgroundMap& b
 
   std::vector<Candidate> out;
   const int half = ksize / 2 + 1;
-  std::vector<int> pixels, stack;
+  // Grow every component first: the extended ones (the Earth's disk, a bright limb) are recognised by their area
+  // and mask a band around them, where the background estimate cannot follow the edge.
+  std::vector<std::vector<int>> components;
+  std::vector<int> stack;
   for (const auto& list : above) {
     for (const int seed : list) {
       if (!mask.data[seed]) continue;  // already part of a component
-      // 8-connected flood fill from the seed; consumed pixels are cleared in the mask.
-      pixels.clear();
+      std::vector<int> pixels;
       stack.assign(1, seed);
       mask.data[seed] = 0;
       while (!stack.empty()) {
@@ -148,11 +151,39 @@ std::vector<Candidate> detect_sources(const cv::Mat& img, const BackgroundMap& b
             }
           }
       }
+      components.push_back(std::move(pixels));
+    }
+  }
+  constexpr int kBlock = 8;
+  const int bcols = (img.cols + kBlock - 1) / kBlock, brows = (img.rows + kBlock - 1) / kBlock;
+  std::vector<std::uint8_t> excluded(static_cast<std::size_t>(bcols) * brows, 0);
+  bool any_extended = false;
+  for (const auto& c : components) {
+    if (static_cast<int>(c.size()) <= o.max_area_px) continue;
+    any_extended = true;
+    ++st.rejected_extended;
+    const int band = (o.extended_band_px + kBlock - 1) / kBlock;
+    for (const int p : c) {
+      const int bx0 = (p % img.cols) / kBlock, by0 = (p / img.cols) / kBlock;
+      for (int by = std::max(0, by0 - band); by <= std::min(brows - 1, by0 + band); ++by)
+        for (int bx = std::max(0, bx0 - band); bx <= std::min(bcols - 1, bx0 + band); ++bx)
+          excluded[static_cast<std::size_t>(by) * bcols + bx] = 1;
+    }
+  }
+  for (const auto& pixels : components) {
+    {
       ++st.components;
       const int area = static_cast<int>(pixels.size());
-      if (area < o.min_area_px) {
-        ++st.rejected_small;
+      if (area < o.min_area_px || area > o.max_area_px) {
+        if (area < o.min_area_px) ++st.rejected_small;
         continue;
+      }
+      if (any_extended) {
+        const int p = pixels.front();
+        if (excluded[static_cast<std::size_t>((p / img.cols) / kBlock) * bcols + (p % img.cols) / kBlock]) {
+          ++st.rejected_extended;
+          continue;
+        }
       }
       // Shape from background-subtracted raw pixels of the component: second moments, saturation.
       double s = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "starfix/core/earth.hpp"
+#include "starfix/core/limb.hpp"
+
 namespace starfix::starid {
 
 namespace {
@@ -58,7 +61,7 @@ StarIdentifier::StarIdentifier(const catalog::SkyIndex& index, const PatternData
 
 StarIdentifier::Verified StarIdentifier::verify(const std::vector<MeasuredStar>& stars,
                                                 const catalog::ApparentPlace& ap, const Mat3& C_s_i, double radius_px,
-                                                bool sigma_gate, int n_prior) const {
+                                                bool sigma_gate, int n_prior, const ObserverGeometry* geo) const {
   Verified v;
   catalog::FieldOfView fov{quat_from_dcm(C_s_i.transpose()), camera_.fov_x_rad(), camera_.fov_y_rad(), 0.0};
   const auto predicted = index_.field(fov, o_.verify_mag_max, ap);
@@ -71,6 +74,7 @@ StarIdentifier::Verified StarIdentifier::verify(const std::vector<MeasuredStar>&
   pred.reserve(predicted.size());
   for (const auto& f : predicted) {
     if (has_companion_[static_cast<std::size_t>(f.index)]) continue;
+    if (geo && grazes(*geo, f.u_i)) continue;
     const auto p = camera_.project(C_s_i * f.u_i);
     if (p && camera_.inside(*p)) pred.push_back({*p, f.u_i, f.id});
   }
@@ -107,7 +111,7 @@ StarIdentifier::Verified StarIdentifier::verify(const std::vector<MeasuredStar>&
 }
 
 Solution StarIdentifier::finish(const std::vector<MeasuredStar>& stars, const catalog::ApparentPlace& ap, Verified v,
-                                const std::string& mode, int tried) const {
+                                const std::string& mode, int tried, const ObserverGeometry* geo) const {
   Solution sol;
   sol.mode = mode;
   sol.candidates_tried = tried;
@@ -144,7 +148,7 @@ Solution StarIdentifier::finish(const std::vector<MeasuredStar>& stars, const ca
   bool clean = false;
   for (int pass = 0; pass < 2; ++pass) {
     // Re-match every detection with the tight gate around the refined prediction.
-    Verified tight = verify(stars, ap, est.C_s_i, 0.0, true, 0);
+    Verified tight = verify(stars, ap, est.C_s_i, 0.0, true, 0, geo);
     if (tight.matched < o_.min_matches) break;
     est = refine_attitude(tight.matches, camera_, est.C_s_i);
     clean = prune(tight.matches, tight.detection_index, est);
@@ -167,7 +171,8 @@ Solution StarIdentifier::finish(const std::vector<MeasuredStar>& stars, const ca
   return sol;
 }
 
-Solution StarIdentifier::lost_in_space(const std::vector<MeasuredStar>& stars, const catalog::ApparentPlace& ap) const {
+Solution StarIdentifier::lost_in_space(const std::vector<MeasuredStar>& stars, const catalog::ApparentPlace& ap,
+                                       const ObserverGeometry* geo) const {
   Solution fail;
   fail.mode = "lis";
   const int n = std::min<int>(static_cast<int>(stars.size()), o_.pattern_stars);
@@ -203,9 +208,9 @@ Solution StarIdentifier::lost_in_space(const std::vector<MeasuredStar>& stars, c
             bool consistent = true;
             for (const auto& pr : pairs) consistent = consistent && (C * pr.r_i - pr.b_s).norm() < 3.0 * edge_tol;
             if (!consistent) continue;
-            Verified v = verify(stars, ap, C, o_.match_radius_px, false, 4);
+            Verified v = verify(stars, ap, C, o_.match_radius_px, false, 4, geo);
             if (v.matched >= o_.min_matches && v.false_probability < o_.false_probability) {
-              Solution s = finish(stars, ap, std::move(v), "lis", tried);
+              Solution s = finish(stars, ap, std::move(v), "lis", tried, geo);
               if (s.status == SolveStatus::kOk) return s;
             }
           }
@@ -215,7 +220,7 @@ Solution StarIdentifier::lost_in_space(const std::vector<MeasuredStar>& stars, c
 }
 
 Solution StarIdentifier::track(const std::vector<MeasuredStar>& stars, const catalog::ApparentPlace& ap,
-                               const Quat& q_i_s_prior, double sigma_prior_rad) const {
+                               const Quat& q_i_s_prior, double sigma_prior_rad, const ObserverGeometry* geo) const {
   Solution fail;
   fail.mode = "track";
   if (stars.size() < 4) {
@@ -229,16 +234,24 @@ Solution StarIdentifier::track(const std::vector<MeasuredStar>& stars, const cat
   double radius = o_.match_radius_px + 3.0 * std::max(sigma_prior_rad, o_.track_sigma_floor_rad) * camera_.focal_px();
   int stages = 0;
   while (radius > o_.match_radius_px * 1.01 && stages++ < 6) {
-    const Verified coarse = verify(stars, ap, C, radius, false, 0);
+    const Verified coarse = verify(stars, ap, C, radius, false, 0, geo);
     if (coarse.matched < 4) return fail;
     std::vector<VectorPair> pairs;
     for (const auto& m : coarse.matches) pairs.push_back({camera_.unproject(m.p), m.r_i, 1.0});
     C = quest(pairs);
     radius = std::max(o_.match_radius_px, radius / 4.0);
   }
-  Verified v = verify(stars, ap, C, o_.match_radius_px, false, 0);
+  Verified v = verify(stars, ap, C, o_.match_radius_px, false, 0, geo);
   if (v.matched < o_.min_matches || v.false_probability >= o_.false_probability) return fail;
-  return finish(stars, ap, std::move(v), "track", 1);
+  return finish(stars, ap, std::move(v), "track", 1, geo);
+}
+
+bool StarIdentifier::grazes(const ObserverGeometry& geo, const Vec3& u_i) const {
+  // Quick sphere test first: most stars are nowhere near the Earth.
+  const double s0 = -geo.r_i.dot(u_i);
+  if (s0 <= 0.0 || (geo.r_i + s0 * u_i).norm() > wgs84::kA + o_.exclude_grazing_below_m + 30e3) return false;
+  const TangentPoint tp = tangent_point(geo.r_i, u_i, geo.C_e_i);
+  return tp.ahead && tp.height_m < o_.exclude_grazing_below_m;
 }
 
 }  // namespace starfix::starid

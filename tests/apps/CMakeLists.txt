@@ -40,3 +40,4 @@ starfix_add_cli_test(tune_bad_sweep RC 1 REGEX "unknown parameter 'sigma'" ARGS 
 starfix_add_cli_test(tune_bad_algorithm RC 1 REGEX "unknown centroid algorithm 'magic'" ARGS centroid-tune --algorithms gauss,magic --out ${CMAKE_BINARY_DIR}/cli_test_none)
 starfix_add_test(apps_centroid_tune_test centroid_tune_test.cpp LINKS starfix::apps)
 starfix_add_test(apps_process_test process_test.cpp LINKS starfix::apps)
+starfix_add_test(apps_limb_test limb_test.cpp LINKS starfix::apps)

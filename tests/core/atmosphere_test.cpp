@@ -46,7 +46,8 @@ TEST(Atmosphere, RayTracingMatchesTheExponentialClosedForm) {
 TEST(Atmosphere, Us76BendingMatchesPublishedValues) {
   // models.md section 4: 330" at 20 km, 148" at 25, 67" at 30, 14.1" at 40, 3.34" at 50 km (within 2 %).
   const auto atm = RefractionAtmosphere::us76();
-  const std::pair<double, double> published[] = {{20e3, 330.0}, {25e3, 148.0}, {30e3, 67.0}, {40e3, 14.1}, {50e3, 3.34}};
+  const std::pair<double, double> published[] = {
+      {20e3, 330.0}, {25e3, 148.0}, {30e3, 67.0}, {40e3, 14.1}, {50e3, 3.34}};
   for (const auto& [h, R] : published) {
     EXPECT_NEAR(trace_grazing_ray(atm, h, kR0).bending_rad / kArcsec / R, 1.0, 0.02) << h;
   }
@@ -57,7 +58,8 @@ TEST(Atmosphere, DilutionMatchesANumericalDerivative) {
   for (double h : {22e3, 28e3, 35e3}) {
     const GrazingRay g = trace_grazing_ray(atm, h, kR0);
     const double numeric =
-        (trace_grazing_ray(atm, h + 500.0, kR0).bending_rad - trace_grazing_ray(atm, h - 500.0, kR0).bending_rad) / 1000.0;
+        (trace_grazing_ray(atm, h + 500.0, kR0).bending_rad - trace_grazing_ray(atm, h - 500.0, kR0).bending_rad) /
+        1000.0;
     EXPECT_NEAR(g.dR_dh / numeric, 1.0, 0.01);
     EXPECT_NEAR(refractive_dilution(g, 3.0e6), 1.0 / (1.0 + 3.0e6 * -numeric), 0.01);
   }

@@ -50,10 +50,10 @@ TEST(Limb, TangentHeightAgreesWithBruteForceOnTheEllipsoid) {
 TEST(Limb, OccultationEdgeCases) {
   const Mat3 C = C_e_i(kT);
   const Vec3 r(wgs84::kA + 1.0e6, 0, 0);
-  EXPECT_TRUE(ray_hits_earth(r, -r.normalized(), C));              // straight down
-  EXPECT_FALSE(ray_hits_earth(r, r.normalized(), C));              // straight up
-  EXPECT_FALSE(ray_hits_earth(r, Vec3(0, 1, 0), C));               // horizontal from 1000 km
-  EXPECT_FALSE(ray_hits_earth(-r, -r.normalized(), C));            // the Earth is behind
+  EXPECT_TRUE(ray_hits_earth(r, -r.normalized(), C));    // straight down
+  EXPECT_FALSE(ray_hits_earth(r, r.normalized(), C));    // straight up
+  EXPECT_FALSE(ray_hits_earth(r, Vec3(0, 1, 0), C));     // horizontal from 1000 km
+  EXPECT_FALSE(ray_hits_earth(-r, -r.normalized(), C));  // the Earth is behind
   // Just above and just below the limb agree with the tangent height's sign.
   const TangentPoint up = tangent_point(r, Eigen::AngleAxisd(-0.5, Vec3::UnitZ()) * Vec3(0, 1, 0), C);
   EXPECT_EQ(up.height_m <= 0.0, ray_hits_earth(r, Eigen::AngleAxisd(-0.5, Vec3::UnitZ()) * Vec3(0, 1, 0), C));

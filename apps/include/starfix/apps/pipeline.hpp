@@ -12,6 +12,7 @@
 #include "starfix/starid/extract.hpp"
 #include "starfix/starid/identify.hpp"
 #include "starfix/starid/pattern_db.hpp"
+#include "starfix/starid/refraction.hpp"
 
 namespace starfix::apps {
 
@@ -20,6 +21,7 @@ SolveMode parse_solve_mode(const std::string& s);
 
 struct FrameResult {
   starid::Solution solution;
+  std::vector<starid::RefractionMeasurement> refraction;  // limb frames only
   int n_detected = 0;
   double detect_ms = 0.0;
   double solve_ms = 0.0;

@@ -25,4 +25,9 @@ std::vector<PoseRow> read_pose_csv(const std::string& path);
 // for a geocentric observer at rest.
 std::vector<render::Pose> random_poses(int n, std::uint64_t seed, const Epoch& t);
 
+// N limb-viewing poses: positions uniform over the sphere at the altitude, circular-orbit velocities in a random
+// direction, random azimuths; the image centre grazes at tangent_height_m (limb offset_px rows below it).
+std::vector<render::Pose> limb_poses(int n, std::uint64_t seed, const Epoch& t, double altitude_m,
+                                     double tangent_height_m, double offset_px, const CameraModel& camera);
+
 }  // namespace starfix::apps

@@ -19,7 +19,7 @@ double gladstone_dale(double wavelength_um = 0.55);
 struct RefractionAtmosphere {
   std::function<double(double z_m)> density;  // kg/m^3
   double k_m3_kg = 2.268e-4;
-  double ozone_scale = 1.0;                   // 0 turns the ozone term off
+  double ozone_scale = 1.0;  // 0 turns the ozone term off
   static RefractionAtmosphere us76(double wavelength_um = 0.55);
   static RefractionAtmosphere exponential(double rho0_kg_m3, double scale_height_m, double wavelength_um = 0.55);
   double refractivity(double z_m) const { return k_m3_kg * density(z_m); }  // n - 1
@@ -38,7 +38,9 @@ struct GrazingRay {
 GrazingRay trace_grazing_ray(const RefractionAtmosphere& atm, double tangent_height_m, double r0_m);
 
 // Refractive dilution of a star seen at distance L_m from the tangent point: phi = 1 / (1 + L |dR/dh|).
-inline double refractive_dilution(const GrazingRay& ray, double L_m) { return 1.0 / (1.0 + L_m * -ray.dR_dh); }
+inline double refractive_dilution(const GrazingRay& ray, double L_m) {
+  return 1.0 / (1.0 + L_m * -ray.dR_dh);
+}
 
 // The estimator's model (the paper's empirical fit for 20-50 km): h_g[km] = 57.08 - 6.441 ln R["], and the
 // apparent height h_a = h_g + R sqrt(H (r0 + h_g) / (2 pi)) with H = 6.366 km.

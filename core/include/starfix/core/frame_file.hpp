@@ -2,6 +2,7 @@
 // The star-sensor frame file (FITS): 16-bit unsigned pixels (BZERO = 32768), a TAN WCS that maps apparent RA/Dec
 // to pixels, the pose and seeds as keywords, and a binary table TRUTH with one row per drawn source. Written by
 // render, read by starid and the apps; the 0-based pixel convention becomes FITS's 1-based one only here.
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <stdexcept>
@@ -33,6 +34,9 @@ struct TruthStar {
   std::uint32_t flags = 0;
   double ra_deg = 0.0;  // apparent direction drawn (false stars: the direction of their pixel)
   double dec_deg = 0.0;
+  bool refracted = false;          // its ray grazes the atmosphere (drawn at the refracted place, dimmed)
+  double h_g_km = std::nan("");    // tangent height of the bent ray (NaN when not refracted)
+  double refraction_arcsec = 0.0;  // bending R
 };
 
 struct FrameHeader {

@@ -9,6 +9,7 @@
 #include "starfix/catalog/sky_index.hpp"
 #include "starfix/core/camera.hpp"
 #include "starfix/core/frame_file.hpp"
+#include "starfix/core/limb.hpp"
 #include "starfix/core/time.hpp"
 #include "starfix/render/noise.hpp"
 #include "starfix/render/rasterizer.hpp"
@@ -31,6 +32,11 @@ struct RenderOptions {
   bool smear = true;  // integrate the PSF along the motion during the exposure
   bool noise = true;  // false: the image is the expected signal, quantised without noise
   NoiseOptions noise_options;
+  // The Earth (for an observer away from the geocentre): occultation, refraction of grazing stars, the disk.
+  bool earth = true;
+  double min_tangent_height_km = 10.0;  // stars whose rays graze lower are hidden (too dim, too refracted)
+  double earth_disk_e = 300.0;          // night-side radiance, electrons per pixel per exposure
+  double limb_glow_e = 150.0;           // airglow at the limb, falling off as exp(-h / 8 km) above it
 };
 
 struct RenderedFrame {
@@ -41,6 +47,12 @@ struct RenderedFrame {
   std::vector<TruthStar> truth;
   NoiseReport noise;
 };
+
+// Attitude that puts the limb (tangent height h_t) across the image, offset_px below the image centre, looking
+// towards azimuth_rad (from the local north, Earth-fixed, towards east) from position r_i. Image rows grow
+// towards the Earth.
+Quat limb_pointing(const Vec3& r_i, const Mat3& C_e_i, double azimuth_rad, double tangent_height_m, double offset_px,
+                   const CameraModel& camera);
 
 class FrameRenderer {
  public:

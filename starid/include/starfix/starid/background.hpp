@@ -9,8 +9,8 @@
 namespace starfix::starid {
 
 struct BackgroundOptions {
-  int mesh_px = 64;   // mesh size
-  int subsample = 2;  // use every n-th pixel of a mesh in each direction (the background is smooth)
+  int mesh_px = 32;   // mesh size (small enough to follow a limb edge within ~16 px)
+  int subsample = 3;  // use every n-th pixel of a mesh in each direction (the background is smooth)
   double clip_sigma = 3.0;
   int clip_iterations = 5;
   int median_filter = 3;  // mesh-grid median filter size (odd; 1 = none)

@@ -33,6 +33,10 @@ struct DetectionOptions {
   double max_elongation = 2.5;       // ratio of the principal second-moment axes
   double min_width_fraction = 0.35;  // minor-axis variance below this fraction of sigma^2 is a track
   int max_sources = 2000;
+  // Extended objects (the Earth's disk, a bright limb): components larger than this are not stars, and detections
+  // within the band around them are rejected (the background mesh cannot follow a sharp edge).
+  int max_area_px = 2000;
+  int extended_band_px = 16;
 };
 
 struct Candidate {
@@ -48,6 +52,7 @@ struct DetectionStats {
   int rejected_hot = 0;
   int rejected_track = 0;
   int rejected_small = 0;
+  int rejected_extended = 0;
 };
 
 // Buffers reused from frame to frame (fresh 4 MB allocations cost more in page faults than the work itself),

@@ -15,6 +15,13 @@
 
 namespace starfix::starid {
 
+// Where the observer is, for frames that may see the Earth: catalogue stars whose rays graze the atmosphere or
+// hit the Earth are not used for attitude.
+struct ObserverGeometry {
+  Vec3 r_i = Vec3::Zero();
+  Mat3 C_e_i = Mat3::Identity();
+};
+
 struct IdentifyOptions {
   int pattern_stars = 16;          // brightest detections that form patterns (false stars crowd the brightest)
   double ratio_tolerance = 0.006;  // on the edge ratios
@@ -32,6 +39,7 @@ struct IdentifyOptions {
   // used: an unresolved or partly resolved pair biases the centroid far beyond its covariance.
   double companion_radius_px = 5.0;
   double companion_delta_mag = 3.0;
+  double exclude_grazing_below_m = 100e3;  // with an observer geometry: tangent heights below this are excluded
 };
 
 enum class SolveStatus { kOk, kTooFewStars, kNoMatch };
@@ -56,9 +64,10 @@ class StarIdentifier {
                  IdentifyOptions o = {});
 
   // stars: brightest first (as extract_stars returns them).
-  Solution lost_in_space(const std::vector<MeasuredStar>& stars, const catalog::ApparentPlace& ap) const;
+  Solution lost_in_space(const std::vector<MeasuredStar>& stars, const catalog::ApparentPlace& ap,
+                         const ObserverGeometry* geo = nullptr) const;
   Solution track(const std::vector<MeasuredStar>& stars, const catalog::ApparentPlace& ap, const Quat& q_i_s_prior,
-                 double sigma_prior_rad) const;
+                 double sigma_prior_rad, const ObserverGeometry* geo = nullptr) const;
   const IdentifyOptions& options() const { return o_; }
 
  private:
@@ -70,10 +79,12 @@ class StarIdentifier {
   };
   // Matches detections to the catalogue stars predicted for C_s_i within radius_px (or the per-star gate).
   Verified verify(const std::vector<MeasuredStar>& stars, const catalog::ApparentPlace& ap, const Mat3& C_s_i,
-                  double radius_px, bool sigma_gate, int n_prior) const;
+                  double radius_px, bool sigma_gate, int n_prior, const ObserverGeometry* geo) const;
   // Refine, re-match with the tight gate, refine again.
   Solution finish(const std::vector<MeasuredStar>& stars, const catalog::ApparentPlace& ap, Verified v,
-                  const std::string& mode, int tried) const;
+                  const std::string& mode, int tried, const ObserverGeometry* geo) const;
+
+  bool grazes(const ObserverGeometry& geo, const Vec3& u_i) const;
 
   const catalog::SkyIndex& index_;
   const PatternDatabase& db_;
