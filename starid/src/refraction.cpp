@@ -77,8 +77,11 @@ std::vector<RefractionMeasurement> measure_refraction(const std::vector<Measured
     const Eigen::Matrix<double, 2, 3> H = J_pu * skew(u_s);
     const double var_px = v.dot(s.cov * v) + v.dot(H * sol.P * H.transpose() * v);
     m.sigma_rad = std::sqrt(var_px) / camera.focal_px();
-    m.tangent_height_m = model.fit().tangent_height_m(std::max(m.refraction_rad, 1e-9));
-    m.apparent_height_m = model.fit().apparent_height_m(std::max(m.refraction_rad, 1e-9), straight.local_radius_m);
+    // The fitted model is defined for R > 0 only (a noisy measurement of a tiny R can come out negative).
+    m.tangent_height_m = m.refraction_rad > 0.0 ? model.fit().tangent_height_m(m.refraction_rad) : std::nan("");
+    m.apparent_height_m = m.refraction_rad > 0.0
+                              ? model.fit().apparent_height_m(m.refraction_rad, straight.local_radius_m)
+                              : std::nan("");
     out.push_back(m);
   }
   return out;
