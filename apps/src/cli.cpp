@@ -47,4 +47,11 @@ int run_cli(int argc, char** argv) {
   }
 }
 
+int run_cli(std::vector<std::string> args) {
+  args.insert(args.begin(), "starfix");
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  return run_cli(static_cast<int>(argv.size()), argv.data());
+}
+
 }  // namespace starfix::apps

@@ -11,19 +11,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-int run(std::vector<std::string> args) {
-  args.insert(args.begin(), "starfix");
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  return run_cli(static_cast<int>(argv.size()), argv.data());
-}
-
 // Runs a step and stops the demo when it fails.
 void step(const std::string& title, const std::vector<std::string>& args) {
   std::cout << "\n== " << title << "\n$ starfix";
   for (const auto& a : args) std::cout << " " << a;
   std::cout << std::endl;
-  if (run(args) != 0) throw std::runtime_error("demo step failed: " + title);
+  if (run_cli(args) != 0) throw std::runtime_error("demo step failed: " + title);
 }
 
 }  // namespace
@@ -43,18 +36,19 @@ void add_demo_command(CLI::App& parent, CommandList& out) {
                    std::ofstream(file.string() + ".tmp") << report.str();
                    fs::rename(file.string() + ".tmp", file);
                    const std::string sky = (d / "sky").string(), limb = (d / "limb").string();
-                   step("render 50 frames at random attitudes, 10 false stars each", {"render", "--random", "50", "--seed", "1",
-                                                                                    "--false-stars", "10", "--out", sky, "--png"});
+                   step("render 50 frames at random attitudes, 10 false stars each",
+                        {"render", "--random", "50", "--seed", "1", "--false-stars", "10", "--out", sky, "--png"});
                    step("lost-in-space identification and attitude",
                         {"process", sky, "--out", (d / "sky.csv").string(), "--mode", "lis"});
-                   step("score against the truth in the frames", {"score", "--results", (d / "sky.csv").string(), "--frames", sky});
+                   step("score against the truth in the frames",
+                        {"score", "--results", (d / "sky.csv").string(), "--frames", sky});
                    step("render 30 limb frames from 1000 km (refraction, occultation, the Earth's disk)",
                         {"render", "--random", "30", "--limb", "--seed", "2", "--out", limb, "--png"});
                    step("attitude and refraction measurements",
                         {"process", limb, "--out", (d / "limb.csv").string(), "--mode", "lis", "--refraction-out",
                          (d / "refraction.csv").string()});
-                   step("score attitude and refraction", {"score", "--results", (d / "limb.csv").string(), "--frames", limb,
-                                                          "--refraction", (d / "refraction.csv").string()});
+                   step("score attitude and refraction", {"score", "--results", (d / "limb.csv").string(), "--frames",
+                                                          limb, "--refraction", (d / "refraction.csv").string()});
                    std::cout << "\ndemo outputs: " << d.string() << "/ (frames and PNG previews in sky/ and limb/; "
                              << "sky.csv, limb.csv, refraction.csv)\n"
                              << "The navigator and the image-in-the-loop run (issues 8-9) are not built yet.\n";

@@ -56,6 +56,19 @@ Vec3 CameraModel::unproject(const Pixel& p) const {
   return Vec3(m.x(), m.y(), 1.0).normalized();
 }
 
+Eigen::Matrix<double, 2, 3> CameraModel::projection_jacobian(const Vec3& u_s) const {
+  Eigen::Matrix<double, 2, 3> J;
+  constexpr double h = 1e-7;
+  for (int k = 0; k < 3; ++k) {
+    Vec3 du = Vec3::Zero();
+    du(k) = h;
+    const auto pp = project(u_s + du), pm = project(u_s - du);
+    J(0, k) = (pp->x - pm->x) / (2 * h);
+    J(1, k) = (pp->y - pm->y) / (2 * h);
+  }
+  return J;
+}
+
 bool CameraModel::inside(const Pixel& p, double margin_px) const {
   return p.x >= -0.5 - margin_px && p.x <= width_ - 0.5 + margin_px && p.y >= -0.5 - margin_px &&
          p.y <= height_ - 0.5 + margin_px;

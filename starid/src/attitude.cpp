@@ -105,15 +105,7 @@ AttitudeEstimate refine_attitude(const std::vector<StarMatch>& matches, const Ca
       if (!p) continue;
       // d pixel / d u_s by central differences of the projection (exact enough: the camera is smooth), and
       // d u_s / d theta = [u x] for C_s_i = exp(-[theta x]) C_s_i_est (a sensor-frame perturbation).
-      Eigen::Matrix<double, 2, 3> J_pu;
-      constexpr double h = 1e-7;
-      for (int k = 0; k < 3; ++k) {
-        Vec3 du = Vec3::Zero();
-        du(k) = h;
-        const auto pp = camera.project(u + du), pm = camera.project(u - du);
-        J_pu(0, k) = (pp->x - pm->x) / (2 * h);
-        J_pu(1, k) = (pp->y - pm->y) / (2 * h);
-      }
+      const Eigen::Matrix<double, 2, 3> J_pu = camera.projection_jacobian(u);
       const Eigen::Matrix<double, 2, 3> H = J_pu * skew(u);
       const Eigen::Matrix2d W = m.cov_px.inverse();
       const Eigen::Vector2d r(m.p.x - p->x, m.p.y - p->y);

@@ -65,15 +65,7 @@ std::vector<RefractionMeasurement> measure_refraction(const std::vector<Measured
     m.predicted_rad = pred.bending_rad;
     // Sigma along the vertical: the centroid's, and the attitude's projected through d pixel / d theta.
     const Vec3 u_s = sol.C_s_i * f.u_i;
-    Eigen::Matrix<double, 2, 3> J_pu;
-    constexpr double h = 1e-7;
-    for (int k = 0; k < 3; ++k) {
-      Vec3 du = Vec3::Zero();
-      du(k) = h;
-      const auto pp = camera.project(u_s + du), pm = camera.project(u_s - du);
-      J_pu(0, k) = (pp->x - pm->x) / (2 * h);
-      J_pu(1, k) = (pp->y - pm->y) / (2 * h);
-    }
+    const Eigen::Matrix<double, 2, 3> J_pu = camera.projection_jacobian(u_s);
     const Eigen::Matrix<double, 2, 3> H = J_pu * skew(u_s);
     const double var_px = v.dot(s.cov * v) + v.dot(H * sol.P * H.transpose() * v);
     m.sigma_rad = std::sqrt(var_px) / camera.focal_px();

@@ -16,17 +16,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-int cli(std::vector<std::string> args) {
-  args.insert(args.begin(), "starfix");
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  return run_cli(static_cast<int>(argv.size()), argv.data());
-}
-
 TEST(Limb, RefractedStarsAreRenderedAndMeasured) {
   const fs::path dir = fs::temp_directory_path() / "starfix_limb_test";
   fs::remove_all(dir);
-  ASSERT_EQ(cli({"render", "--random", "12", "--limb", "--seed", "3", "--out", dir.string()}), 0);
+  ASSERT_EQ(run_cli({"render", "--random", "12", "--limb", "--seed", "3", "--out", dir.string()}), 0);
   // Truth: refracted stars raised by R, and none drawn below the lowest tangent height.
   int refracted = 0;
   for (int k = 0; k < 12; ++k) {
@@ -46,9 +39,9 @@ TEST(Limb, RefractedStarsAreRenderedAndMeasured) {
   EXPECT_GT(refracted, 100);
   const std::string results = (dir.parent_path() / "starfix_limb_test.csv").string();
   const std::string refr = (dir.parent_path() / "starfix_limb_test_refraction.csv").string();
-  ASSERT_EQ(cli({"process", dir.string(), "--out", results, "--mode", "lis", "--refraction-out", refr}), 0);
+  ASSERT_EQ(run_cli({"process", dir.string(), "--out", results, "--mode", "lis", "--refraction-out", refr}), 0);
   // Every solved limb frame is correct (score exits 1 on a false solution).
-  EXPECT_EQ(cli({"score", "--results", results, "--frames", dir.string()}), 0);
+  EXPECT_EQ(run_cli({"score", "--results", results, "--frames", dir.string()}), 0);
   // Measured refraction against the truth: normalised errors, and no unrefracted star among them.
   std::map<std::pair<std::string, std::int64_t>, TruthStar> truth;
   for (const auto& e : fs::directory_iterator(dir)) {

@@ -16,13 +16,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-int cli(std::vector<std::string> args) {
-  args.insert(args.begin(), "starfix");
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  return run_cli(static_cast<int>(argv.size()), argv.data());
-}
-
 std::map<std::string, std::vector<std::string>> read_rows(const std::string& path) {
   std::ifstream in(path);
   std::string line;
@@ -40,9 +33,9 @@ std::map<std::string, std::vector<std::string>> read_rows(const std::string& pat
 TEST(Process, SlewSequenceAndBadFilesEachGetAStatus) {
   const fs::path dir = fs::temp_directory_path() / "starfix_process_test";
   fs::remove_all(dir);
-  ASSERT_EQ(
-      cli({"render", "--poses", std::string(STARFIX_SOURCE_DIR) + "/assets/poses/example.csv", "--out", dir.string()}),
-      0);
+  ASSERT_EQ(run_cli({"render", "--poses", std::string(STARFIX_SOURCE_DIR) + "/assets/poses/example.csv", "--out",
+                     dir.string()}),
+            0);
   // Truncated copy of a frame.
   const fs::path good = dir / "frame_000000.fits";
   fs::copy_file(good, dir / "bad_truncated.fits");
@@ -66,7 +59,7 @@ TEST(Process, SlewSequenceAndBadFilesEachGetAStatus) {
                    std::vector<std::uint16_t>(512 * 512, 104), {});
 
   const std::string out = (dir.parent_path() / "starfix_process_test.csv").string();
-  ASSERT_EQ(cli({"process", dir.string(), "--out", out, "--mode", "auto"}), 0);
+  ASSERT_EQ(run_cli({"process", dir.string(), "--out", out, "--mode", "auto"}), 0);
   const auto rows = read_rows(out);
   ASSERT_EQ(rows.size(), 14u);
   EXPECT_EQ(rows.at("bad_truncated.fits")[1], "error");
@@ -82,7 +75,7 @@ TEST(Process, SlewSequenceAndBadFilesEachGetAStatus) {
   }
   EXPECT_GE(tracked, 8);  // the first frame (and any after a bad file) is lost-in-space
   // Every solved frame is correct against the truth in its header (score exits 1 on a false solution).
-  EXPECT_EQ(cli({"score", "--results", out, "--frames", dir.string()}), 0);
+  EXPECT_EQ(run_cli({"score", "--results", out, "--frames", dir.string()}), 0);
 }
 
 }  // namespace

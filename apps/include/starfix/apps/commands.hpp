@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <functional>
 #include <iosfwd>
+#include <string>
 #include <vector>
 
 namespace starfix::apps {
@@ -28,5 +29,7 @@ void print_core_selfcheck(std::ostream& os);
 
 // Runs the whole command line; returns the process exit code (0 ok, 1 runtime error, 2 usage error).
 int run_cli(int argc, char** argv);
+// The same from a list of arguments (without the program name): for the demo and the tests.
+int run_cli(std::vector<std::string> args);
 
 }  // namespace starfix::apps

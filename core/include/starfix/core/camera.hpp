@@ -22,6 +22,8 @@ class CameraModel {
   std::optional<Pixel> project(const Vec3& u_s) const;
   // Pixel -> unit direction in the sensor frame (undistortion by Newton iteration).
   Vec3 unproject(const Pixel& p) const;
+  // d pixel / d u_s at a sensor-frame direction (central differences: the projection is smooth).
+  Eigen::Matrix<double, 2, 3> projection_jacobian(const Vec3& u_s) const;
 
   // Distortion on normalised coordinates (x/z, y/z) and its inverse.
   Eigen::Vector2d distort(const Eigen::Vector2d& m) const;
