@@ -19,6 +19,7 @@ function(starfix_add_test name source)
   cmake_parse_arguments(ARG "" "" "LINKS;LABELS" ${ARGN})
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE ${ARG_LINKS} GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(${name} PRIVATE
     STARFIX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     STARFIX_DATA_DIR="${STARFIX_DATA_DIR}"

@@ -10,6 +10,7 @@
 #include <numbers>
 
 #include "starfix/catalog/io.hpp"
+#include "support/built_catalog.hpp"
 
 namespace starfix::render {
 namespace {
@@ -19,14 +20,8 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 class FrameRendererTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    const std::string path = std::string(STARFIX_DATA_DIR) + "/catalog_v8.fits";
-    ASSERT_TRUE(std::filesystem::exists(path)) << path << " missing: run `make catalog` first";
-    catalog_ = new catalog::Catalog(catalog::read_catalog_fits(path));
-    index_ = new catalog::SkyIndex(*catalog_);
-  }
-  static void TearDownTestSuite() {
-    delete index_;
-    delete catalog_;
+    catalog_ = &test_support::built_catalog();
+    index_ = &test_support::built_sky_index();
   }
   // Boresight on Orion's belt, rolled 30 deg, from a moving observer in low orbit.
   static Pose orion_pose() {
@@ -43,11 +38,11 @@ class FrameRendererTest : public ::testing::Test {
     p.v_i = Vec3(0.0, 7500.0, 0.0);
     return p;
   }
-  static catalog::Catalog* catalog_;
-  static catalog::SkyIndex* index_;
+  static const catalog::Catalog* catalog_;
+  static const catalog::SkyIndex* index_;
 };
-catalog::Catalog* FrameRendererTest::catalog_ = nullptr;
-catalog::SkyIndex* FrameRendererTest::index_ = nullptr;
+const catalog::Catalog* FrameRendererTest::catalog_ = nullptr;
+const catalog::SkyIndex* FrameRendererTest::index_ = nullptr;
 
 TEST_F(FrameRendererTest, FitsWcsMapsTruthDirectionsToTruthPixels) {
   const SensorConfig sensor;

@@ -9,6 +9,7 @@
 #include "starfix/render/frame_renderer.hpp"
 #include "starfix/starid/crlb.hpp"
 #include "starfix/starid/extract.hpp"
+#include "support/built_catalog.hpp"
 
 namespace starfix::starid {
 namespace {
@@ -16,14 +17,8 @@ namespace {
 class DetectionOnRenderedFrames : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    const std::string path = std::string(STARFIX_DATA_DIR) + "/catalog_v8.fits";
-    ASSERT_TRUE(std::filesystem::exists(path)) << path << " missing: run `make catalog` first";
-    catalog_ = new catalog::Catalog(catalog::read_catalog_fits(path));
-    index_ = new catalog::SkyIndex(*catalog_);
-  }
-  static void TearDownTestSuite() {
-    delete index_;
-    delete catalog_;
+    catalog_ = &test_support::built_catalog();
+    index_ = &test_support::built_sky_index();
   }
   static ExtractOptions options(const SensorConfig& c) {
     ExtractOptions o;
@@ -38,11 +33,11 @@ class DetectionOnRenderedFrames : public ::testing::Test {
       for (int x = 0; x < d.width; ++x) m.at<float>(y, x) = d.at(x, y);
     return m;
   }
-  static catalog::Catalog* catalog_;
-  static catalog::SkyIndex* index_;
+  static const catalog::Catalog* catalog_;
+  static const catalog::SkyIndex* index_;
 };
-catalog::Catalog* DetectionOnRenderedFrames::catalog_ = nullptr;
-catalog::SkyIndex* DetectionOnRenderedFrames::index_ = nullptr;
+const catalog::Catalog* DetectionOnRenderedFrames::catalog_ = nullptr;
+const catalog::SkyIndex* DetectionOnRenderedFrames::index_ = nullptr;
 
 TEST_F(DetectionOnRenderedFrames, CompleteAtSnr10WithFewFalseDetections) {
   SensorConfig c;

@@ -9,6 +9,7 @@
 #include <random>
 
 #include "starfix/catalog/io.hpp"
+#include "support/built_catalog.hpp"
 
 namespace starfix::starid {
 namespace {
@@ -18,19 +19,13 @@ constexpr double kArcsec = M_PI / 180.0 / 3600.0;
 class Identification : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    const std::string path = std::string(STARFIX_DATA_DIR) + "/catalog_v8.fits";
-    ASSERT_TRUE(std::filesystem::exists(path)) << path << " missing: run `make catalog` first";
-    catalog_ = new catalog::Catalog(catalog::read_catalog_fits(path));
-    index_ = new catalog::SkyIndex(*catalog_);
+    catalog_ = &test_support::built_catalog();
+    index_ = &test_support::built_sky_index();
     const auto t0 = std::chrono::steady_clock::now();
     db_ = new PatternDatabase(PatternDatabase::build(*catalog_, PatternDbOptions{}));
     build_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
-  static void TearDownTestSuite() {
-    delete db_;
-    delete index_;
-    delete catalog_;
-  }
+  static void TearDownTestSuite() { delete db_; }
 
   // What a detector would report for an attitude: catalogue stars V <= 6.8 at their apparent places projected
   // into the image, brightest first, with centroid noise, optional false stars and dropped stars.
@@ -70,13 +65,13 @@ class Identification : public ::testing::Test {
 
   CameraModel cam_{CameraConfig{}};
   catalog::ApparentPlace ap_{Epoch::parse_utc("2015-01-01T00:00:00")};
-  static catalog::Catalog* catalog_;
-  static catalog::SkyIndex* index_;
+  static const catalog::Catalog* catalog_;
+  static const catalog::SkyIndex* index_;
   static PatternDatabase* db_;
   static double build_s_;
 };
-catalog::Catalog* Identification::catalog_ = nullptr;
-catalog::SkyIndex* Identification::index_ = nullptr;
+const catalog::Catalog* Identification::catalog_ = nullptr;
+const catalog::SkyIndex* Identification::index_ = nullptr;
 PatternDatabase* Identification::db_ = nullptr;
 double Identification::build_s_ = 0.0;
 
