@@ -1,13 +1,13 @@
 #include "starfix/catalog/io.hpp"
 
-#include <fitsio.h>
-
 #include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
+
+#include "starfix/core/fits.hpp"
 
 namespace starfix::catalog {
 
@@ -136,22 +136,6 @@ Catalog read_catalog_csv(const std::string& path) {
 
 namespace {
 
-// cfitsio reports through a status integer; turn it into an exception naming the file and the step.
-void check_fits(int status, const std::string& path, const char* what) {
-  if (status == 0) return;
-  char text[FLEN_STATUS];
-  fits_get_errstatus(status, text);
-  throw CatalogError(path + ": FITS " + what + ": " + text);
-}
-
-struct FitsFile {
-  fitsfile* f = nullptr;
-  ~FitsFile() {
-    int s = 0;
-    if (f) fits_close_file(f, &s);
-  }
-};
-
 constexpr const char* kExtName = "CATALOG";
 
 }  // namespace
@@ -163,10 +147,10 @@ void write_catalog_fits(const Catalog& c, const std::string& path) {
     std::filesystem::create_directories(parent);
   }
   {
-    FitsFile ff;
+    fits::File ff;
     int status = 0;
     fits_create_file(&ff.f, tmp.c_str(), &status);
-    check_fits(status, tmp, "create");
+    fits::check<CatalogError>(status, tmp, "create");
     const char* names[] = {"ID", "RA", "DEC", "EPOCH", "PMRA", "PMDEC", "PARALLAX", "VMAG", "BV"};
     const char* forms[] = {"1K", "1D", "1D", "1D", "1D", "1D", "1D", "1E", "1E"};
     const char* units[] = {"", "deg", "deg", "yr", "mas/yr", "mas/yr", "mas", "mag", "mag"};
@@ -182,7 +166,7 @@ void write_catalog_fits(const Catalog& c, const std::string& path) {
     fits_write_key(ff.f, TLONG, "NSTARS", &nstars, "number of stars", &status);
     fits_write_key(ff.f, TSTRING, "RADESYS", const_cast<char*>("ICRS"), "positions are ICRS", &status);
     fits_write_comment(ff.f, "PMRA is the proper motion in RA times cos(Dec).", &status);
-    check_fits(status, tmp, "header");
+    fits::check<CatalogError>(status, tmp, "header");
     const std::size_t n = c.stars.size();
     std::vector<long long> id(n);
     std::vector<double> ra(n), dec(n), ep(n), pmra(n), pmdec(n), plx(n);
@@ -210,21 +194,21 @@ void write_catalog_fits(const Catalog& c, const std::string& path) {
     fits_write_col(ff.f, TFLOAT, 8, 1, 1, nn, v.data(), &status);
     fits_write_col(ff.f, TFLOAT, 9, 1, 1, nn, bv.data(), &status);
     fits_write_chksum(ff.f, &status);
-    check_fits(status, tmp, "write");
+    fits::check<CatalogError>(status, tmp, "write");
     int close_status = 0;
     fits_close_file(ff.f, &close_status);
     ff.f = nullptr;
-    check_fits(close_status, tmp, "close");
+    fits::check<CatalogError>(close_status, tmp, "close");
   }
   std::filesystem::rename(tmp, path);
 }
 
 Catalog read_catalog_fits(const std::string& path) {
   if (!std::filesystem::exists(path)) throw CatalogError(path + ": no such catalogue file");
-  FitsFile ff;
+  fits::File ff;
   int status = 0;
   fits_open_file(&ff.f, path.c_str(), READONLY, &status);
-  check_fits(status, path, "open");
+  fits::check<CatalogError>(status, path, "open");
   fits_movnam_hdu(ff.f, BINARY_TBL, const_cast<char*>(kExtName), 0, &status);
   if (status) throw CatalogError(path + ": not a starfix catalogue (no binary table extension CATALOG)");
   int version = 0;
@@ -239,11 +223,11 @@ Catalog read_catalog_fits(const std::string& path) {
   fits_read_key(ff.f, TSTRING, "SOURCE", source, nullptr, &status);
   fits_read_key(ff.f, TDOUBLE, "EPOCH", &c.epoch_jyear, nullptr, &status);
   fits_read_key(ff.f, TDOUBLE, "MAGLIM", &c.mag_limit, nullptr, &status);
-  check_fits(status, path, "header keywords SOURCE/EPOCH/MAGLIM");
+  fits::check<CatalogError>(status, path, "header keywords SOURCE/EPOCH/MAGLIM");
   c.source = source;
   long nrows = 0;
   fits_get_num_rows(ff.f, &nrows, &status);
-  check_fits(status, path, "row count");
+  fits::check<CatalogError>(status, path, "row count");
   auto colnum = [&](const char* name) {
     int col = 0;
     int s = 0;
@@ -258,7 +242,7 @@ Catalog read_catalog_fits(const std::string& path) {
   auto read = [&](const char* name, int type, void* data) {
     int anynul = 0;
     fits_read_col(ff.f, type, colnum(name), 1, 1, nn, nullptr, data, &anynul, &status);
-    check_fits(status, path, name);
+    fits::check<CatalogError>(status, path, name);
   };
   read("ID", TLONGLONG, id.data());
   read("RA", TDOUBLE, ra.data());

@@ -1,10 +1,10 @@
 #include "starfix/core/frame_file.hpp"
 
-#include <fitsio.h>
-
 #include <cmath>
 #include <filesystem>
 #include <numbers>
+
+#include "starfix/core/fits.hpp"
 
 namespace starfix {
 
@@ -12,19 +12,8 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
-struct Fits {
-  fitsfile* f = nullptr;
-  ~Fits() {
-    int s = 0;
-    if (f) fits_close_file(f, &s);
-  }
-};
-
 void check(int status, const std::string& path, const std::string& what) {
-  if (status == 0) return;
-  char text[FLEN_STATUS];
-  fits_get_errstatus(status, text);
-  throw FrameFileError(path + ": FITS " + what + ": " + text);
+  fits::check<FrameFileError>(status, path, what);
 }
 
 void key(fitsfile* f, int type, const char* name, const void* value, const char* comment, int& status) {
@@ -48,7 +37,7 @@ void write_frame_fits(const std::string& path, const FrameHeader& h, const Camer
   const std::string tmp = path + ".tmp";
   std::filesystem::remove(tmp);
   {
-    Fits ff;
+    fits::File ff;
     int status = 0;
     fits_create_file(&ff.f, tmp.c_str(), &status);
     check(status, tmp, "create");
@@ -164,7 +153,7 @@ void write_frame_fits(const std::string& path, const FrameHeader& h, const Camer
 
 FrameFile read_frame_fits(const std::string& path, bool with_truth, bool with_pixels) {
   if (!std::filesystem::exists(path)) throw FrameFileError(path + ": no such file");
-  Fits ff;
+  fits::File ff;
   int status = 0;
   fits_open_diskfile(&ff.f, path.c_str(), READONLY, &status);
   check(status, path, "open");
@@ -267,7 +256,7 @@ FrameFile read_frame_fits(const std::string& path, bool with_truth, bool with_pi
 }
 
 std::optional<int> read_frame_truth_count(const std::string& path) {
-  Fits ff;
+  fits::File ff;
   int status = 0;
   fits_open_diskfile(&ff.f, path.c_str(), READONLY, &status);
   int n = 0;
