@@ -180,32 +180,23 @@ class OsmesaRasterizer final : public StarRasterizer {
     fw_ = w_ + 2 * guard_;
     fh_ = h_ + 2 * guard_;
     if (2 * radius_ + 1 > 255) throw std::runtime_error("OSMesa rasteriser: PSF too wide for point sprites");
-    const int attribs_45[] = {OSMESA_FORMAT,
-                              OSMESA_RGBA,
-                              OSMESA_DEPTH_BITS,
-                              0,
-                              OSMESA_PROFILE,
-                              OSMESA_CORE_PROFILE,
-                              OSMESA_CONTEXT_MAJOR_VERSION,
-                              4,
-                              OSMESA_CONTEXT_MINOR_VERSION,
-                              5,
-                              0};
-    ctx_ = OSMesaCreateContextAttribs(attribs_45, nullptr);
-    if (!ctx_) {
-      const int attribs_33[] = {OSMESA_FORMAT,
-                                OSMESA_RGBA,
-                                OSMESA_DEPTH_BITS,
-                                0,
-                                OSMESA_PROFILE,
-                                OSMESA_CORE_PROFILE,
-                                OSMESA_CONTEXT_MAJOR_VERSION,
-                                3,
-                                OSMESA_CONTEXT_MINOR_VERSION,
-                                3,
-                                0};
-      ctx_ = OSMesaCreateContextAttribs(attribs_33, nullptr);
-    }
+    // GL 4.5 core where llvmpipe has it, else 3.3 core (all this file needs).
+    auto create = [](int major, int minor) {
+      const int attribs[] = {OSMESA_FORMAT,
+                             OSMESA_RGBA,
+                             OSMESA_DEPTH_BITS,
+                             0,
+                             OSMESA_PROFILE,
+                             OSMESA_CORE_PROFILE,
+                             OSMESA_CONTEXT_MAJOR_VERSION,
+                             major,
+                             OSMESA_CONTEXT_MINOR_VERSION,
+                             minor,
+                             0};
+      return OSMesaCreateContextAttribs(attribs, nullptr);
+    };
+    ctx_ = create(4, 5);
+    if (!ctx_) ctx_ = create(3, 3);
     if (!ctx_) throw std::runtime_error("OSMesa: cannot create a GL 3.3+ core context");
     if (!OSMesaMakeCurrent(ctx_, dummy_, GL_UNSIGNED_BYTE, 4, 4))
       throw std::runtime_error("OSMesa: MakeCurrent failed");
