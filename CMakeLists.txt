@@ -33,6 +33,7 @@ add_subdirectory(core)
 add_subdirectory(catalog)
 add_subdirectory(render)
 add_subdirectory(starid)
+add_subdirectory(nav)
 add_subdirectory(apps)
 
 enable_testing()

@@ -134,7 +134,7 @@ std::vector<render::Pose> limb_poses(int n, std::uint64_t seed, const Epoch& t, 
     const Vec3 a = up.unitOrthogonal(), b = up.cross(a);
     const double psi = 2.0 * std::numbers::pi * u01();
     p.v_i = v * (std::cos(psi) * a + std::sin(psi) * b);
-    p.q_i_s = render::limb_pointing(p.r_i, C, 2.0 * std::numbers::pi * u01(), tangent_height_m, offset_px, camera);
+    p.q_i_s = limb_pointing(p.r_i, C, 2.0 * std::numbers::pi * u01(), tangent_height_m, offset_px, camera);
     poses.push_back(p);
   }
   return poses;

@@ -131,6 +131,24 @@ ConfigSection ConfigSection::section(const std::string& key) {
   return ConfigSection(self[key], file_, dotted, required_);
 }
 
+std::vector<ConfigSection> ConfigSection::sections(const std::string& key) {
+  used_.insert(key);
+  const std::string dotted = prefix_.empty() ? key : prefix_ + "." + key;
+  std::vector<ConfigSection> out;
+  if (!has(key)) {
+    if (required_) throw ConfigError(*file_ + ": missing list '" + dotted + "'");
+    return out;
+  }
+  const YAML::Node& self = node_;
+  const YAML::Node list = self[key];
+  if (!list.IsSequence()) fail(key, "expected a list of mappings");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    if (!list[i].IsMap()) fail(key, "element " + std::to_string(i) + " is not a mapping");
+    out.emplace_back(list[i], file_, dotted + "[" + std::to_string(i) + "]", required_);
+  }
+  return out;
+}
+
 void ConfigSection::finish() const {
   if (!node_ || !node_.IsMap()) return;
   for (const auto& kv : node_) {

@@ -119,4 +119,27 @@ RefractedStar refract_star(const Vec3& r_s_i, const Vec3& u_star_i, const Mat3& 
   return out;
 }
 
+Quat limb_pointing(const Vec3& r_i, const Mat3& C_e_i, double azimuth_rad, double tangent_height_m, double offset_px,
+                   double focal_px) {
+  const Vec3 up = r_i.normalized();
+  const Vec3 pole_i = C_e_i.transpose() * Vec3::UnitZ();
+  Vec3 north = pole_i - pole_i.dot(up) * up;
+  if (north.norm() < 1e-9) north = up.unitOrthogonal();
+  north.normalize();
+  const Vec3 east = north.cross(up);
+  const Vec3 horizontal = std::cos(azimuth_rad) * north + std::sin(azimuth_rad) * east;
+  // Dip to the chosen tangent height (sphere of the local radius below), then tilt up by the offset.
+  const double r_local = ecef_from_geodetic({geodetic_from_ecef(C_e_i * r_i).lat_rad, 0.0, 0.0}).norm();
+  const double dip = std::acos(std::clamp((r_local + tangent_height_m) / r_i.norm(), -1.0, 1.0));
+  const Vec3 grazing = std::cos(dip) * horizontal - std::sin(dip) * up;
+  const Vec3 up_perp = (up - up.dot(grazing) * grazing).normalized();
+  const double alpha = std::atan(offset_px / focal_px);
+  const Vec3 z = std::cos(alpha) * grazing + std::sin(alpha) * up_perp;
+  const Vec3 y = -(up - up.dot(z) * z).normalized();  // image rows grow towards the Earth
+  const Vec3 x = y.cross(z);
+  Mat3 C_i_s;
+  C_i_s << x, y, z;
+  return quat_from_dcm(C_i_s);
+}
+
 }  // namespace starfix

@@ -35,6 +35,8 @@ class ConfigSection {
   // A nested mapping; an absent key gives an empty section (all defaults), or an error when required.
   ConfigSection section(const std::string& key);
   bool has(const std::string& key) const;
+  // A sequence of mappings (e.g. a list of windows); elements are named key[i] in messages.
+  std::vector<ConfigSection> sections(const std::string& key);
 
   // Throws ConfigError for the first key of this mapping that no read() or section() asked for.
   void finish() const;

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "starfix/core/atmosphere.hpp"
+#include "starfix/core/camera.hpp"
 #include "starfix/core/rotation.hpp"
 
 namespace starfix {
@@ -73,5 +74,15 @@ struct RefractedStar {
 // height h_a(h_g) (Bouguer). min_height_m hides stars whose rays graze lower.
 RefractedStar refract_star(const Vec3& r_s_i, const Vec3& u_star_i, const Mat3& C_e_i, const RefractionModel& model,
                            double min_height_m = 5000.0);
+
+// Attitude that puts the limb (tangent height h_t) across the image, offset_px below the image centre, looking
+// towards azimuth_rad (from the local north, Earth-fixed, towards east) from position r_i. Image rows grow
+// towards the Earth.
+Quat limb_pointing(const Vec3& r_i, const Mat3& C_e_i, double azimuth_rad, double tangent_height_m, double offset_px,
+                   double focal_px);
+inline Quat limb_pointing(const Vec3& r_i, const Mat3& C_e_i, double azimuth_rad, double tangent_height_m,
+                          double offset_px, const CameraModel& camera) {
+  return limb_pointing(r_i, C_e_i, azimuth_rad, tangent_height_m, offset_px, camera.focal_px());
+}
 
 }  // namespace starfix

@@ -48,12 +48,6 @@ struct RenderedFrame {
   NoiseReport noise;
 };
 
-// Attitude that puts the limb (tangent height h_t) across the image, offset_px below the image centre, looking
-// towards azimuth_rad (from the local north, Earth-fixed, towards east) from position r_i. Image rows grow
-// towards the Earth.
-Quat limb_pointing(const Vec3& r_i, const Mat3& C_e_i, double azimuth_rad, double tangent_height_m, double offset_px,
-                   const CameraModel& camera);
-
 class FrameRenderer {
  public:
   FrameRenderer(const SensorConfig& sensor, const catalog::SkyIndex& index, std::unique_ptr<StarRasterizer> rasterizer);

@@ -1,0 +1,50 @@
+#pragma once
+// Shared by `starfix nav` and `starfix e2e`: the truth of a scenario, the catalogue stars the simulated sensor sees,
+// the paper's table, and the writers of summary rows, time series and plots.
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "starfix/apps/scenario.hpp"
+#include "starfix/core/limb.hpp"
+#include "starfix/nav/navigator.hpp"
+
+namespace starfix::apps {
+
+struct PaperRow {
+  double pos_m, vel_mps, att_arcsec;
+};
+// The paper's results at 2700 s (models.md section 9).
+std::optional<PaperRow> paper_row(nav::Case c, bool constraint);
+
+// Catalogue directions (astrometric place at the launch epoch, ICRS) of the stars with V <= mag_limit.
+std::shared_ptr<const std::vector<Vec3>> catalogue_directions(const std::string& catalog_path, const Epoch& epoch,
+                                                              double mag_limit);
+
+// A Monte Carlo row as written to summary.csv.
+struct SummaryRow {
+  std::string mode;  // "simulated" or "images"
+  nav::MonteCarloResult mc;
+};
+std::string summary_csv(const std::vector<SummaryRow>& rows);
+// The table printed on the terminal and in report.md, with the paper's values beside.
+std::string summary_table(const std::vector<SummaryRow>& rows);
+// Time series (RMSE and mean 3 sigma), per-trial NEES, and the first trial's per-axis errors with 3 sigma.
+void write_series(const std::string& dir, const std::string& stem, const nav::MonteCarloResult& mc);
+// The 95 % interval of the mean NEES over `trials` trials of `dof` states.
+std::pair<double, double> nees_interval(int dof, int trials);
+// Truth at `rate_hz` (CSV: t, r_i, v_i, q_i_b (w, x, y, z), w_ib_b, f_ib_b, powered).
+void write_truth_csv(const std::string& path, const nav::Trajectory& truth, double rate_hz);
+// Runs scripts/plot_nav.py on the folder; returns a note for the terminal.
+std::string plot_nav(const std::string& dir);
+
+// Calibration of the initial errors against the paper's stand-alone SINS row, from the filter's own covariance
+// (the stand-alone RMSE^2 at the end time is linear in the three initial variances).
+struct Calibration {
+  nav::InitialErrors initial;
+  double pos_m = 0.0, vel_mps = 0.0, att_arcsec = 0.0;  // predicted stand-alone RMSE with it
+};
+Calibration calibrate_initial_errors(const nav::Trajectory& truth, const nav::NavConfig& cfg);
+
+}  // namespace starfix::apps

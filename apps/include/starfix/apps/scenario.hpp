@@ -1,0 +1,27 @@
+#pragma once
+// The navigation scenario file (assets/scenarios/default.yaml): trajectory and windows, IMU errors, the calibrated
+// initial errors, the filter and the star sensor (simulated-measurement model and, for images, the sensor file).
+#include <string>
+#include <vector>
+
+#include "starfix/nav/navigator.hpp"
+#include "starfix/nav/simulated_sensor.hpp"
+#include "starfix/nav/trajectory.hpp"
+
+namespace starfix::apps {
+
+struct Scenario {
+  std::string path;
+  nav::TrajectorySpec trajectory;
+  nav::NavConfig nav;
+  nav::SimulatedSensorConfig simulated;
+  std::string sensor_file;      // star sensor description (empty: assets/sensors/default.yaml)
+  double star_mag_limit = 6.5;  // catalogue stars the simulated sensor considers
+};
+
+std::string default_scenario_path();
+// Loads a scenario (the default when path is empty) with "--set a.b=value" overrides; unknown keys and values out
+// of range are errors naming the file, line and key.
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides = {});
+
+}  // namespace starfix::apps

@@ -1,0 +1,193 @@
+#include "starfix/apps/nav_run.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <iomanip>
+#include <numbers>
+#include <sstream>
+
+#include "starfix/apps/io_util.hpp"
+#include "starfix/catalog/apparent.hpp"
+#include "starfix/catalog/io.hpp"
+#include "starfix/nav/information_filter.hpp"
+
+#ifndef STARFIX_SCRIPTS_DIR
+#error "STARFIX_SCRIPTS_DIR must be defined by the build"
+#endif
+
+namespace starfix::apps {
+namespace {
+constexpr double kArcsec = std::numbers::pi / 180.0 / 3600.0;
+}
+
+std::optional<PaperRow> paper_row(nav::Case c, bool constraint) {
+  using nav::Case;
+  if (c == Case::sins) return constraint ? PaperRow{1712.02, 1.1354, 39.562} : PaperRow{3148.73, 3.7982, 39.562};
+  if (c == Case::cns) return constraint ? PaperRow{542.10, 0.6598, 0.46} : PaperRow{2697.00, 3.6806, 0.4596};
+  if (c == Case::rcns) return constraint ? PaperRow{58.98, 0.05, 0.47} : PaperRow{81.05, 0.16, 0.47};
+  return std::nullopt;
+}
+
+std::shared_ptr<const std::vector<Vec3>> catalogue_directions(const std::string& catalog_path, const Epoch& epoch,
+                                                              double mag_limit) {
+  const catalog::Catalog cat = catalog::filter_by_magnitude(catalog::read_catalog_fits(catalog_path), mag_limit);
+  const catalog::ApparentPlace ap(epoch);
+  auto out = std::make_shared<std::vector<Vec3>>();
+  out->reserve(cat.stars.size());
+  for (const auto& s : cat.stars) out->push_back(ap.astrometric(catalog::star_motion(s)));
+  return out;
+}
+
+std::pair<double, double> nees_interval(int dof, int trials) {
+  const int k = dof * trials;
+  return {nav::chi2_quantile(0.025, k) / trials, nav::chi2_quantile(0.975, k) / trials};
+}
+
+namespace {
+double mean(const std::vector<double>& v) {
+  double s = 0.0;
+  for (double x : v) s += x;
+  return v.empty() ? 0.0 : s / static_cast<double>(v.size());
+}
+std::string constraint_name(bool c) {
+  return c ? "on" : "off";
+}
+std::string row_name(nav::Case c, bool constraint) {
+  static const char* names[] = {"SINS", "SINS/CNS", "SINS/RCNS"};
+  return std::string(constraint ? "constrained " : "") + names[static_cast<int>(c)];
+}
+}  // namespace
+
+std::string summary_csv(const std::vector<SummaryRow>& rows) {
+  std::ostringstream os;
+  os << "mode,case,constraint,trials,pos_rmse_m,vel_rmse_mps,att_rmse_arcsec,pos_3sigma_m,vel_3sigma_mps,"
+        "att_3sigma_arcsec,nees_mean,nees_lo95,nees_hi95,consistent_fraction,component_within_fraction,constraint_"
+        "fused,constraint_rejected,"
+        "attitude_fused,attitude_rejected,refraction_fused,refraction_rejected,frames_failed,paper_pos_m,"
+        "paper_vel_mps,paper_att_arcsec,seconds\n";
+  os << std::setprecision(6);
+  for (const auto& r : rows) {
+    const auto& m = r.mc;
+    const auto p = paper_row(m.c, m.constraint);
+    const auto [lo, hi] = nees_interval(nav::kNavStates, m.trials);
+    os << r.mode << ',' << nav::to_string(m.c) << ',' << constraint_name(m.constraint) << ',' << m.trials << ','
+       << m.pos_rmse_m.back() << ',' << m.vel_rmse_mps.back() << ',' << m.att_rmse_rad.back() / kArcsec << ','
+       << m.pos_sigma3_m.back() << ',' << m.vel_sigma3_mps.back() << ',' << m.att_sigma3_rad.back() / kArcsec << ','
+       << mean(m.nees_final) << ',' << lo << ',' << hi << ',' << m.consistent_fraction << ','
+       << m.component_within_fraction << ',' << m.constraint_counts.fused << ',' << m.constraint_counts.rejected << ','
+       << m.attitude_counts.fused << ',' << m.attitude_counts.rejected << ',' << m.refraction_counts.fused << ','
+       << m.refraction_counts.rejected << ',' << m.frames_failed << ',' << p->pos_m << ',' << p->vel_mps << ','
+       << p->att_arcsec << ',' << m.seconds << '\n';
+  }
+  return os.str();
+}
+
+std::string summary_table(const std::vector<SummaryRow>& rows) {
+  std::ostringstream os;
+  os << "| mode | case | trials | position (m) | paper | velocity (m/s) | paper | attitude (\") | paper | "
+        "mean NEES (95 % interval) | trials within 3 sigma | checks within 3 sigma |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& r : rows) {
+    const auto& m = r.mc;
+    const auto p = paper_row(m.c, m.constraint);
+    const auto [lo, hi] = nees_interval(nav::kNavStates, m.trials);
+    os << std::fixed << "| " << r.mode << " | " << row_name(m.c, m.constraint) << " | " << m.trials << " | "
+       << std::setprecision(1) << m.pos_rmse_m.back() << " | " << p->pos_m << " | " << std::setprecision(3)
+       << m.vel_rmse_mps.back() << " | " << p->vel_mps << " | " << std::setprecision(2)
+       << m.att_rmse_rad.back() / kArcsec << " | " << p->att_arcsec << " | " << std::setprecision(2)
+       << mean(m.nees_final) << " (" << lo << "-" << hi << ") | " << std::setprecision(0)
+       << 100.0 * m.consistent_fraction << " % | " << std::setprecision(2) << 100.0 * m.component_within_fraction
+       << " % |\n";
+  }
+  return os.str();
+}
+
+void write_series(const std::string& dir, const std::string& stem, const nav::MonteCarloResult& mc) {
+  std::ostringstream ts;
+  ts << "t_s,pos_rmse_m,pos_3sigma_m,vel_rmse_mps,vel_3sigma_mps,att_rmse_arcsec,att_3sigma_arcsec\n"
+     << std::setprecision(7);
+  for (std::size_t j = 0; j < mc.t.size(); ++j)
+    ts << mc.t[j] << ',' << mc.pos_rmse_m[j] << ',' << mc.pos_sigma3_m[j] << ',' << mc.vel_rmse_mps[j] << ','
+       << mc.vel_sigma3_mps[j] << ',' << mc.att_rmse_rad[j] / kArcsec << ',' << mc.att_sigma3_rad[j] / kArcsec << '\n';
+  write_text_atomic(dir + "/timeseries_" + stem + ".csv", ts.str());
+  std::ostringstream ne;
+  ne << "trial,nees_final\n" << std::setprecision(6);
+  for (std::size_t i = 0; i < mc.nees_final.size(); ++i) ne << i << ',' << mc.nees_final[i] << '\n';
+  write_text_atomic(dir + "/nees_" + stem + ".csv", ne.str());
+  if (mc.examples.empty()) return;
+  const nav::TrialResult& r = mc.examples.front();
+  std::ostringstream tr;
+  tr << "t_s";
+  for (const char* q : {"dr", "dv", "th"})
+    for (const char* a : {"x", "y", "z"}) tr << ',' << q << a;
+  for (const char* q : {"dr", "dv", "th"})
+    for (const char* a : {"x", "y", "z"}) tr << ",sigma_" << q << a;
+  tr << "\n" << std::setprecision(7);
+  for (std::size_t j = 0; j < r.t.size(); ++j) {
+    tr << r.t[j];
+    for (int i = 0; i < 9; ++i) tr << ',' << r.error[j](i) / (i >= 6 ? kArcsec : 1.0);
+    for (int i = 0; i < 9; ++i) tr << ',' << r.sigma[j](i) / (i >= 6 ? kArcsec : 1.0);
+    tr << '\n';
+  }
+  write_text_atomic(dir + "/trial0_" + stem + ".csv", tr.str());
+}
+
+void write_truth_csv(const std::string& path, const nav::Trajectory& truth, double rate_hz) {
+  std::ostringstream os;
+  os << "t_s,rx_m,ry_m,rz_m,vx_mps,vy_mps,vz_mps,qw,qx,qy,qz,wx_rad_s,wy_rad_s,wz_rad_s,fx_mps2,fy_mps2,fz_mps2,"
+        "powered\n"
+     << std::setprecision(12);
+  const auto every = static_cast<std::size_t>(std::max(1.0, std::round(1.0 / (rate_hz * truth.dt))));
+  for (std::size_t k = 0; k < truth.samples.size(); k += every) {
+    const auto& s = truth.samples[k];
+    os << s.t << ',' << s.r_i.x() << ',' << s.r_i.y() << ',' << s.r_i.z() << ',' << s.v_i.x() << ',' << s.v_i.y() << ','
+       << s.v_i.z() << ',' << s.q_i_b.w() << ',' << s.q_i_b.x() << ',' << s.q_i_b.y() << ',' << s.q_i_b.z() << ','
+       << s.w_ib_b.x() << ',' << s.w_ib_b.y() << ',' << s.w_ib_b.z() << ',' << s.f_ib_b.x() << ',' << s.f_ib_b.y()
+       << ',' << s.f_ib_b.z() << ',' << (s.powered ? 1 : 0) << '\n';
+  }
+  write_text_atomic(path, os.str());
+}
+
+std::string plot_nav(const std::string& dir) {
+  const std::string cmd = "/usr/bin/python3 " + std::string(STARFIX_SCRIPTS_DIR) + "/plot_nav.py '" + dir + "'";
+  return std::system(cmd.c_str()) == 0 ? "plots nav_*.png" : "plotting failed (needs /usr/bin/python3 with matplotlib)";
+}
+
+Calibration calibrate_initial_errors(const nav::Trajectory& truth, const nav::NavConfig& cfg) {
+  // The stand-alone filter's final covariance is deterministic: run it with one initial variance at a time.
+  auto final_sq = [&](double pos, double vel, double att) {
+    nav::NavConfig c = cfg;
+    c.initial = {pos, vel, att};
+    const nav::TrialResult r = nav::run_trial(truth, c, nav::Case::sins, false, 1, {});
+    const nav::StateVec& s = r.sigma.back();
+    return Eigen::Vector3d(s.segment<3>(nav::ix::r).squaredNorm(), s.segment<3>(nav::ix::v).squaredNorm(),
+                           s.segment<3>(nav::ix::th).squaredNorm() / (kArcsec * kArcsec));
+  };
+  const double tiny_p = 1e-3, tiny_v = 1e-6, tiny_a = 1e-3, unit_p = 100.0, unit_v = 0.1, unit_a = 10.0;
+  const Eigen::Vector3d base = final_sq(tiny_p, tiny_v, tiny_a);
+  Eigen::Matrix3d A;
+  A.col(0) = (final_sq(unit_p, tiny_v, tiny_a) - base) / (unit_p * unit_p);
+  A.col(1) = (final_sq(tiny_p, unit_v, tiny_a) - base) / (unit_v * unit_v);
+  A.col(2) = (final_sq(tiny_p, tiny_v, unit_a) - base) / (unit_a * unit_a);
+  const PaperRow p = *paper_row(nav::Case::sins, false);
+  const Eigen::Vector3d target(p.pos_m * p.pos_m, p.vel_mps * p.vel_mps, p.att_arcsec * p.att_arcsec);
+  // Non-negative least squares over three variables: solve, then drop any variance that comes out negative.
+  Eigen::Vector3d x = A.colPivHouseholderQr().solve(target - base);
+  for (int pass = 0; pass < 3 && (x.array() < 0.0).any(); ++pass) {
+    Eigen::Matrix3d Am = A;
+    for (int j = 0; j < 3; ++j)
+      if (x(j) < 0.0) Am.col(j).setZero();
+    x = Am.colPivHouseholderQr().solve(target - base).cwiseMax(0.0);
+  }
+  Calibration cal;
+  cal.initial = {std::max(std::sqrt(x(0)), tiny_p), std::max(std::sqrt(x(1)), tiny_v),
+                 std::max(std::sqrt(x(2)), tiny_a)};
+  const Eigen::Vector3d got = final_sq(cal.initial.position_m, cal.initial.velocity_mps, cal.initial.attitude_arcsec);
+  cal.pos_m = std::sqrt(got(0));
+  cal.vel_mps = std::sqrt(got(1));
+  cal.att_arcsec = std::sqrt(got(2));
+  return cal;
+}
+
+}  // namespace starfix::apps

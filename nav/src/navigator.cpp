@@ -1,0 +1,296 @@
+#include "starfix/nav/navigator.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <mutex>
+#include <numbers>
+#include <random>
+#include <stdexcept>
+#include <thread>
+
+#include "starfix/nav/information_filter.hpp"
+
+namespace starfix::nav {
+namespace {
+
+constexpr double kArcsec = std::numbers::pi / 180.0 / 3600.0;
+
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+std::size_t steps_of(double seconds, double dt, const char* what) {
+  const double n = seconds / dt;
+  if (!(n >= 1.0) || std::abs(n - std::round(n)) > 1e-6)
+    throw std::invalid_argument(std::string("nav: ") + what + " must be a whole multiple of the IMU interval");
+  return static_cast<std::size_t>(std::llround(n));
+}
+
+}  // namespace
+
+std::string to_string(Case c) {
+  switch (c) {
+    case Case::sins:
+      return "sins";
+    case Case::cns:
+      return "cns";
+    case Case::rcns:
+      return "rcns";
+  }
+  return "?";
+}
+
+Case case_from_string(const std::string& s) {
+  if (s == "sins") return Case::sins;
+  if (s == "cns") return Case::cns;
+  if (s == "rcns") return Case::rcns;
+  throw std::invalid_argument("unknown case '" + s + "' (expected sins, cns or rcns)");
+}
+
+std::uint64_t trial_seed(std::uint64_t seed, std::uint64_t trial) {
+  return splitmix64(splitmix64(seed) ^ (trial + 1) * 0xd1342543de82ef95ULL);
+}
+
+TrialResult run_trial(const Trajectory& truth, const NavConfig& cfg, Case c, bool constraint, std::uint64_t seed,
+                      const StarSensorSource& source) {
+  const double dt = truth.dt;
+  const FilterConfig& fc = cfg.filter;
+  const std::size_t filter_steps = steps_of(fc.step_s, dt, "filter.step_s");
+  const std::size_t output_steps = steps_of(fc.output_interval_s, dt, "filter.output_interval_s");
+  const std::size_t star_steps = steps_of(1.0 / cfg.star_rate_hz, dt, "1 / star_rate_hz");
+  const std::size_t constraint_steps = steps_of(fc.constraint_interval_s, dt, "filter.constraint_interval_s");
+  if (star_steps % filter_steps || constraint_steps % filter_steps)
+    throw std::invalid_argument("nav: star and constraint intervals must be multiples of filter.step_s");
+
+  ImuSimulator imu(cfg.imu, dt, splitmix64(seed ^ 0x1111));
+  std::mt19937_64 rng(splitmix64(seed ^ 0x2222));
+  std::normal_distribution<double> normal;
+  auto draw = [&](double sigma) { return Vec3(sigma * normal(rng), sigma * normal(rng), sigma * normal(rng)); };
+
+  // Initial errors drawn from the filter's own P0 (so NEES tests the filter, not a mismatch of P0).
+  const InitialErrors& ie = cfg.initial;
+  const TruthSample& s0 = truth.samples.front();
+  NavSolution nav0;
+  nav0.r_i = s0.r_i + draw(ie.position_m);
+  nav0.v_i = s0.v_i + draw(ie.velocity_mps);
+  nav0.C_i_b = dcm_from_rotvec(-draw(ie.attitude_arcsec * kArcsec)) * s0.q_i_b.toRotationMatrix();
+  StateVec sigma0;
+  sigma0 << Vec3::Constant(ie.position_m), Vec3::Constant(ie.velocity_mps),
+      Vec3::Constant(ie.attitude_arcsec * kArcsec), Vec3::Constant(cfg.imu.gyro_bias()),
+      Vec3::Constant(cfg.imu.accel_bias()), fc.refraction_bias_sigma_m;
+  InformationFilter filter(StateMat(sigma0.array().square().matrix().asDiagonal()), sigma0);
+  Sins sins(truth.gravity, nav0, dt);
+
+  Eigen::Matrix<double, 6, 1> q;
+  q << Vec3::Constant(std::pow(cfg.imu.arw(), 2)), Vec3::Constant(std::pow(cfg.imu.vrw(), 2));
+  const double gate1 = fc.gate_probability > 0.0 ? chi2_quantile(fc.gate_probability, 1) : 0.0;
+  const double gate3 = fc.gate_probability > 0.0 ? chi2_quantile(fc.gate_probability, 3) : 0.0;
+  std::unique_ptr<HeightModel> height_model;
+  if (fc.raytraced_refraction_model)
+    height_model = std::make_unique<RayTracedHeightModel>(std::make_shared<const RefractionTable>());
+  else
+    height_model = std::make_unique<FittedHeightModel>();
+
+  // Window bookkeeping: star epochs and the window ends (where consistency is checked).
+  const auto& windows = truth.spec.windows;
+  std::vector<std::size_t> win_start, win_end;
+  for (const auto& w : windows) {
+    win_start.push_back(truth.index(w.start_s));
+    win_end.push_back(truth.index(w.end_s));
+  }
+
+  TrialResult res;
+  auto record_consistency = [&](const StateVec& e) {
+    // The marginal covariance of the states with a truth (the refraction bias has none).
+    const StateMat P = filter.covariance();
+    const Eigen::Matrix<double, kNavStates, 1> en = e.head<kNavStates>(), s = sigma0.head<kNavStates>();
+    const Eigen::Matrix<double, kNavStates, kNavStates> Pn =
+        s.cwiseInverse().asDiagonal() * P.topLeftCorner<kNavStates, kNavStates>() * s.cwiseInverse().asDiagonal();
+    const Eigen::Matrix<double, kNavStates, 1> es = en.cwiseQuotient(s);
+    res.nees_window_end.push_back(es.dot(Pn.ldlt().solve(es)));
+    const auto sd = P.diagonal().head<kNavStates>().cwiseSqrt();
+    res.outside_3sigma_window_end.push_back(static_cast<int>((en.cwiseAbs().array() > 3.0 * sd.array()).count()));
+  };
+  auto error_now = [&](std::size_t k) {
+    const TruthSample& s = truth.samples[k];
+    return navigation_error(sins.solution(), s.r_i, s.v_i, s.q_i_b.toRotationMatrix(), imu.errors().b_g,
+                            imu.errors().b_a);
+  };
+
+  Vec3 f_sum = Vec3::Zero();
+  Vec3 constraint_dv = Vec3::Zero();
+  std::size_t constraint_n = 0;
+  const std::size_t n = truth.samples.size() - 1;
+  std::size_t window = 0;
+  for (std::size_t k = 1; k <= n; ++k) {
+    const ImuIncrement raw = imu.measure(truth.increments[k]);
+    const bool free_flight = !truth.increments[k].powered;
+    const bool integrate = !(constraint && free_flight);
+    sins.step(raw, integrate);
+    f_sum += sins.f_i();
+    if (constraint && free_flight) {
+      constraint_dv += raw.dv_b;
+      ++constraint_n;
+    } else {
+      constraint_dv.setZero();
+      constraint_n = 0;
+    }
+
+    if (k % filter_steps == 0) {
+      NavSolution& nav = sins.solution();
+      const Vec3 f_i = f_sum / static_cast<double>(filter_steps);
+      f_sum.setZero();
+      const Discrete d =
+          discretize(error_dynamics(nav, f_i, integrate, truth.gravity), noise_input(nav, integrate), q, fc.step_s);
+      filter.predict(d.Phi, d.Qd);
+
+      // The virtual observation: in free flight the accelerometer must read zero, so its mean output is its bias.
+      if (constraint_n == constraint_steps) {
+        Eigen::MatrixXd H = Eigen::MatrixXd::Zero(3, kStates);
+        H.block<3, 3>(0, ix::ba).setIdentity();
+        const Vec3 z = nav.b_a - constraint_dv / (static_cast<double>(constraint_n) * dt);
+        const double var = std::pow(cfg.imu.vrw(), 2) / fc.constraint_interval_s +
+                           std::pow(fc.constraint_extra_sigma_ug * 1e-6 * kStandardGravity, 2);
+        const auto g = filter.add(H, Mat3::Identity() * var, z, gate3);
+        ++(g.accepted ? res.constraint.fused : res.constraint.rejected);
+        constraint_dv.setZero();
+        constraint_n = 0;
+      }
+
+      while (window < windows.size() && k > win_end[window]) ++window;
+      const bool in_window = window < windows.size() && k >= win_start[window] && k <= win_end[window];
+      if (c != Case::sins && in_window && (k - win_start[window]) % star_steps == 0) {
+        const std::optional<StarEpoch> ep = source(truth.samples[k], nav, window);
+        if (!ep) {
+          ++res.frames_failed;
+        } else {
+          if (ep->attitude_valid) {
+            const Mat3 C_i_s = ep->q_i_s.normalized().toRotationMatrix();
+            const Mat3 C_i_b_meas = C_i_s * truth.C_b_s.transpose();
+            const Vec3 z = -rotvec_from_dcm(nav.C_i_b * C_i_b_meas.transpose());
+            Eigen::MatrixXd H = Eigen::MatrixXd::Zero(3, kStates);
+            H.block<3, 3>(0, ix::th).setIdentity();
+            const Mat3 R = C_i_s * ep->cov_s * C_i_s.transpose();
+            const auto g = filter.add(H, R, z, gate3);
+            ++(g.accepted ? res.attitude.fused : res.attitude.rejected);
+          }
+          if (c == Case::rcns) {
+            const Mat3 C_e = truth.C_e_i(truth.samples[k].t);
+            for (const auto& obs : ep->refraction) {
+              const HeightMeasurement m =
+                  apparent_height_measurement(nav.r_i, C_e, obs, *height_model, fc.refraction_model_sigma_m);
+              if (m.h_g_model_m < fc.refraction_min_km * 1e3 || m.h_g_model_m > fc.refraction_max_km * 1e3) continue;
+              Eigen::MatrixXd H = Eigen::MatrixXd::Zero(1, kStates);
+              H.block<1, 3>(0, ix::r) = m.H_r;
+              // z = h_geometric - (h_model + b^_h): the bias estimate enters with -1.
+              if (fc.refraction_bias_state) H(0, ix::hb) = -1.0;
+              const auto g = filter.add(H, Eigen::MatrixXd::Constant(1, 1, m.sigma_m * m.sigma_m),
+                                        Eigen::VectorXd::Constant(1, m.z_m - nav.h_bias_m), gate1);
+              ++(g.accepted ? res.refraction.fused : res.refraction.rejected);
+            }
+          }
+        }
+      }
+      if (filter.pending()) apply_feedback(nav, filter.update_and_reset());
+    }
+
+    for (std::size_t w = 0; w < win_end.size(); ++w)
+      if (k == win_end[w]) record_consistency(error_now(k));
+    if (k % output_steps == 0 || k == n) {
+      res.t.push_back(truth.samples[k].t);
+      res.error.push_back(error_now(k));
+      res.sigma.push_back(filter.covariance().diagonal().cwiseSqrt());
+    }
+  }
+  res.error_final = error_now(n);
+  record_consistency(res.error_final);
+  res.nees_final = res.nees_window_end.back();
+  return res;
+}
+
+MonteCarloResult run_monte_carlo(const Trajectory& truth, const NavConfig& cfg, Case c, bool constraint, int trials,
+                                 std::uint64_t seed, const SourceFactory& factory, int threads,
+                                 const std::function<void(int done)>& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  MonteCarloResult mc;
+  mc.c = c;
+  mc.constraint = constraint;
+  mc.trials = trials;
+  mc.nees_final.assign(trials, 0.0);
+  std::vector<double> pos2, vel2, att2, pos3, vel3, att3;
+  std::mutex mutex;
+  std::atomic<int> next{0}, done{0};
+  int consistent = 0;
+  long outside_total = 0;
+  std::exception_ptr failure;
+
+  auto worker = [&] {
+    for (int i = next++; i < trials; i = next++) {
+      TrialResult r;
+      try {
+        const std::uint64_t s = trial_seed(seed, static_cast<std::uint64_t>(i));
+        r = run_trial(truth, cfg, c, constraint, s, factory(s));
+      } catch (...) {
+        std::lock_guard lock(mutex);
+        if (!failure) failure = std::current_exception();
+        return;
+      }
+      std::lock_guard lock(mutex);
+      if (pos2.empty()) {
+        mc.t = r.t;
+        for (auto* v : {&pos2, &vel2, &att2, &pos3, &vel3, &att3}) v->assign(r.t.size(), 0.0);
+      }
+      for (std::size_t j = 0; j < r.t.size(); ++j) {
+        const StateVec& e = r.error[j];
+        const StateVec& s = r.sigma[j];
+        pos2[j] += e.segment<3>(ix::r).squaredNorm();
+        vel2[j] += e.segment<3>(ix::v).squaredNorm();
+        att2[j] += e.segment<3>(ix::th).squaredNorm();
+        pos3[j] += 3.0 * s.segment<3>(ix::r).norm();
+        vel3[j] += 3.0 * s.segment<3>(ix::v).norm();
+        att3[j] += 3.0 * s.segment<3>(ix::th).norm();
+      }
+      mc.nees_final[i] = r.nees_final;
+      int outside = 0;
+      for (int o : r.outside_3sigma_window_end) outside += o;
+      consistent += outside == 0 ? 1 : 0;
+      outside_total += outside;
+      mc.checks_per_trial = static_cast<int>(r.outside_3sigma_window_end.size()) * kNavStates;
+      for (auto [sum, one] :
+           {std::pair{&mc.constraint_counts, &r.constraint}, std::pair{&mc.attitude_counts, &r.attitude},
+            std::pair{&mc.refraction_counts, &r.refraction}}) {
+        sum->fused += one->fused;
+        sum->rejected += one->rejected;
+      }
+      mc.frames_failed += r.frames_failed;
+      if (i == 0) mc.examples.push_back(std::move(r));
+      const int d = ++done;
+      if (progress) progress(d);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int i = 0; i < std::max(1, threads); ++i) pool.emplace_back(worker);
+  for (auto& th : pool) th.join();
+  if (failure) std::rethrow_exception(failure);
+
+  const double N = trials;
+  for (std::size_t j = 0; j < mc.t.size(); ++j) {
+    mc.pos_rmse_m.push_back(std::sqrt(pos2[j] / N));
+    mc.vel_rmse_mps.push_back(std::sqrt(vel2[j] / N));
+    mc.att_rmse_rad.push_back(std::sqrt(att2[j] / N));
+    mc.pos_sigma3_m.push_back(pos3[j] / N);
+    mc.vel_sigma3_mps.push_back(vel3[j] / N);
+    mc.att_sigma3_rad.push_back(att3[j] / N);
+  }
+  mc.consistent_fraction = consistent / N;
+  mc.component_within_fraction = 1.0 - static_cast<double>(outside_total) / (N * std::max(1, mc.checks_per_trial));
+  mc.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return mc;
+}
+
+}  // namespace starfix::nav

@@ -1,0 +1,55 @@
+#include "starfix/nav/simulated_sensor.hpp"
+
+#include <cmath>
+#include <numbers>
+
+namespace starfix::nav {
+namespace {
+constexpr double kArcsec = std::numbers::pi / 180.0 / 3600.0;
+}
+
+SimulatedStarSensor::SimulatedStarSensor(const Trajectory& truth, std::shared_ptr<const std::vector<Vec3>> stars_i,
+                                         std::shared_ptr<const RefractionTable> atmosphere,
+                                         const SimulatedSensorConfig& cfg, std::uint64_t seed)
+    : truth_(&truth), stars_(std::move(stars_i)), atmosphere_(std::move(atmosphere)), cfg_(cfg), rng_(seed) {}
+
+std::vector<SimulatedStarSensor::Grazing> SimulatedStarSensor::grazing_stars(const TruthSample& s) const {
+  std::vector<Grazing> out;
+  const Mat3 C_i_s = s.q_i_b.toRotationMatrix() * truth_->C_b_s;
+  const Vec3 boresight = C_i_s.col(2);
+  const double half = 0.5 * cfg_.fov_deg * std::numbers::pi / 180.0, tan_half = std::tan(half);
+  const double cos_cone = std::cos(1.5 * half);
+  const Mat3 C_e = truth_->C_e_i(s.t);
+  const double r = s.r_i.norm();
+  for (const Vec3& u : *stars_) {
+    if (u.dot(boresight) < cos_cone) continue;
+    // Straight-line tangent height on a sphere: only rays that pass below ~120 km can be refracted into the band.
+    const double along = s.r_i.dot(u);
+    if (along > 0.0) continue;
+    const double rho = std::sqrt(std::max(0.0, r * r - along * along));
+    if (rho > wgs84::kA + 120e3) continue;
+    const RefractedStar rs = refract_star(s.r_i, u, C_e, *atmosphere_);
+    if (!rs.grazing || !rs.visible) continue;
+    if (rs.tangent_height_m < cfg_.min_tangent_km * 1e3 || rs.tangent_height_m > cfg_.max_tangent_km * 1e3) continue;
+    const Vec3 u_s = C_i_s.transpose() * rs.u_obs_i;
+    if (u_s.z() <= 0.0 || std::abs(u_s.x() / u_s.z()) > tan_half || std::abs(u_s.y() / u_s.z()) > tan_half) continue;
+    out.push_back({u, rs});
+  }
+  return out;
+}
+
+std::optional<StarEpoch> SimulatedStarSensor::operator()(const TruthSample& s, const NavSolution&, std::size_t) {
+  StarEpoch ep;
+  const Mat3 C_i_s = s.q_i_b.toRotationMatrix() * truth_->C_b_s;
+  const Vec3 sd(cfg_.sigma_cross_arcsec * kArcsec, cfg_.sigma_cross_arcsec * kArcsec, cfg_.sigma_roll_arcsec * kArcsec);
+  const Vec3 d(sd.x() * normal_(rng_), sd.y() * normal_(rng_), sd.z() * normal_(rng_));
+  ep.attitude_valid = true;
+  ep.q_i_s = quat_from_dcm(C_i_s * dcm_from_rotvec(d));
+  ep.cov_s = sd.array().square().matrix().asDiagonal();
+  const double sigma_R = cfg_.refraction_sigma_arcsec * kArcsec;
+  for (const Grazing& g : grazing_stars(s))
+    ep.refraction.push_back({g.u_star_i, g.refracted.bending_rad + sigma_R * normal_(rng_), sigma_R});
+  return ep;
+}
+
+}  // namespace starfix::nav

@@ -1,0 +1,67 @@
+# The paper's scenario (models.md section 9): a ballistic flight launched 2015-01-01 00:00:00 UTC from 40 N 116 E,
+# engine off at 180 s, free flight to 2700 s, and six 10 s star-observation windows. Every key must be given.
+trajectory:
+  launch_utc: "2015-01-01T00:00:00"
+  latitude_deg: 40.0
+  longitude_deg: 116.0
+  launch_azimuth_deg: 60.0
+  vertical_rise_s: 10.0
+  burnout_s: 180.0
+  end_s: 2700.0
+  mass_ratio: 4.0                # lift-off / burnout mass
+  ballistic_coeff_kg_m2: 3000.0  # drag below 100 km
+  # A minimum-energy 10,000 km shot lasts ~2100 s: 2700 s needs a lofted one. The generator solves the thrust level
+  # and the burnout pitch for this range and a re-entry (100 km) at end_s.
+  target_range_km: 10000.0
+  target_end_altitude_km: 100.0
+  imu_rate_hz: 200.0
+  max_slew_s: 60.0
+  mounting_euler321_deg: [0.0, 0.0, 0.0]  # C_b_s: roll, pitch, yaw
+# Star-gazing windows: the sensor looks at the limb, to the side of the ground track (azimuth from the heading,
+# searched +- azimuth_search_deg for the view with the most V <= mag_limit stars grazing 25-45 km, as a mission
+# planner would), with the given tangent height limb_offset_px rows below the image centre: ~85 % of each frame
+# is sky for the attitude, and the refraction stars sit in a band across its lower part.
+windows:
+  - {start_s: 100.0, end_s: 110.0, azimuth_deg: 90.0, azimuth_search_deg: 90.0, tangent_height_km: 35.0, limb_offset_px: 350.0}
+  - {start_s: 1000.0, end_s: 1010.0, azimuth_deg: -90.0, azimuth_search_deg: 90.0, tangent_height_km: 35.0, limb_offset_px: 350.0}
+  - {start_s: 1550.0, end_s: 1560.0, azimuth_deg: 90.0, azimuth_search_deg: 90.0, tangent_height_km: 35.0, limb_offset_px: 350.0}
+  - {start_s: 2100.0, end_s: 2110.0, azimuth_deg: -90.0, azimuth_search_deg: 90.0, tangent_height_km: 35.0, limb_offset_px: 350.0}
+  - {start_s: 2550.0, end_s: 2560.0, azimuth_deg: 90.0, azimuth_search_deg: 90.0, tangent_height_km: 35.0, limb_offset_px: 350.0}
+  - {start_s: 2650.0, end_s: 2660.0, azimuth_deg: -90.0, azimuth_search_deg: 90.0, tangent_height_km: 35.0, limb_offset_px: 350.0}
+imu:
+  gyro_bias_deg_h: 0.01   # random constant, 1 sigma per axis (paper)
+  accel_bias_ug: 50.0     # random constant, 1 sigma per axis (paper)
+  arw_deg_rt_h: 0.001
+  vrw_ug_rt_hz: 5.0
+  gyro_scale_ppm: 0.0
+  accel_scale_ppm: 0.0
+# Calibrated so that stand-alone SINS reproduces the paper's first row (`starfix nav --calibrate`, README).
+initial_errors:
+  position_m: 78.3
+  velocity_mps: 0.02
+  attitude_arcsec: 18.2
+filter:
+  step_s: 0.1
+  constraint_interval_s: 1.0
+  constraint_extra_sigma_ug: 0.0
+  gate_probability: 0.9999
+  refraction_min_km: 25.0   # where the fit is within ~150 m of the ray-traced truth (docs/nav.md)
+  refraction_max_km: 45.0
+  refraction_model_sigma_m: 50.0   # the fit's height-dependent error left after the common bias
+  refraction_model: fit   # fit (the paper's, default) or raytraced (a diagnostic without model error)
+  # The fit's apparent heights are biased against the ray-traced US76 truth (docs/nav.md): one extra state
+  # estimates that common bias (false: the paper's 15 states).
+  refraction_bias_state: true
+  refraction_bias_sigma_m: 60.0    # ~1 % in density
+  output_interval_s: 1.0
+star_sensor:
+  sensor_file: ""     # empty: assets/sensors/default.yaml
+  rate_hz: 2.0
+  mag_limit: 6.5
+  simulated:          # the measurement model without images (from limb frames of the default sensor)
+    fov_deg: 12.0
+    sigma_cross_arcsec: 0.30
+    sigma_roll_arcsec: 3.9
+    refraction_sigma_arcsec: 0.6
+    min_tangent_km: 20.0
+    max_tangent_km: 50.0

@@ -1,0 +1,7 @@
+starfix_add_test(nav_gravity_test gravity_test.cpp LINKS starfix::nav)
+starfix_add_test(nav_trajectory_test trajectory_test.cpp LINKS starfix::nav)
+starfix_add_test(nav_sins_test sins_test.cpp LINKS starfix::nav)
+starfix_add_test(nav_information_filter_test information_filter_test.cpp LINKS starfix::nav)
+starfix_add_test(nav_refraction_height_test refraction_height_test.cpp LINKS starfix::nav)
+starfix_add_test(nav_navigator_test navigator_test.cpp LINKS starfix::nav)
+starfix_add_bench(nav_bench nav_bench.cpp LINKS starfix::nav starfix::catalog)

@@ -1,0 +1,91 @@
+// The navigator end to end on the paper's trajectory: the virtual constraint alone estimates a known accelerometer
+// bias; an injected bad star-sensor attitude is gated out; a short Monte Carlo is consistent (NEES).
+#include "starfix/nav/navigator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <numbers>
+
+#include "starfix/nav/information_filter.hpp"
+
+namespace starfix::nav {
+namespace {
+
+constexpr double kArcsec = std::numbers::pi / 180.0 / 3600.0;
+
+const Trajectory& truth() {
+  static const Trajectory tr = generate_trajectory(TrajectorySpec::paper(), CameraModel(CameraConfig{}));
+  return tr;
+}
+
+NavConfig config() {
+  NavConfig c;
+  c.initial = {78.3, 0.02, 18.2};
+  return c;
+}
+
+TEST(Navigator, VirtualConstraintAloneEstimatesTheAccelerometerBias) {
+  const NavConfig cfg = config();
+  const TrialResult r = run_trial(truth(), cfg, Case::sins, true, 7, {});
+  // Free flight 180-2700 s with 5 ug/sqrt(Hz): the bias is known to ~5 ug / sqrt(2520) ~ 0.1 ug per axis.
+  const Vec3 e_ba = r.error_final.segment<3>(ix::ba);
+  const double ug = 1e-6 * kStandardGravity;
+  const StateVec sd = r.sigma.back();
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LT(sd(ix::ba + i), 0.2 * ug) << "axis " << i;
+    EXPECT_LT(std::abs(e_ba(i)), 4.0 * sd(ix::ba + i)) << "axis " << i;
+  }
+  EXPECT_GT(r.constraint.fused, 2400);
+}
+
+TEST(Navigator, GatingRejectsAnInjectedBadAttitude) {
+  const NavConfig cfg = config();
+  int calls = 0;
+  StarSensorSource source = [&](const TruthSample& t, const NavSolution&, std::size_t) -> std::optional<StarEpoch> {
+    StarEpoch ep;
+    ep.attitude_valid = true;
+    const Mat3 C_i_s = t.q_i_b.toRotationMatrix() * truth().C_b_s;
+    // Perfect attitudes with a 1" covariance, except one that is 10' off about the boresight.
+    const Vec3 d = ++calls == 30 ? Vec3(0.0, 0.0, 600.0 * kArcsec) : Vec3::Zero();
+    ep.q_i_s = quat_from_dcm(C_i_s * dcm_from_rotvec(d));
+    ep.cov_s = Mat3::Identity() * kArcsec * kArcsec;
+    return ep;
+  };
+  const TrialResult r = run_trial(truth(), cfg, Case::cns, true, 3, source);
+  EXPECT_EQ(r.attitude.rejected, 1);
+  EXPECT_EQ(r.attitude.fused, calls - 1);
+  EXPECT_LT(r.error_final.segment<3>(ix::th).norm(), 2.0 * kArcsec);
+}
+
+TEST(Navigator, ShortMonteCarloIsConsistent) {
+  // Twelve constrained SINS/CNS trials with perfect-model measurements: the mean NEES of 15 states lies in its
+  // 99 % interval, and the constraint improves the position against the unconstrained run of the same trials.
+  const NavConfig cfg = config();
+  SourceFactory factory = [](std::uint64_t seed) -> StarSensorSource {
+    auto rng = std::make_shared<std::mt19937_64>(seed);
+    return [rng](const TruthSample& t, const NavSolution&, std::size_t) -> std::optional<StarEpoch> {
+      std::normal_distribution<double> n;
+      const Vec3 sd(0.3 * kArcsec, 0.3 * kArcsec, 3.9 * kArcsec);
+      StarEpoch ep;
+      ep.attitude_valid = true;
+      ep.q_i_s = quat_from_dcm(t.q_i_b.toRotationMatrix() * truth().C_b_s *
+                               dcm_from_rotvec(Vec3(sd.x() * n(*rng), sd.y() * n(*rng), sd.z() * n(*rng))));
+      ep.cov_s = sd.array().square().matrix().asDiagonal();
+      return ep;
+    };
+  };
+  const int trials = 12;
+  const MonteCarloResult on = run_monte_carlo(truth(), cfg, Case::cns, true, trials, 5, factory, 2);
+  const MonteCarloResult off = run_monte_carlo(truth(), cfg, Case::cns, false, trials, 5, factory, 2);
+  for (const auto* mc : {&on, &off}) {
+    double mean = 0.0;
+    for (double x : mc->nees_final) mean += x / trials;
+    EXPECT_GT(mean, chi2_quantile(0.005, kNavStates * trials) / trials);
+    EXPECT_LT(mean, chi2_quantile(0.995, kNavStates * trials) / trials);
+    EXPECT_LT(mc->att_rmse_rad.back(), 1.5 * kArcsec);
+  }
+  EXPECT_LT(on.pos_rmse_m.back(), 0.6 * off.pos_rmse_m.back());
+}
+
+}  // namespace
+}  // namespace starfix::nav
