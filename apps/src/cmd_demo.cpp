@@ -23,7 +23,9 @@ void step(const std::string& title, const std::vector<std::string>& args) {
 
 void add_demo_command(CLI::App& parent, CommandList& out) {
   CLI::App* cmd = parent.add_subcommand(
-      "demo", "Run the most complete pipeline available (what `make demo` runs): self-check, render, process, score");
+      "demo",
+      "What `make demo` runs: images in the loop of the navigator on the default scenario (one trial of every case), "
+      "then the image pipeline alone (render, identify, score; limb frames and refraction)");
   auto dir = std::make_shared<std::string>("demo");
   cmd->add_option("--out", *dir, "Output folder")->capture_default_str();
   out.push_back({cmd, [dir] {
@@ -36,6 +38,10 @@ void add_demo_command(CLI::App& parent, CommandList& out) {
                    std::ofstream(file.string() + ".tmp") << report.str();
                    fs::rename(file.string() + ".tmp", file);
                    const std::string sky = (d / "sky").string(), limb = (d / "limb").string();
+                   step(
+                       "end to end: render and process every star-sensor frame of the paper's flight (126 limb "
+                       "frames), navigate with them, beside simulated measurements of the same trial",
+                       {"e2e", "--trials", "1", "--seed", "1", "--out", (d / "e2e").string()});
                    step("render 50 frames at random attitudes, 10 false stars each",
                         {"render", "--random", "50", "--seed", "1", "--false-stars", "10", "--out", sky, "--png"});
                    step("lost-in-space identification and attitude",
@@ -49,9 +55,9 @@ void add_demo_command(CLI::App& parent, CommandList& out) {
                          (d / "refraction.csv").string()});
                    step("score attitude and refraction", {"score", "--results", (d / "limb.csv").string(), "--frames",
                                                           limb, "--refraction", (d / "refraction.csv").string()});
-                   std::cout << "\ndemo outputs: " << d.string() << "/ (frames and PNG previews in sky/ and limb/; "
-                             << "sky.csv, limb.csv, refraction.csv)\n"
-                             << "The navigator and the image-in-the-loop run (issues 8-9) are not built yet.\n";
+                   std::cout << "\ndemo outputs: " << d.string() << "/ (e2e/: the navigation table, report.md, plots "
+                             << "and annotated frames; frames and PNG previews in sky/ and limb/; sky.csv, limb.csv, "
+                             << "refraction.csv)\n";
                    return 0;
                  }});
 }

@@ -49,7 +49,7 @@ int run_nav(const NavOptions& o) {
   std::cerr << "nav: solving the trajectory (" << sc.path << ")\n";
   const std::string catalog_path = o.catalog.empty() ? default_catalog_path() : o.catalog;
   const auto stars = catalogue_directions(catalog_path, Epoch::parse_utc(sc.trajectory.launch_utc), sc.star_mag_limit);
-  const nav::Trajectory truth = nav::generate_trajectory(sc.trajectory, camera, stars.get());
+  const nav::Trajectory truth = nav::generate_trajectory(sc.trajectory, camera, stars.u_i.get());
   const auto& b = truth.burnout;
   std::cout << std::fixed << std::setprecision(1) << "trajectory: lift-off thrust " << b.thrust_accel0_mps2
             << " m/s^2, burnout pitch " << b.burnout_elevation_deg << " deg, burnout " << b.burnout_altitude_km
@@ -71,13 +71,7 @@ int run_nav(const NavOptions& o) {
   fs::create_directories(o.out);
   const auto rows = rows_of(o.case_name, o.constraint);
   const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const auto atmosphere = std::make_shared<const RefractionTable>();
-  nav::SourceFactory factory = [&](std::uint64_t s) -> nav::StarSensorSource {
-    auto sensor_sim = std::make_shared<nav::SimulatedStarSensor>(truth, stars, atmosphere, sc.simulated, s ^ 0x5eed);
-    return [sensor_sim](const nav::TruthSample& t, const nav::NavSolution& n, std::size_t w) {
-      return (*sensor_sim)(t, n, w);
-    };
-  };
+  const nav::SourceFactory factory = simulated_sensor_factory(truth, stars, sc, sensor);
 
   std::vector<SummaryRow> summary;
   for (const auto& [c, con] : rows) {

@@ -11,6 +11,9 @@
 #include "starfix/catalog/apparent.hpp"
 #include "starfix/catalog/io.hpp"
 #include "starfix/nav/information_filter.hpp"
+#include "starfix/nav/simulated_sensor.hpp"
+#include "starfix/render/psf.hpp"
+#include "starfix/starid/crlb.hpp"
 
 #ifndef STARFIX_SCRIPTS_DIR
 #error "STARFIX_SCRIPTS_DIR must be defined by the build"
@@ -29,14 +32,37 @@ std::optional<PaperRow> paper_row(nav::Case c, bool constraint) {
   return std::nullopt;
 }
 
-std::shared_ptr<const std::vector<Vec3>> catalogue_directions(const std::string& catalog_path, const Epoch& epoch,
-                                                              double mag_limit) {
+CatalogueDirections catalogue_directions(const std::string& catalog_path, const Epoch& epoch, double mag_limit) {
   const catalog::Catalog cat = catalog::filter_by_magnitude(catalog::read_catalog_fits(catalog_path), mag_limit);
   const catalog::ApparentPlace ap(epoch);
-  auto out = std::make_shared<std::vector<Vec3>>();
-  out->reserve(cat.stars.size());
-  for (const auto& s : cat.stars) out->push_back(ap.astrometric(catalog::star_motion(s)));
-  return out;
+  auto u = std::make_shared<std::vector<Vec3>>();
+  auto v = std::make_shared<std::vector<double>>();
+  for (const auto& s : cat.stars) {
+    u->push_back(ap.astrometric(catalog::star_motion(s)));
+    v->push_back(s.vmag);
+  }
+  return {u, v};
+}
+
+nav::SourceFactory simulated_sensor_factory(const nav::Trajectory& truth, const CatalogueDirections& stars,
+                                            const Scenario& sc, const SensorConfig& sensor) {
+  nav::SimulatedSensorConfig cfg = sc.simulated;
+  const double focal_px = CameraModel(sensor.camera).focal_px();
+  if (sc.refraction_noise_crlb)
+    cfg.refraction_sigma = [sensor, focal_px](double vmag, double attenuation) {
+      starid::CrlbInput in;
+      in.flux_e = render::electrons_from_vmag(sensor, vmag) * attenuation;
+      in.background_e = sensor.detector.dark_current_e_s * sensor.detector.exposure_s;
+      in.read_noise_e = sensor.detector.read_noise_e;
+      in.psf_sigma_px = sensor.optics.psf_sigma_px;
+      return starid::crlb_x_mortensen(in) / focal_px;
+    };
+  auto atmosphere = std::make_shared<const RefractionTable>();
+  const nav::Trajectory* tr = &truth;
+  return [tr, stars, atmosphere, cfg](std::uint64_t seed) -> nav::StarSensorSource {
+    auto sim = std::make_shared<nav::SimulatedStarSensor>(*tr, stars.u_i, atmosphere, cfg, seed ^ 0x5eed, stars.vmag);
+    return [sim](const nav::TruthSample& t, const nav::NavSolution& n, std::size_t w) { return (*sim)(t, n, w); };
+  };
 }
 
 std::pair<double, double> nees_interval(int dof, int trials) {

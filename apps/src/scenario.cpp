@@ -94,10 +94,17 @@ Scenario load_scenario(const std::string& path_in, const std::vector<std::string
   s.read("sensor_file", sc.sensor_file);
   s.read("rate_hz", sc.nav.star_rate_hz, 0.01, 100.0);
   s.read("mag_limit", sc.star_mag_limit, -2.0, 12.0);
+  ConfigSection img = s.section("images");
+  img.read("correlated_cross_arcsec", sc.correlated_cross_arcsec, 0.0, 3600.0);
+  img.read("correlated_roll_arcsec", sc.correlated_roll_arcsec, 0.0, 3600.0);
+  img.finish();
   ConfigSection sim = s.section("simulated");
   sim.read("fov_deg", sc.simulated.fov_deg, 0.1, 90.0);
   sim.read("sigma_cross_arcsec", sc.simulated.sigma_cross_arcsec, 1e-4, 3600.0);
   sim.read("sigma_roll_arcsec", sc.simulated.sigma_roll_arcsec, 1e-4, 3600.0);
+  std::string noise = "crlb";
+  sim.read("refraction_noise", noise, {"crlb", "constant"});
+  sc.refraction_noise_crlb = noise == "crlb";
   sim.read("refraction_sigma_arcsec", sc.simulated.refraction_sigma_arcsec, 1e-4, 3600.0);
   sim.read("min_tangent_km", sc.simulated.min_tangent_km, 0.0, 100.0);
   sim.read("max_tangent_km", sc.simulated.max_tangent_km, 0.0, 100.0);

@@ -56,12 +56,19 @@ filter:
   output_interval_s: 1.0
 star_sensor:
   sensor_file: ""     # empty: assets/sensors/default.yaml
-  rate_hz: 2.0
-  mag_limit: 6.5
+  rate_hz: 5.0        # frames per second in the windows (0.1 s exposures); 51 frames per window
+  mag_limit: 7.0     # as the image pipeline's refraction search (starid verify_mag_max)
+  images:             # attitude error common to a window's frames (docs/e2e.md), added N times per frame
+    correlated_cross_arcsec: 0.12
+    correlated_roll_arcsec: 2.5
   simulated:          # the measurement model without images (from limb frames of the default sensor)
     fov_deg: 12.0
     sigma_cross_arcsec: 0.30
     sigma_roll_arcsec: 3.9
+    # crlb: each refraction star's centroid sigma from the sensor's photometry and the Cramer-Rao bound of its
+    # dimmed image (what the image pipeline achieves, docs/e2e.md); constant: refraction_sigma_arcsec for every
+    # star (the paper's setting, sigma_R ~ 0.45")
+    refraction_noise: crlb
     refraction_sigma_arcsec: 0.6
     min_tangent_km: 20.0
     max_tangent_km: 50.0

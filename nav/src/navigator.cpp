@@ -180,13 +180,38 @@ TrialResult run_trial(const Trajectory& truth, const NavConfig& cfg, Case c, boo
             ++(g.accepted ? res.attitude.fused : res.attitude.rejected);
           }
           if (c == Case::rcns) {
+            // The refraction stars are formed with the SINS attitude (lever arm L ~ 3000 km): fuse what is pending
+            // (this frame's attitude) first, so they are linearised about an attitude known to ~0.3" rather than the
+            // ~10" of a window's start (R itself is 5-300"). Sequential updates of independent measurements equal
+            // the joint one.
+            if (filter.pending()) apply_feedback(nav, filter.update_and_reset());
             const Mat3 C_e = truth.C_e_i(truth.samples[k].t);
-            for (const auto& obs : ep->refraction) {
+            const Mat3 C_i_s_hat = nav.C_i_b * truth.C_b_s;
+            for (const auto& given : ep->refraction) {
+              RefractionObservation obs = given;
+              if (obs.has_sensor_direction) {
+                obs.refraction_rad = refraction_angle(nav.r_i, obs.u_star_i, C_i_s_hat * obs.u_obs_s);
+                obs.sigma_rad = obs.sigma_centroid_rad;
+              }
+              if (!(obs.refraction_rad > 0.0)) continue;  // the fitted model needs R > 0
               const HeightMeasurement m =
                   apparent_height_measurement(nav.r_i, C_e, obs, *height_model, fc.refraction_model_sigma_m);
-              if (m.h_g_model_m < fc.refraction_min_km * 1e3 || m.h_g_model_m > fc.refraction_max_km * 1e3) continue;
+              if (!(m.h_g_model_m >= fc.refraction_min_km * 1e3 && m.h_g_model_m <= fc.refraction_max_km * 1e3))
+                continue;
               Eigen::MatrixXd H = Eigen::MatrixXd::Zero(1, kStates);
               H.block<1, 3>(0, ix::r) = m.H_r;
+              if (obs.has_sensor_direction) {
+                // The SINS attitude error rotates the observed direction: dz/dtheta by differences (C^ <- exp(-[s x])
+                // C^ adds s to the error).
+                constexpr double step = 1e-7;
+                for (int j = 0; j < 3; ++j) {
+                  RefractionObservation o2 = obs;
+                  o2.refraction_rad = refraction_angle(
+                      nav.r_i, obs.u_star_i, dcm_from_rotvec(-step * Vec3::Unit(j)) * C_i_s_hat * obs.u_obs_s);
+                  H(0, ix::th + j) =
+                      (apparent_height_measurement(nav.r_i, C_e, o2, *height_model, 0.0).z_m - m.z_m) / step;
+                }
+              }
               // z = h_geometric - (h_model + b^_h): the bias estimate enters with -1.
               if (fc.refraction_bias_state) H(0, ix::hb) = -1.0;
               const auto g = filter.add(H, Eigen::MatrixXd::Constant(1, 1, m.sigma_m * m.sigma_m),

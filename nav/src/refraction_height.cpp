@@ -27,6 +27,12 @@ Vec3 raised_direction(const Vec3& r_s_i, const Vec3& u_star_i, double refraction
   return std::cos(refraction_rad) * u + std::sin(refraction_rad) * up;
 }
 
+double refraction_angle(const Vec3& r_s_i, const Vec3& u_star_i, const Vec3& u_obs_i) {
+  const Vec3 u = u_star_i.normalized();
+  const Vec3 up = (r_s_i - r_s_i.dot(u) * u).normalized();
+  return std::atan2(u_obs_i.dot(up), u_obs_i.dot(u));
+}
+
 HeightMeasurement apparent_height_measurement(const Vec3& r_s_i, const Mat3& C_e_i, const RefractionObservation& obs,
                                               const HeightModel& fit, double model_sigma_m) {
   auto z_of = [&](double R, TangentPoint* tp_out, double* h_geo, double* h_mod) {

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
 
 namespace starfix::nav {
 namespace {
@@ -10,8 +11,17 @@ constexpr double kArcsec = std::numbers::pi / 180.0 / 3600.0;
 
 SimulatedStarSensor::SimulatedStarSensor(const Trajectory& truth, std::shared_ptr<const std::vector<Vec3>> stars_i,
                                          std::shared_ptr<const RefractionTable> atmosphere,
-                                         const SimulatedSensorConfig& cfg, std::uint64_t seed)
-    : truth_(&truth), stars_(std::move(stars_i)), atmosphere_(std::move(atmosphere)), cfg_(cfg), rng_(seed) {}
+                                         const SimulatedSensorConfig& cfg, std::uint64_t seed,
+                                         std::shared_ptr<const std::vector<double>> vmag)
+    : truth_(&truth),
+      stars_(std::move(stars_i)),
+      vmag_(std::move(vmag)),
+      atmosphere_(std::move(atmosphere)),
+      cfg_(cfg),
+      rng_(seed) {
+  if (cfg_.refraction_sigma && (!vmag_ || vmag_->size() != stars_->size()))
+    throw std::invalid_argument("SimulatedStarSensor: a per-star refraction sigma needs the stars' magnitudes");
+}
 
 std::vector<SimulatedStarSensor::Grazing> SimulatedStarSensor::grazing_stars(const TruthSample& s) const {
   std::vector<Grazing> out;
@@ -21,7 +31,8 @@ std::vector<SimulatedStarSensor::Grazing> SimulatedStarSensor::grazing_stars(con
   const double cos_cone = std::cos(1.5 * half);
   const Mat3 C_e = truth_->C_e_i(s.t);
   const double r = s.r_i.norm();
-  for (const Vec3& u : *stars_) {
+  for (std::size_t i = 0; i < stars_->size(); ++i) {
+    const Vec3& u = (*stars_)[i];
     if (u.dot(boresight) < cos_cone) continue;
     // Straight-line tangent height on a sphere: only rays that pass below ~120 km can be refracted into the band.
     const double along = s.r_i.dot(u);
@@ -33,7 +44,7 @@ std::vector<SimulatedStarSensor::Grazing> SimulatedStarSensor::grazing_stars(con
     if (rs.tangent_height_m < cfg_.min_tangent_km * 1e3 || rs.tangent_height_m > cfg_.max_tangent_km * 1e3) continue;
     const Vec3 u_s = C_i_s.transpose() * rs.u_obs_i;
     if (u_s.z() <= 0.0 || std::abs(u_s.x() / u_s.z()) > tan_half || std::abs(u_s.y() / u_s.z()) > tan_half) continue;
-    out.push_back({u, rs});
+    out.push_back({u, rs, vmag_ ? (*vmag_)[i] : 0.0});
   }
   return out;
 }
@@ -46,9 +57,18 @@ std::optional<StarEpoch> SimulatedStarSensor::operator()(const TruthSample& s, c
   ep.attitude_valid = true;
   ep.q_i_s = quat_from_dcm(C_i_s * dcm_from_rotvec(d));
   ep.cov_s = sd.array().square().matrix().asDiagonal();
-  const double sigma_R = cfg_.refraction_sigma_arcsec * kArcsec;
-  for (const Grazing& g : grazing_stars(s))
-    ep.refraction.push_back({g.u_star_i, g.refracted.bending_rad + sigma_R * normal_(rng_), sigma_R});
+  // The refracted star's centroid, displaced along the vertical by its noise, seen in the true sensor frame: the
+  // filter forms R with its own attitude (as from images), so this noise is independent of the attitude's.
+  for (const Grazing& g : grazing_stars(s)) {
+    const double sigma = cfg_.refraction_sigma ? cfg_.refraction_sigma(g.vmag, g.refracted.attenuation)
+                                               : cfg_.refraction_sigma_arcsec * kArcsec;
+    const double R = g.refracted.bending_rad + sigma * normal_(rng_);
+    RefractionObservation o{g.u_star_i, R, std::hypot(sigma, sd.x())};
+    o.has_sensor_direction = true;
+    o.u_obs_s = C_i_s.transpose() * raised_direction(s.r_i, g.u_star_i, R);
+    o.sigma_centroid_rad = sigma;
+    ep.refraction.push_back(o);
+  }
   return ep;
 }
 

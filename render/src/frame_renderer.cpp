@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <thread>
 
 #include "random.hpp"
 #include "starfix/catalog/apparent.hpp"
@@ -15,11 +16,7 @@ constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 FrameRenderer::FrameRenderer(const SensorConfig& sensor, const catalog::SkyIndex& index,
                              std::unique_ptr<StarRasterizer> rasterizer)
-    : sensor_(sensor),
-      camera_(sensor.camera),
-      index_(index),
-      rasterizer_(std::move(rasterizer)),
-      noise_(sensor) {}
+    : sensor_(sensor), camera_(sensor.camera), index_(index), rasterizer_(std::move(rasterizer)), noise_(sensor) {}
 
 namespace {
 // The ray-traced refraction table is the same for every renderer: built once, on first use (it takes ~0.5 s).
@@ -31,17 +28,19 @@ const RefractionTable& refraction_table() {
 
 namespace {
 
-// The Earth seen from r_i along u_i: the night-side disk, or the limb glow above it.
-double earth_radiance(const Vec3& r_e, const Vec3& u_e, const RenderOptions& o) {
-  // Scale z by a/b so the ellipsoid is a sphere of radius a; closest approach there ~ tangent height + a.
+// Height above the ellipsoid (scaled to a sphere of radius a: z times a/b) of the closest approach of the ray
+// from r_e along u_e (any length); +inf when the ray points away. <= 0: the ray meets the Earth.
+double closest_height(const Vec3& r_e, const Vec3& u_e) {
   const double k = wgs84::kA / wgs84::kB;
   const Vec3 p(r_e.x(), r_e.y(), r_e.z() * k), d = Vec3(u_e.x(), u_e.y(), u_e.z() * k);
-  const double dd = d.squaredNorm(), b = p.dot(d);
-  const double s = -b / dd;
-  if (s <= 0.0) return 0.0;
-  const double closest = (p + s * d).norm();
-  if (closest <= wgs84::kA) return o.earth_disk_e;
-  const double h = closest - wgs84::kA;
+  const double s = -p.dot(d) / d.squaredNorm();
+  if (s <= 0.0) return std::numeric_limits<double>::infinity();
+  return (p + s * d).norm() - wgs84::kA;
+}
+
+// The night-side disk, or the limb glow above it.
+double earth_radiance(double h, const RenderOptions& o) {
+  if (h <= 0.0) return o.earth_disk_e;
   return h < 150e3 ? o.limb_glow_e * std::exp(-h / 8000.0) : 0.0;
 }
 
@@ -74,7 +73,8 @@ std::vector<TruthStar> FrameRenderer::sources(const Pose& pose, const RenderOpti
     double attenuation = 1.0;
     TruthStar t;
     if (earth) {
-      const RefractedStar rs = refract_star(pose.r_i, u_i, C_e_i_now, refraction_table(), o.min_tangent_height_km * 1e3);
+      const RefractedStar rs =
+          refract_star(pose.r_i, u_i, C_e_i_now, refraction_table(), o.min_tangent_height_km * 1e3);
       if (rs.grazing) {
         if (!rs.visible) continue;  // occulted by the Earth, or grazing too low
         u_i = rs.u_obs_i;
@@ -144,12 +144,41 @@ RenderedFrame FrameRenderer::render(const Pose& pose, std::uint64_t frame_seed, 
     if (std::acos(std::clamp(boresight.dot(-pose.r_i.normalized()), -1.0, 1.0)) < earth_radius_angle + half_diag) {
       const Mat3 C_e_s = C_e_i(pose.t) * C_i_s;
       const Vec3 r_e = C_e_i(pose.t) * pose.r_i;
-      for (int y = 0; y < camera_.height(); ++y)
-        for (int x = 0; x < camera_.width(); ++x) {
-          const double e =
-              earth_radiance(r_e, C_e_s * camera_.unproject({static_cast<double>(x), static_cast<double>(y)}), o);
-          if (e > 0.0) f.signal.at(x, y) += static_cast<float>(e);
+      // Without distortion the pixel ray is linear in (x, y): step it instead of unprojecting every pixel
+      // (the closest approach does not need a unit vector).
+      const bool linear = !camera_.has_distortion();
+      const Vec3 dx = C_e_s.col(0), dy = C_e_s.col(1);
+      const Vec3 d0 = C_e_s * Vec3(-camera_.cx(), -camera_.cy(), camera_.focal_px());
+      auto height = [&](int x, int y) {
+        return closest_height(
+            r_e, linear ? Vec3(d0 + x * dx + y * dy) : Vec3(C_e_s * camera_.unproject({double(x), double(y)})));
+      };
+      // 8 x 8 blocks whose corners are all well clear of the glow (or all well inside the disk) are uniform: the
+      // height changes by < 6 km across a block and has no interior minimum away from the disk.
+      constexpr int kBlock = 8;
+      constexpr double kMargin = 10e3;
+      const int blocks_y = (camera_.height() + kBlock - 1) / kBlock;
+      auto block_rows = [&](int first, int step) {
+        for (int bi = first; bi < blocks_y; bi += step) {
+          const int by = bi * kBlock;
+          for (int bx = 0; bx < camera_.width(); bx += kBlock) {
+            const int x1 = std::min(bx + kBlock, camera_.width()) - 1, y1 = std::min(by + kBlock, camera_.height()) - 1;
+            const double h00 = height(bx, by), h10 = height(x1, by), h01 = height(bx, y1), h11 = height(x1, y1);
+            const double lo = std::min({h00, h10, h01, h11}), hi = std::max({h00, h10, h01, h11});
+            if (lo > 150e3 + kMargin) continue;  // sky
+            const bool disk = hi < -kMargin;
+            for (int y = by; y <= y1; ++y)
+              for (int x = bx; x <= x1; ++x) {
+                const double e = disk ? o.earth_disk_e : earth_radiance(height(x, y), o);
+                if (e > 0.0) f.signal.at(x, y) += static_cast<float>(e);
+              }
+          }
         }
+      };
+      // Two threads on interleaved block rows (each pixel is written by one of them), as the noise does.
+      std::thread worker(block_rows, 1, 2);
+      block_rows(0, 2);
+      worker.join();
     }
   }
   if (o.noise) {

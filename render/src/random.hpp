@@ -103,12 +103,15 @@ class Ziggurat {
   std::array<double, 128> w_{}, f_{};
 };
 
-// Poisson(mean) for a varying mean: inversion for small means, the standard library above 30.
+// Poisson(mean) for a varying mean: inversion for small means; above 30 Hormann's transformed rejection with
+// squeeze (PTRS, "The transformed rejection method for generating Poisson random variables", 1993), exact and
+// without the per-call set-up of std::poisson_distribution (which dominated frames with the Earth's disk in view).
 template <class Rng>
 int poisson(Rng& rng, double mean) {
   if (mean <= 0.0) return 0;
+  auto uniform = [&rng] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
   if (mean < 30.0) {
-    const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+    const double u = uniform();
     double p = std::exp(-mean), cdf = p;
     int k = 0;
     while (u >= cdf && k < 1000) {
@@ -118,8 +121,17 @@ int poisson(Rng& rng, double mean) {
     }
     return k;
   }
-  std::poisson_distribution<int> d(mean);
-  return d(rng);
+  const double slam = std::sqrt(mean), loglam = std::log(mean);
+  const double b = 0.931 + 2.53 * slam, a = -0.059 + 0.02483 * b;
+  const double inv_alpha = 1.1239 + 1.1328 / (b - 3.4), vr = 0.9277 - 3.6224 / (b - 2.0);
+  for (;;) {
+    const double U = uniform() - 0.5, V = uniform(), us = 0.5 - std::abs(U);
+    const double k = std::floor((2.0 * a / us + b) * U + mean + 0.43);
+    if (us >= 0.07 && V <= vr) return static_cast<int>(k);
+    if (k < 0.0 || (us < 0.013 && V > us)) continue;
+    if (std::log(V) + std::log(inv_alpha) - std::log(a / (us * us) + b) <= -mean + k * loglam - std::lgamma(k + 1.0))
+      return static_cast<int>(k);
+  }
 }
 
 }  // namespace starfix::render::detail

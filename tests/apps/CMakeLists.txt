@@ -50,3 +50,8 @@ starfix_add_cli_test(nav_unknown_key RC 1 REGEX "scenario_unknown_key.yaml:[0-9]
 starfix_add_cli_test(nav_bad_value RC 1 REGEX "default.yaml.*filter.step_s.*out of range" ARGS nav --set filter.step_s=-1 --out ${CMAKE_BINARY_DIR}/cli_test_none)
 starfix_add_cli_test(nav_window_in_boost RC 1 REGEX "window 1 .100.*free flight" ARGS nav --scenario ${CMAKE_CURRENT_SOURCE_DIR}/data/scenario_window_in_boost.yaml --out ${CMAKE_BINARY_DIR}/cli_test_none)
 starfix_add_test(apps_scenario_test scenario_test.cpp LINKS starfix::apps)
+starfix_add_bench(e2e_bench e2e_bench.cpp LINKS starfix::apps)
+starfix_add_test(apps_e2e_test e2e_test.cpp LINKS starfix::apps)
+# The e2e command on one short window: the table, then a resumed run that reuses the trial.
+starfix_add_cli_test(e2e_short RC 0 REGEX "images \\| constrained SINS/RCNS \\| 1 \\|" SETUP e2e_short ARGS e2e --trials 1 --case rcns --constraint on --set "windows=[{start_s: 1000.0, end_s: 1002.0, azimuth_deg: 90.0, azimuth_search_deg: 90.0, tangent_height_km: 35.0, limb_offset_px: 350.0}]" --out ${CMAKE_BINARY_DIR}/cli_test_e2e)
+starfix_add_cli_test(e2e_resume RC 0 REGEX "1 resumed" REQUIRES e2e_short ARGS e2e --trials 1 --case rcns --constraint on --resume --set "windows=[{start_s: 1000.0, end_s: 1002.0, azimuth_deg: 90.0, azimuth_search_deg: 90.0, tangent_height_km: 35.0, limb_offset_px: 350.0}]" --out ${CMAKE_BINARY_DIR}/cli_test_e2e)

@@ -23,6 +23,7 @@ void add_detect_command(CLI::App& parent, CommandList& out);
 void add_tune_command(CLI::App& parent, CommandList& out);
 void add_process_commands(CLI::App& parent, CommandList& out);
 void add_nav_command(CLI::App& parent, CommandList& out);
+void add_e2e_command(CLI::App& parent, CommandList& out);
 void add_demo_command(CLI::App& parent, CommandList& out);
 
 // The core self-check printed by `starfix info` and the demo: launch site in the inertial frame and C_i_e.

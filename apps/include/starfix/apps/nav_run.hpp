@@ -8,6 +8,7 @@
 
 #include "starfix/apps/scenario.hpp"
 #include "starfix/core/limb.hpp"
+#include "starfix/core/sensor_config.hpp"
 #include "starfix/nav/navigator.hpp"
 
 namespace starfix::apps {
@@ -18,9 +19,17 @@ struct PaperRow {
 // The paper's results at 2700 s (models.md section 9).
 std::optional<PaperRow> paper_row(nav::Case c, bool constraint);
 
-// Catalogue directions (astrometric place at the launch epoch, ICRS) of the stars with V <= mag_limit.
-std::shared_ptr<const std::vector<Vec3>> catalogue_directions(const std::string& catalog_path, const Epoch& epoch,
-                                                              double mag_limit);
+// Catalogue directions (astrometric place at the launch epoch, ICRS) and magnitudes of the stars with V <= mag_limit.
+struct CatalogueDirections {
+  std::shared_ptr<const std::vector<Vec3>> u_i;
+  std::shared_ptr<const std::vector<double>> vmag;
+};
+CatalogueDirections catalogue_directions(const std::string& catalog_path, const Epoch& epoch, double mag_limit);
+
+// The simulated star sensor of a scenario, one per trial seed: attitude noise from the scenario, each refraction
+// star's centroid sigma from the sensor's photometry and the CRLB (Mortensen) of its dimmed image.
+nav::SourceFactory simulated_sensor_factory(const nav::Trajectory& truth, const CatalogueDirections& stars,
+                                            const Scenario& sc, const SensorConfig& sensor);
 
 // A Monte Carlo row as written to summary.csv.
 struct SummaryRow {

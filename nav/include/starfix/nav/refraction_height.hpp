@@ -18,6 +18,12 @@ struct RefractionObservation {
   Vec3 u_star_i = Vec3::UnitX();  // catalogue (unrefracted, apparent-place) direction
   double refraction_rad = 0.0;    // measured R
   double sigma_rad = 0.0;         // its 1 sigma
+  // From images: the refracted star's direction in the sensor frame and its centroid-only sigma along the
+  // vertical. The filter then forms R with its own attitude (the paper's lever-arm term), so the measurement noise
+  // is the centroid's alone and independent of the same frame's attitude measurement.
+  bool has_sensor_direction = false;
+  Vec3 u_obs_s = Vec3::UnitZ();
+  double sigma_centroid_rad = 0.0;
 };
 
 struct HeightMeasurement {
@@ -63,5 +69,8 @@ HeightMeasurement apparent_height_measurement(const Vec3& r_s_i, const Mat3& C_e
 
 // The apparent direction of a star raised by R away from the Earth, seen from r_s_i.
 Vec3 raised_direction(const Vec3& r_s_i, const Vec3& u_star_i, double refraction_rad);
+// The refraction angle of an observed direction: its elevation above u_star_i in the plane of u_star_i and the
+// away-from-Earth vertical (the lateral component, which refraction does not produce, is ignored).
+double refraction_angle(const Vec3& r_s_i, const Vec3& u_star_i, const Vec3& u_obs_i);
 
 }  // namespace starfix::nav

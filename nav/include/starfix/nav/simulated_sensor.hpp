@@ -3,6 +3,7 @@
 // perturbed with the default sensor's covariance, and for every catalogue star in the field whose ray grazes the
 // atmosphere within the band, its ray-traced refraction angle plus noise. The filter models refraction with the
 // fitted atmosphere, so the difference between the two atmospheres is a real model error.
+#include <functional>
 #include <memory>
 #include <random>
 #include <vector>
@@ -16,27 +17,33 @@ struct SimulatedSensorConfig {
   double fov_deg = 12.0;             // square field
   double sigma_cross_arcsec = 0.30;  // per axis, per frame (limb frames of the default sensor, docs/nav.md)
   double sigma_roll_arcsec = 3.9;
-  double refraction_sigma_arcsec = 0.6;  // per star
+  double refraction_sigma_arcsec = 0.6;  // per star, when refraction_sigma is not given
+  // The centroid sigma (rad) of a refracted star of V magnitude dimmed by `attenuation` (dilution x transmission):
+  // the sensor's photometry and CRLB, given by apps (nav does not know the detector).
+  std::function<double(double vmag, double attenuation)> refraction_sigma;
   double min_tangent_km = 20.0, max_tangent_km = 50.0;
 };
 
 class SimulatedStarSensor {
  public:
+  // vmag: the stars' magnitudes (parallel to stars_i; may be null when cfg.refraction_sigma is not set).
   SimulatedStarSensor(const Trajectory& truth, std::shared_ptr<const std::vector<Vec3>> stars_i,
                       std::shared_ptr<const RefractionTable> atmosphere, const SimulatedSensorConfig& cfg,
-                      std::uint64_t seed);
+                      std::uint64_t seed, std::shared_ptr<const std::vector<double>> vmag = nullptr);
   std::optional<StarEpoch> operator()(const TruthSample& truth, const NavSolution& predicted, std::size_t window);
 
   // The refraction stars in the field at a true pose (no noise): for tests and reports.
   struct Grazing {
     Vec3 u_star_i;
     RefractedStar refracted;
+    double vmag = 0.0;
   };
   std::vector<Grazing> grazing_stars(const TruthSample& truth) const;
 
  private:
   const Trajectory* truth_;
   std::shared_ptr<const std::vector<Vec3>> stars_;
+  std::shared_ptr<const std::vector<double>> vmag_;
   std::shared_ptr<const RefractionTable> atmosphere_;
   SimulatedSensorConfig cfg_;
   std::mt19937_64 rng_;

@@ -1,0 +1,63 @@
+#pragma once
+// Images in the loop of the navigator (`starfix e2e`): for one trial, every star-sensor epoch of the scenario's
+// windows is rendered at the true pose (OSMesa, refraction, Earth limb, noise, aberration) and processed
+// (detection, centroiding, tracking with a lost-in-space fallback, attitude with covariance, refraction stars);
+// the results become the navigator's StarEpochs. The frames do not depend on the filter, so one trial's images
+// serve every case.
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "starfix/apps/pipeline.hpp"
+#include "starfix/apps/scenario.hpp"
+#include "starfix/nav/navigator.hpp"
+#include "starfix/render/frame_renderer.hpp"
+
+namespace starfix::apps {
+
+struct FrameRecord {
+  int trial = 0;
+  int window = 0;
+  double t_s = 0.0;
+  std::string status;  // ok, or why the frame gave nothing to the filter
+  std::string mode;    // lis or track
+  int n_detected = 0, n_matched = 0, n_refraction = 0;
+  Vec3 error_arcsec = Vec3::Zero();  // attitude error in the sensor frame (starid convention), x, y, roll
+  Vec3 sigma_arcsec = Vec3::Zero();  // reported
+  double render_ms = 0.0, process_ms = 0.0;
+};
+
+struct TrialImages {
+  std::map<std::size_t, std::optional<nav::StarEpoch>> epochs;  // by truth sample index
+  std::vector<FrameRecord> frames;
+};
+
+// The truth sample indices of the star-sensor epochs (as nav::run_trial visits them).
+std::vector<std::pair<std::size_t, int>> star_epochs(const nav::Trajectory& truth, double star_rate_hz);
+
+class ImageLoop {
+ public:
+  ImageLoop(const SensorConfig& sensor, const std::string& catalog_path, const nav::Trajectory& truth,
+            const Scenario& scenario);
+  // png_dir non-empty: writes an annotated PNG of the first frame of every window there.
+  TrialImages run(int trial, std::uint64_t trial_seed, const std::string& png_dir = "");
+  // A source for nav::run_trial that replays a trial's epochs (dt: the truth's sample interval).
+  static nav::StarSensorSource replay(std::shared_ptr<const TrialImages> images, double dt);
+
+ private:
+  const nav::Trajectory& truth_;
+  const Scenario& scenario_;
+  SensorConfig sensor_;
+  catalog::Catalog catalog_;
+  std::unique_ptr<catalog::SkyIndex> index_;
+  std::unique_ptr<render::FrameRenderer> renderer_;
+  std::unique_ptr<AttitudePipeline> pipeline_;
+};
+
+// Trial results on disk, so an interrupted run resumes: one CSV per trial with its epochs and frame records.
+void save_trial_images(const std::string& path, const TrialImages& t);
+std::optional<TrialImages> load_trial_images(const std::string& path);  // empty when missing or incomplete
+
+}  // namespace starfix::apps

@@ -1,0 +1,276 @@
+#include "starfix/apps/e2e.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <numbers>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "starfix/apps/io_util.hpp"
+#include "starfix/apps/sensor_bridge.hpp"
+#include "starfix/catalog/io.hpp"
+
+namespace starfix::apps {
+namespace {
+
+constexpr double kArcsec = std::numbers::pi / 180.0 / 3600.0;
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::uint64_t frame_seed(std::uint64_t trial_seed, std::size_t k) {
+  return nav::trial_seed(trial_seed ^ 0xf7a3e5ULL, k);
+}
+
+// An 8-bit stretch of the frame with the detections (grey), identified stars (green) and refraction stars (red).
+void write_annotated_png(const std::string& path, const render::DigitalImage& img, const starid::ExtractResult& ex,
+                         const FrameResult& fr) {
+  cv::Mat dn(img.height, img.width, CV_16U, const_cast<std::uint16_t*>(img.dn.data()));
+  std::vector<std::uint16_t> sorted(img.dn);
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 100), sorted.end());
+  const double lo = sorted[sorted.size() / 100];
+  cv::Mat grey;
+  dn.convertTo(grey, CV_8U, 255.0 / 400.0, -lo * 255.0 / 400.0);
+  cv::Mat rgb;
+  cv::cvtColor(grey, rgb, cv::COLOR_GRAY2BGR);
+  for (const auto& s : ex.stars) cv::circle(rgb, {int(std::lround(s.x)), int(std::lround(s.y))}, 7, {160, 160, 160}, 1);
+  for (int di : fr.solution.detection_index) {
+    const auto& s = ex.stars[static_cast<std::size_t>(di)];
+    cv::circle(rgb, {int(std::lround(s.x)), int(std::lround(s.y))}, 10, {60, 220, 60}, 2);
+  }
+  for (const auto& r : fr.refraction)
+    cv::rectangle(rgb, {int(r.x_px) - 12, int(r.y_px) - 12}, {int(r.x_px) + 12, int(r.y_px) + 12}, {40, 40, 255}, 2);
+  std::ostringstream label;
+  label << fr.solution.matches.size() << " identified, " << fr.refraction.size() << " refraction stars";
+  cv::putText(rgb, label.str(), {12, 28}, cv::FONT_HERSHEY_SIMPLEX, 0.8, {255, 255, 255}, 2);
+  std::vector<unsigned char> buf;
+  cv::imencode(".png", rgb, buf);
+  write_text_atomic(path, std::string(buf.begin(), buf.end()));
+}
+
+}  // namespace
+
+std::vector<std::pair<std::size_t, int>> star_epochs(const nav::Trajectory& truth, double star_rate_hz) {
+  std::vector<std::pair<std::size_t, int>> out;
+  const auto step = static_cast<std::size_t>(std::llround(1.0 / (star_rate_hz * truth.dt)));
+  for (std::size_t w = 0; w < truth.spec.windows.size(); ++w) {
+    const std::size_t k0 = truth.index(truth.spec.windows[w].start_s), k1 = truth.index(truth.spec.windows[w].end_s);
+    for (std::size_t k = k0; k <= k1; k += step) out.emplace_back(k, static_cast<int>(w));
+  }
+  return out;
+}
+
+ImageLoop::ImageLoop(const SensorConfig& sensor, const std::string& catalog_path, const nav::Trajectory& truth,
+                     const Scenario& scenario)
+    : truth_(truth), scenario_(scenario), sensor_(sensor), catalog_(catalog::read_catalog_fits(catalog_path)) {
+  index_ = std::make_unique<catalog::SkyIndex>(catalog_);
+  renderer_ = std::make_unique<render::FrameRenderer>(
+      sensor, *index_,
+      render::make_osmesa_rasterizer(sensor.camera.width_px, sensor.camera.height_px, sensor.optics.psf_sigma_px));
+  pipeline_ = std::make_unique<AttitudePipeline>(sensor, catalog_path, "", false, identify_options_for(sensor));
+}
+
+TrialImages ImageLoop::run(int trial, std::uint64_t trial_seed, const std::string& png_dir) {
+  TrialImages out;
+  std::optional<Quat> prior;
+  int last_window = -1;
+  for (const auto& [k, w] : star_epochs(truth_, scenario_.nav.star_rate_hz)) {
+    const nav::TruthSample& s = truth_.samples[k];
+    FrameRecord rec;
+    rec.trial = trial;
+    rec.window = w;
+    rec.t_s = s.t;
+    if (w != last_window) prior.reset();  // a new window after a slew: lost in space first
+    last_window = w;
+    render::Pose pose;
+    pose.t = truth_.launch.plus_seconds(s.t);
+    const Mat3 C_i_s = s.q_i_b.toRotationMatrix() * truth_.C_b_s;
+    pose.q_i_s = quat_from_dcm(C_i_s);
+    pose.r_i = s.r_i;
+    pose.v_i = s.v_i;
+    pose.w_is_s = truth_.C_b_s.transpose() * s.w_ib_b;
+    std::optional<nav::StarEpoch> epoch;
+    try {
+      auto t0 = std::chrono::steady_clock::now();
+      const render::RenderedFrame frame = renderer_->render(pose, frame_seed(trial_seed, k));
+      rec.render_ms = ms_since(t0);
+      t0 = std::chrono::steady_clock::now();
+      const cv::Mat dn16(frame.image.height, frame.image.width, CV_16U,
+                         const_cast<std::uint16_t*>(frame.image.dn.data()));
+      cv::Mat dn;
+      dn16.convertTo(dn, CV_32F);
+      const FrameResult fr =
+          pipeline_->process(dn, pose.t, pose.v_i, pose.r_i, SolveMode::kAuto, prior, 200.0 * kArcsec);
+      rec.process_ms = ms_since(t0);
+      rec.n_detected = fr.n_detected;
+      rec.mode = fr.solution.mode;
+      rec.status = starid::to_string(fr.solution.status);
+      if (!png_dir.empty() && (out.frames.empty() || out.frames.back().window != w)) {
+        std::ostringstream name;
+        name << png_dir << "/trial" << trial << "_window" << w + 1 << "_t" << std::lround(s.t) << ".png";
+        write_annotated_png(name.str(), frame.image, pipeline_->last_extraction(), fr);
+      }
+      if (fr.solution.status == starid::SolveStatus::kOk) {
+        const starid::Solution& sol = fr.solution;
+        prior = sol.q_i_s;
+        rec.n_matched = static_cast<int>(sol.matches.size());
+        rec.n_refraction = static_cast<int>(fr.refraction.size());
+        // starid: C_s_i,true = exp(-[theta x]) C_s_i,est; nav: C~_i_s = C_i_s exp([d x]) -> d = -theta, same cov.
+        const Vec3 theta = -rotvec_from_dcm(C_i_s.transpose() * sol.q_i_s.toRotationMatrix());
+        rec.error_arcsec = -theta / kArcsec;
+        rec.sigma_arcsec = sol.P.diagonal().cwiseSqrt() / kArcsec;
+        nav::StarEpoch ep;
+        ep.attitude_valid = true;
+        ep.q_i_s = sol.q_i_s;
+        const double n_window = std::floor((truth_.spec.windows[static_cast<std::size_t>(w)].end_s -
+                                            truth_.spec.windows[static_cast<std::size_t>(w)].start_s) *
+                                               scenario_.nav.star_rate_hz +
+                                           1e-9) +
+                                1.0;
+        const Vec3 common(scenario_.correlated_cross_arcsec, scenario_.correlated_cross_arcsec,
+                          scenario_.correlated_roll_arcsec);
+        ep.cov_s = sol.P + n_window * Mat3((common * kArcsec).array().square().matrix().asDiagonal());
+        const auto& detections = pipeline_->last_extraction().stars;
+        const CameraModel& cam = pipeline_->camera();
+        for (const auto& r : fr.refraction) {
+          nav::RefractionObservation o{r.u_star_i, r.refraction_rad, r.sigma_rad};
+          // The centroid's sigma along the image direction in which refraction moves the star.
+          const auto p0 = cam.project(sol.C_s_i * r.u_star_i);
+          const auto p1 = cam.project(sol.C_s_i * nav::raised_direction(pose.r_i, r.u_star_i, r.refraction_rad + 1e-4));
+          if (r.detection >= 0 && p0 && p1) {
+            Eigen::Vector2d e(p1->x - p0->x, p1->y - p0->y);
+            e.normalize();
+            const Eigen::Matrix2d& cov = detections[static_cast<std::size_t>(r.detection)].cov;
+            o.has_sensor_direction = true;
+            o.u_obs_s = sol.C_s_i * r.u_obs_i;
+            o.sigma_centroid_rad = std::sqrt(e.dot(cov * e)) / cam.focal_px();
+          }
+          ep.refraction.push_back(o);
+        }
+        epoch = ep;
+      }
+    } catch (const std::exception& e) {
+      rec.status = std::string("error: ") + e.what();
+    }
+    out.epochs[k] = epoch;
+    out.frames.push_back(rec);
+  }
+  return out;
+}
+
+nav::StarSensorSource ImageLoop::replay(std::shared_ptr<const TrialImages> images, double dt) {
+  return
+      [images, dt](const nav::TruthSample& t, const nav::NavSolution&, std::size_t) -> std::optional<nav::StarEpoch> {
+        const auto it = images->epochs.find(static_cast<std::size_t>(std::llround(t.t / dt)));
+        if (it == images->epochs.end()) return std::nullopt;
+        return it->second;
+      };
+}
+
+namespace {
+const char* kHeader = "# starfix e2e trial images v2";
+}
+
+void save_trial_images(const std::string& path, const TrialImages& t) {
+  std::ostringstream os;
+  os << kHeader << "\n" << std::setprecision(17);
+  for (const auto& f : t.frames)
+    os << "F," << f.trial << ',' << f.window << ',' << f.t_s << ',' << f.status << ',' << f.mode << ',' << f.n_detected
+       << ',' << f.n_matched << ',' << f.n_refraction << ',' << f.error_arcsec.x() << ',' << f.error_arcsec.y() << ','
+       << f.error_arcsec.z() << ',' << f.sigma_arcsec.x() << ',' << f.sigma_arcsec.y() << ',' << f.sigma_arcsec.z()
+       << ',' << f.render_ms << ',' << f.process_ms << '\n';
+  for (const auto& [k, ep] : t.epochs) {
+    os << "E," << k << ',' << (ep ? 1 : 0);
+    if (ep) {
+      const Quat& q = ep->q_i_s;
+      os << ',' << q.w() << ',' << q.x() << ',' << q.y() << ',' << q.z();
+      for (int i = 0; i < 3; ++i)
+        for (int j = i; j < 3; ++j) os << ',' << ep->cov_s(i, j);
+      os << ',' << ep->refraction.size();
+      for (const auto& r : ep->refraction)
+        os << ',' << r.u_star_i.x() << ',' << r.u_star_i.y() << ',' << r.u_star_i.z() << ',' << r.refraction_rad << ','
+           << r.sigma_rad << ',' << (r.has_sensor_direction ? 1 : 0) << ',' << r.u_obs_s.x() << ',' << r.u_obs_s.y()
+           << ',' << r.u_obs_s.z() << ',' << r.sigma_centroid_rad;
+    }
+    os << '\n';
+  }
+  os << "END\n";
+  write_text_atomic(path, os.str());
+}
+
+std::optional<TrialImages> load_trial_images(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return std::nullopt;
+  std::string line;
+  if (!std::getline(in, line) || line != kHeader) return std::nullopt;
+  TrialImages t;
+  bool complete = false;
+  try {
+    while (std::getline(in, line)) {
+      if (line == "END") {
+        complete = true;
+        break;
+      }
+      std::vector<std::string> f;
+      std::stringstream ss(line);
+      for (std::string cell; std::getline(ss, cell, ',');) f.push_back(cell);
+      if (f.empty()) continue;
+      if (f[0] == "F" && f.size() == 17) {
+        FrameRecord r;
+        r.trial = std::stoi(f[1]);
+        r.window = std::stoi(f[2]);
+        r.t_s = std::stod(f[3]);
+        r.status = f[4];
+        r.mode = f[5];
+        r.n_detected = std::stoi(f[6]);
+        r.n_matched = std::stoi(f[7]);
+        r.n_refraction = std::stoi(f[8]);
+        r.error_arcsec = {std::stod(f[9]), std::stod(f[10]), std::stod(f[11])};
+        r.sigma_arcsec = {std::stod(f[12]), std::stod(f[13]), std::stod(f[14])};
+        r.render_ms = std::stod(f[15]);
+        r.process_ms = std::stod(f[16]);
+        t.frames.push_back(r);
+      } else if (f[0] == "E" && f.size() >= 3) {
+        const std::size_t k = std::stoul(f[1]);
+        if (f[2] == "0") {
+          t.epochs[k] = std::nullopt;
+          continue;
+        }
+        nav::StarEpoch ep;
+        ep.attitude_valid = true;
+        ep.q_i_s = Quat(std::stod(f[3]), std::stod(f[4]), std::stod(f[5]), std::stod(f[6]));
+        int c = 7;
+        for (int i = 0; i < 3; ++i)
+          for (int j = i; j < 3; ++j) ep.cov_s(i, j) = ep.cov_s(j, i) = std::stod(f[static_cast<std::size_t>(c++)]);
+        const int n = std::stoi(f[static_cast<std::size_t>(c++)]);
+        for (int i = 0; i < n; ++i) {
+          nav::RefractionObservation r;
+          r.u_star_i = {std::stod(f.at(static_cast<std::size_t>(c))), std::stod(f.at(static_cast<std::size_t>(c + 1))),
+                        std::stod(f.at(static_cast<std::size_t>(c + 2)))};
+          r.refraction_rad = std::stod(f.at(static_cast<std::size_t>(c + 3)));
+          r.sigma_rad = std::stod(f.at(static_cast<std::size_t>(c + 4)));
+          r.has_sensor_direction = f.at(static_cast<std::size_t>(c + 5)) == "1";
+          r.u_obs_s = {std::stod(f.at(static_cast<std::size_t>(c + 6))),
+                       std::stod(f.at(static_cast<std::size_t>(c + 7))),
+                       std::stod(f.at(static_cast<std::size_t>(c + 8)))};
+          r.sigma_centroid_rad = std::stod(f.at(static_cast<std::size_t>(c + 9)));
+          c += 10;
+          ep.refraction.push_back(r);
+        }
+        t.epochs[k] = ep;
+      } else {
+        return std::nullopt;
+      }
+    }
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+  if (!complete) return std::nullopt;
+  return t;
+}
+
+}  // namespace starfix::apps

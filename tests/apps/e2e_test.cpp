@@ -1,0 +1,104 @@
+// End to end on a short scenario (one window of 7 frames at 2 Hz): the frames render, solve and measure refraction
+// stars, and the filter fed with them converges as it does with simulated measurements of the same trial.
+#include "starfix/apps/e2e.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <numbers>
+
+#include "starfix/apps/config.hpp"
+#include "starfix/apps/nav_run.hpp"
+#include "starfix/apps/paths.hpp"
+#include "starfix/nav/information_filter.hpp"
+#include "starfix/nav/simulated_sensor.hpp"
+
+namespace starfix::apps {
+namespace {
+
+constexpr double kArcsec = std::numbers::pi / 180.0 / 3600.0;
+
+struct ShortRun {
+  Scenario sc = load_scenario("", {"windows=[{start_s: 1000.0, end_s: 1003.0, azimuth_deg: 90.0, "
+                                   "azimuth_search_deg: 90.0, tangent_height_km: 35.0, limb_offset_px: 350.0}]",
+                                   "star_sensor.rate_hz=2"});
+  SensorConfig sensor = load_sensor_config("");
+  CatalogueDirections stars;
+  nav::Trajectory truth;
+  std::shared_ptr<const TrialImages> images;
+  std::uint64_t seed = nav::trial_seed(3, 0);
+  ShortRun() {
+    stars = catalogue_directions(default_catalog_path(), Epoch::parse_utc(sc.trajectory.launch_utc), sc.star_mag_limit);
+    truth = nav::generate_trajectory(sc.trajectory, CameraModel(sensor.camera), stars.u_i.get());
+    ImageLoop loop(sensor, default_catalog_path(), truth, sc);
+    images = std::make_shared<const TrialImages>(loop.run(0, seed));
+  }
+};
+
+const ShortRun& run() {
+  static const ShortRun r;
+  return r;
+}
+
+TEST(EndToEnd, FramesSolveWithTheirReportedAccuracy) {
+  const ShortRun& r = run();
+  ASSERT_EQ(r.images->frames.size(), 7u);
+  double nees = 0.0;
+  for (const auto& f : r.images->frames) {
+    EXPECT_EQ(f.status, "ok") << "t " << f.t_s;
+    EXPECT_GT(f.n_matched, 15);
+    nees += f.error_arcsec.cwiseQuotient(f.sigma_arcsec).squaredNorm() / 7.0;
+    EXPECT_LT(std::hypot(f.error_arcsec.x(), f.error_arcsec.y()), 2.0);
+  }
+  EXPECT_LT(nees, 8.0);  // 3 expected; chi-square(21)/7 stays below 8 with probability > 0.999
+  EXPECT_EQ(r.images->frames.front().mode, "lis");
+  EXPECT_EQ(r.images->frames.back().mode, "track");
+}
+
+TEST(EndToEnd, FilterWithImagesConvergesAsWithSimulatedMeasurements) {
+  const ShortRun& r = run();
+  const nav::StarSensorSource simulated = simulated_sensor_factory(r.truth, r.stars, r.sc, r.sensor)(11);
+  const nav::TrialResult with_images =
+      nav::run_trial(r.truth, r.sc.nav, nav::Case::rcns, true, r.seed, ImageLoop::replay(r.images, r.truth.dt));
+  const nav::TrialResult with_sim = nav::run_trial(r.truth, r.sc.nav, nav::Case::rcns, true, r.seed, simulated);
+  EXPECT_EQ(with_images.attitude.fused, 7);
+  EXPECT_EQ(with_images.frames_failed, 0);
+  EXPECT_GT(with_images.refraction.fused, 0);
+  // At the window's end both runs have collapsed the attitude uncertainty from ~18" to ~1-2". The images' is the
+  // larger: their frames carry the window-correlated error (docs/e2e.md), ~2x in roll for 7 frames.
+  const std::size_t j = static_cast<std::size_t>(1003.0 / r.sc.nav.filter.output_interval_s) - 1;
+  ASSERT_NEAR(with_images.t[j], 1003.0, 1e-9);
+  const double s_img = with_images.sigma[j].segment<3>(nav::ix::th).norm() / kArcsec;
+  const double s_sim = with_sim.sigma[j].segment<3>(nav::ix::th).norm() / kArcsec;
+  EXPECT_LT(s_img, 3.0);
+  EXPECT_LT(s_sim, 3.0);
+  EXPECT_LT(std::max(s_img, s_sim) / std::min(s_img, s_sim), 3.0);
+  EXPECT_LT(with_images.error[j].segment<3>(nav::ix::th).norm() / kArcsec, 3.0 * s_img);
+  // Consistent at the window's end (15 states, 99.9 % bound).
+  EXPECT_LT(with_images.nees_window_end.front(), nav::chi2_quantile(0.999, nav::kNavStates));
+  EXPECT_LT(with_sim.nees_window_end.front(), nav::chi2_quantile(0.999, nav::kNavStates));
+}
+
+TEST(EndToEnd, TrialImagesRoundTripThroughTheResumeFile) {
+  const ShortRun& r = run();
+  const std::string path = ::testing::TempDir() + "/trial_e2e_test.csv";
+  save_trial_images(path, *r.images);
+  const auto back = load_trial_images(path);
+  ASSERT_TRUE(back.has_value());
+  ASSERT_EQ(back->epochs.size(), r.images->epochs.size());
+  for (const auto& [k, ep] : r.images->epochs) {
+    const auto& other = back->epochs.at(k);
+    ASSERT_EQ(ep.has_value(), other.has_value());
+    if (!ep) continue;
+    EXPECT_LT(rotation_angle_between(ep->q_i_s, other->q_i_s), 1e-12);
+    EXPECT_LT((ep->cov_s - other->cov_s).norm(), 1e-18);
+    EXPECT_EQ(ep->refraction.size(), other->refraction.size());
+  }
+  // A truncated file (an interrupted write would never be renamed into place, but a hand-edited one might be) is
+  // refused, not half-read.
+  std::ofstream(path, std::ios::trunc) << "# starfix e2e trial images v2\nE,1,0\n";
+  EXPECT_FALSE(load_trial_images(path).has_value());
+}
+
+}  // namespace
+}  // namespace starfix::apps
