@@ -1,5 +1,7 @@
 #include "starfix/apps/io_util.hpp"
 
+#include <malloc.h>
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -12,6 +14,11 @@
 #include <stdexcept>
 
 namespace starfix::apps {
+
+void keep_freed_memory() {
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+}
 
 void write_text_atomic(const std::string& path, const std::string& text) {
   const std::filesystem::path p(path);

@@ -1,5 +1,7 @@
 #include "starfix/apps/commands.hpp"
+#include "starfix/apps/io_util.hpp"
 
 int main(int argc, char** argv) {
+  starfix::apps::keep_freed_memory();
   return starfix::apps::run_cli(argc, argv);
 }

@@ -5,6 +5,7 @@
 
 #include "starfix/apps/config.hpp"
 #include "starfix/apps/e2e.hpp"
+#include "starfix/apps/io_util.hpp"
 #include "starfix/apps/nav_run.hpp"
 #include "starfix/apps/paths.hpp"
 
@@ -47,4 +48,9 @@ BENCHMARK(BM_LimbFrameRenderAndProcess)->Unit(benchmark::kMillisecond)->Iteratio
 }  // namespace
 }  // namespace starfix::apps
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  starfix::apps::keep_freed_memory();  // as the starfix command does
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  return 0;
+}

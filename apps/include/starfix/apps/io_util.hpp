@@ -25,6 +25,11 @@ class Progress {
   std::chrono::steady_clock::time_point start_;
 };
 
+// Keeps large freed buffers in the process (glibc mmap/trim thresholds raised): every frame allocates ~20 MB of
+// images, and returning them to the kernel and faulting them back in cost half of a frame's time on this machine
+// (render + process 60 -> 29 ms per limb frame, e2e_bench). Call once at start-up.
+void keep_freed_memory();
+
 // An 8-bit PNG preview of a 16-bit frame: linear stretch between the 1st percentile and a bright level, written
 // atomically with OpenCV.
 void write_png_preview(const std::string& path, int width, int height, const std::vector<std::uint16_t>& dn);

@@ -57,7 +57,7 @@ struct NavConfig {
   ImuErrorModel imu;
   InitialErrors initial;
   FilterConfig filter;
-  double star_rate_hz = 2.0;  // star-sensor epochs inside the windows
+  double star_rate_hz = 5.0;  // star-sensor epochs inside the windows
 };
 
 struct SourceCounts {
