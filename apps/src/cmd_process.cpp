@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -134,18 +135,48 @@ void score_refraction(const ScoreCliOptions& o, const std::set<std::string>& sol
     if (f.size() < 5) continue;
     measured[f[0]][std::stoll(f[1])] = {std::stod(f[2]), std::stod(f[3])};
   }
-  int n = 0, unrefracted = 0, eligible = 0, recalled = 0, bright = 0;
+  int n = 0, unrefracted = 0, eligible = 0, recalled = 0, bright = 0, eligible_dark = 0, recalled_dark = 0;
+  int eligible_resolved = 0, recalled_resolved = 0;
   double sum_z = 0, sum_z2 = 0, max_sigma_bright = 0;
-  starid::CrlbInput noise;  // SNR with the default sensor's dark and read noise
+  // SNR with the default sensor's read noise and the star's local background, measured in the frame (dark current
+  // plus the limb glow, which near the limb doubles the dark-sky background): the median of an annulus 6-10 px out.
+  const SensorConfig sensor = load_sensor_config("");
+  starid::CrlbInput noise;
+  noise.read_noise_e = sensor.detector.read_noise_e;
+  noise.psf_sigma_px = sensor.optics.psf_sigma_px;
+  auto local_background_e = [&](const FrameFile& f, double x0, double y0) {
+    std::vector<std::uint16_t> ring;
+    for (int dy = -10; dy <= 10; ++dy)
+      for (int dx = -10; dx <= 10; ++dx) {
+        const int r2 = dx * dx + dy * dy, x = static_cast<int>(std::lround(x0)) + dx,
+                  y = static_cast<int>(std::lround(y0)) + dy;
+        if (r2 < 36 || r2 > 100 || x < 0 || y < 0 || x >= f.width || y >= f.height) continue;
+        ring.push_back(f.dn[static_cast<std::size_t>(y) * f.width + x]);
+      }
+    if (ring.empty()) return sensor.detector.dark_current_e_s * sensor.detector.exposure_s;
+    std::nth_element(ring.begin(), ring.begin() + static_cast<long>(ring.size() / 2), ring.end());
+    return std::max(0.0, (ring[ring.size() / 2] - sensor.detector.adc_offset_dn) / sensor.detector.adc_gain_dn_per_e);
+  };
   for (const std::string& frame : solved) {
-    const FrameFile truth = read_frame_fits((std::filesystem::path(o.frames) / frame).string(), true, false);
+    const FrameFile truth = read_frame_fits((std::filesystem::path(o.frames) / frame).string(), true, true);
     const auto it = measured.find(frame);
     for (const TruthStar& t : truth.truth) {
       noise.flux_e = t.flux_e;
-      if (t.refracted && t.h_g_km >= 20.0 && t.h_g_km <= 50.0 && !(t.flags & kTruthPartlyOutside) &&
-          starid::star_snr(noise) >= 10.0) {
-        ++eligible;
-        recalled += it != measured.end() && it->second.count(t.id);
+      if (t.refracted && t.h_g_km >= 20.0 && t.h_g_km <= 50.0 && !(t.flags & kTruthPartlyOutside)) {
+        const bool found = it != measured.end() && it->second.count(t.id);
+        noise.background_e = sensor.detector.dark_current_e_s * sensor.detector.exposure_s;
+        if (starid::star_snr(noise) >= 10.0) ++eligible_dark, recalled_dark += found;
+        noise.background_e = local_background_e(truth, t.x_px, t.y_px);
+        if (starid::star_snr(noise) >= 10.0) {
+          ++eligible, recalled += found;
+          // One image of two stars (another drawn within 2 px, at least a tenth as bright) cannot be measured as
+          // either: counted apart.
+          bool unresolved = false;
+          for (const TruthStar& u : truth.truth)
+            unresolved = unresolved ||
+                         (&u != &t && std::hypot(u.x_px - t.x_px, u.y_px - t.y_px) < 2.0 && u.flux_e >= 0.1 * t.flux_e);
+          if (!unresolved) ++eligible_resolved, recalled_resolved += found;
+        }
       }
       if (it == measured.end() || !it->second.count(t.id)) continue;
       const auto [R, sigma] = it->second.at(t.id);
@@ -164,7 +195,10 @@ void score_refraction(const ScoreCliOptions& o, const std::set<std::string>& sol
             << "  normalised error mean / RMS: " << sum_z / std::max(1, n) << " / "
             << std::sqrt(sum_z2 / std::max(1, n)) << "\n"
             << "  recall (20-50 km, SNR >= 10): " << recalled << " of " << eligible << " ("
-            << 100.0 * recalled / std::max(1, eligible) << " %)\n"
+            << 100.0 * recalled / std::max(1, eligible) << " %; SNR from the dark sky alone: " << recalled_dark
+            << " of " << eligible_dark << ", " << 100.0 * recalled_dark / std::max(1, eligible_dark) << " %)\n"
+            << "  recall without unresolved pairs (another star within 2 px): " << recalled_resolved << " of "
+            << eligible_resolved << " (" << 100.0 * recalled_resolved / std::max(1, eligible_resolved) << " %)\n"
             << "  unrefracted stars flagged:   " << unrefracted << "\n"
             << "  largest sigma for V <= 5:    " << max_sigma_bright << " arcsec (" << bright << " stars)\n";
 }
