@@ -30,18 +30,6 @@ struct E2eOptions {
   bool resume = false, simulated = true;
 };
 
-std::vector<std::pair<nav::Case, bool>> rows_of(const std::string& case_name, const std::string& constraint) {
-  std::vector<nav::Case> cases = case_name == "all"
-                                     ? std::vector<nav::Case>{nav::Case::sins, nav::Case::cns, nav::Case::rcns}
-                                     : std::vector<nav::Case>{nav::case_from_string(case_name)};
-  std::vector<bool> cons =
-      constraint == "both" ? std::vector<bool>{false, true} : std::vector<bool>{constraint == "on"};
-  std::vector<std::pair<nav::Case, bool>> out;
-  for (auto c : cases)
-    for (bool b : cons) out.emplace_back(c, b);
-  return out;
-}
-
 std::string frames_csv(const std::vector<std::shared_ptr<const TrialImages>>& trials) {
   std::ostringstream os;
   os << "trial,window,t_s,status,mode,n_detected,n_matched,n_refraction,err_x_arcsec,err_y_arcsec,err_roll_arcsec,"
@@ -163,7 +151,7 @@ int run_e2e(const E2eOptions& o) {
   nav::SourceFactory from_images = [&](std::uint64_t s) { return ImageLoop::replay(by_seed.at(s), truth.dt); };
   const nav::SourceFactory simulated = simulated_sensor_factory(truth, stars, sc, sensor);
   std::vector<SummaryRow> summary;
-  for (const auto& [c, con] : rows_of(o.case_name, o.constraint)) {
+  for (const auto& [c, con] : table_rows(o.case_name, o.constraint)) {
     const std::string stem = nav::to_string(c) + "_" + (con ? "on" : "off");
     for (const std::string mode : {"images", "simulated"}) {
       if (mode == "simulated" && !o.simulated) continue;

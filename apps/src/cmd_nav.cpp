@@ -25,23 +25,6 @@ struct NavOptions {
   bool calibrate = false;
 };
 
-std::vector<std::pair<nav::Case, bool>> rows_of(const std::string& case_name, const std::string& constraint) {
-  std::vector<nav::Case> cases;
-  if (case_name == "all")
-    cases = {nav::Case::sins, nav::Case::cns, nav::Case::rcns};
-  else
-    cases = {nav::case_from_string(case_name)};
-  std::vector<bool> cons;
-  if (constraint == "both" || case_name == "all")
-    cons = {false, true};
-  else
-    cons = {constraint == "on"};
-  std::vector<std::pair<nav::Case, bool>> out;
-  for (auto c : cases)
-    for (bool b : cons) out.emplace_back(c, b);
-  return out;
-}
-
 int run_nav(const NavOptions& o) {
   const Scenario sc = load_scenario(o.scenario, o.overrides);
   const SensorConfig sensor = load_sensor_config(sc.sensor_file);
@@ -69,7 +52,7 @@ int run_nav(const NavOptions& o) {
   }
 
   fs::create_directories(o.out);
-  const auto rows = rows_of(o.case_name, o.constraint);
+  const auto rows = table_rows(o.case_name, o.constraint);
   const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const nav::SourceFactory factory = simulated_sensor_factory(truth, stars, sc, sensor);
 
@@ -106,7 +89,7 @@ void add_nav_command(CLI::App& parent, CommandList& out) {
   auto o = std::make_shared<NavOptions>();
   cmd->add_option("--scenario", o->scenario, "Scenario YAML (default: assets/scenarios/default.yaml)")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--case", o->case_name, "sins, cns, rcns or all (all: the six rows, constraint off and on)")
+  cmd->add_option("--case", o->case_name, "sins, cns, rcns or all (with --constraint both: the paper's six rows)")
       ->check(CLI::IsMember({"sins", "cns", "rcns", "all"}))
       ->capture_default_str();
   cmd->add_option("--constraint", o->constraint, "Weightlessness constraint: on, off or both")

@@ -24,6 +24,18 @@ namespace {
 constexpr double kArcsec = std::numbers::pi / 180.0 / 3600.0;
 }
 
+std::vector<std::pair<nav::Case, bool>> table_rows(const std::string& case_name, const std::string& constraint) {
+  const std::vector<nav::Case> cases = case_name == "all"
+                                           ? std::vector<nav::Case>{nav::Case::sins, nav::Case::cns, nav::Case::rcns}
+                                           : std::vector<nav::Case>{nav::case_from_string(case_name)};
+  const std::vector<bool> constraints =
+      constraint == "both" ? std::vector<bool>{false, true} : std::vector<bool>{constraint == "on"};
+  std::vector<std::pair<nav::Case, bool>> out;
+  for (auto c : cases)
+    for (bool b : constraints) out.emplace_back(c, b);
+  return out;
+}
+
 std::optional<PaperRow> paper_row(nav::Case c, bool constraint) {
   using nav::Case;
   if (c == Case::sins) return constraint ? PaperRow{1712.02, 1.1354, 39.562} : PaperRow{3148.73, 3.7982, 39.562};

@@ -13,6 +13,10 @@
 
 namespace starfix::apps {
 
+// The rows a command runs: --case sins|cns|rcns|all times --constraint on|off|both (the six of the paper's table
+// for all x both).
+std::vector<std::pair<nav::Case, bool>> table_rows(const std::string& case_name, const std::string& constraint);
+
 struct PaperRow {
   double pos_m, vel_mps, att_arcsec;
 };
