@@ -17,8 +17,8 @@ struct Scenario {
   nav::SimulatedSensorConfig simulated;
   std::string sensor_file;      // star sensor description (empty: assets/sensors/default.yaml)
   double star_mag_limit = 6.5;  // catalogue stars the simulated sensor considers
-  // Images: the part of the attitude error common to a window's frames (the same stars at the same pixels: fixed
-  // patterns, blends, pixel phase), measured in docs/e2e.md. Each frame's covariance gains N times it (N frames
+  // Images: the part of the attitude error common to a window's frames (the same stars on the same pixels' fixed
+  // patterns), measured in docs/e2e.md. Each frame's covariance gains N times it (N frames
   // per window), so that N fused frames weigh as their mean with its common error.
   bool refraction_noise_crlb = true;  // simulated refraction noise: the sensor's CRLB per star, or the constant
   double correlated_cross_arcsec = 0.0;
