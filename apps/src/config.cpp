@@ -5,11 +5,8 @@
 #include <filesystem>
 #include <limits>
 
+#include "starfix/apps/paths.hpp"
 #include "starfix/apps/yaml_config.hpp"
-
-#ifndef STARFIX_ASSETS_DIR
-#error "STARFIX_ASSETS_DIR must be defined by the build"
-#endif
 
 namespace starfix::apps {
 
@@ -18,7 +15,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 }
 
 std::string default_sensor_path() {
-  return std::string(STARFIX_ASSETS_DIR) + "/sensors/default.yaml";
+  return asset_path("sensors/default.yaml");
 }
 
 SensorConfig load_sensor_config(const std::string& path_in, const std::vector<std::string>& overrides) {

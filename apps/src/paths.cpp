@@ -2,6 +2,10 @@
 
 #include <cstdlib>
 
+#ifndef STARFIX_ASSETS_DIR
+#error "STARFIX_ASSETS_DIR must be defined by the build"
+#endif
+
 namespace starfix::apps {
 
 namespace {
@@ -10,6 +14,10 @@ std::string env_or(const char* name, const std::string& fallback) {
   return (v && *v) ? std::string(v) : fallback;
 }
 }  // namespace
+
+std::string asset_path(const std::string& relative) {
+  return std::string(STARFIX_ASSETS_DIR) + "/" + relative;
+}
 
 std::string default_catalog_path() {
   return env_or("STARFIX_CATALOG", std::string(STARFIX_DATA_DIR) + "/catalog_v8.fits");

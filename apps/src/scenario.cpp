@@ -3,11 +3,8 @@
 #include <limits>
 #include <numbers>
 
+#include "starfix/apps/paths.hpp"
 #include "starfix/apps/yaml_config.hpp"
-
-#ifndef STARFIX_ASSETS_DIR
-#error "STARFIX_ASSETS_DIR must be defined by the build"
-#endif
 
 namespace starfix::apps {
 namespace {
@@ -15,7 +12,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 }
 
 std::string default_scenario_path() {
-  return std::string(STARFIX_ASSETS_DIR) + "/scenarios/default.yaml";
+  return asset_path("scenarios/default.yaml");
 }
 
 Scenario load_scenario(const std::string& path_in, const std::vector<std::string>& overrides) {

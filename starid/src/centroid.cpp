@@ -109,12 +109,16 @@ class CogCentroider final : public Centroider {
   std::string name_;
 };
 
+// The window side: the configured one, else an odd side covering +- sigmas PSF widths.
+int window_size(const CentroidOptions& o, double sigmas) {
+  return o.window_px > 0 ? o.window_px : 2 * static_cast<int>(std::ceil(sigmas * o.psf_sigma_px)) + 1;
+}
+
 // SExtractor's windowed position: Gaussian weights of the PSF width around the current estimate,
 // x <- x + 2 sum w I (x_i - x) / sum w I, until it stops moving.
 class IwcCentroider final : public Centroider {
  public:
-  explicit IwcCentroider(const CentroidOptions& o)
-      : o_(o), size_(o.window_px > 0 ? o.window_px : 2 * static_cast<int>(std::ceil(4.0 * o.psf_sigma_px)) + 1) {}
+  explicit IwcCentroider(const CentroidOptions& o) : o_(o), size_(window_size(o, 4.0)) {}
   CentroidResult measure(const cv::Mat& img, const BackgroundMap& bg, int x0, int y0) const override {
     const auto [cx, cy] = brightest_near(img, x0, y0);
     const Window w = window_at(img, bg, cx, cy, size_);
@@ -199,8 +203,7 @@ class GaussFitCentroider final : public Centroider {
   static constexpr bool kFreeSigma = NP == 5;
 
  public:
-  explicit GaussFitCentroider(const CentroidOptions& o)
-      : o_(o), size_(o.window_px > 0 ? o.window_px : 2 * static_cast<int>(std::ceil(3.5 * o.psf_sigma_px)) + 1) {}
+  explicit GaussFitCentroider(const CentroidOptions& o) : o_(o), size_(window_size(o, 3.5)) {}
 
   CentroidResult measure(const cv::Mat& img, const BackgroundMap& bg, int x0, int y0) const override {
     const auto [cx, cy] = brightest_near(img, x0, y0);
