@@ -123,6 +123,12 @@ struct ScoreCliOptions {
   double false_threshold_arcsec = 60.0;
 };
 
+double median(std::vector<double> v) {
+  if (v.empty()) return std::nan("");
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
 // Refraction measurements against the TRUTH tables of the correctly solved frames.
 void score_refraction(const ScoreCliOptions& o, const std::set<std::string>& solved) {
   std::ifstream in(o.refraction);
@@ -138,12 +144,14 @@ void score_refraction(const ScoreCliOptions& o, const std::set<std::string>& sol
   int n = 0, unrefracted = 0, eligible = 0, recalled = 0, bright = 0, eligible_dark = 0, recalled_dark = 0;
   int eligible_resolved = 0, recalled_resolved = 0;
   double sum_z = 0, sum_z2 = 0, max_sigma_bright = 0;
+  std::vector<double> sigma_bright, crlb_bright, sigma_bright_high;  // V <= 5: reported sigma, its CRLB; h_g >= 40 km
   // SNR with the default sensor's read noise and the star's local background, measured in the frame (dark current
   // plus the limb glow, which near the limb doubles the dark-sky background): the median of an annulus 6-10 px out.
   const SensorConfig sensor = load_sensor_config("");
   starid::CrlbInput noise;
   noise.read_noise_e = sensor.detector.read_noise_e;
   noise.psf_sigma_px = sensor.optics.psf_sigma_px;
+  const double ifov_arcsec = 1.0 / CameraModel(sensor.camera).focal_px() * 180.0 / std::numbers::pi * 3600.0;
   auto local_background_e = [&](const FrameFile& f, double x0, double y0) {
     std::vector<std::uint16_t> ring;
     for (int dy = -10; dy <= 10; ++dy)
@@ -188,7 +196,14 @@ void score_refraction(const ScoreCliOptions& o, const std::set<std::string>& sol
       sum_z += z;
       sum_z2 += z * z;
       ++n;
-      if (t.vmag <= 5.0) max_sigma_bright = std::max(max_sigma_bright, sigma), ++bright;
+      if (t.vmag <= 5.0) {
+        max_sigma_bright = std::max(max_sigma_bright, sigma), ++bright;
+        // The physical limit of this star in this frame: its dimmed flux on its measured background.
+        noise.background_e = local_background_e(truth, t.x_px, t.y_px);
+        sigma_bright.push_back(sigma);
+        crlb_bright.push_back(starid::crlb_x_phase_averaged(noise, 4) * ifov_arcsec);
+        if (t.h_g_km >= 40.0) sigma_bright_high.push_back(sigma);
+      }
     }
   }
   std::cout << std::fixed << std::setprecision(3) << "refraction stars measured:    " << n << "\n"
@@ -200,7 +215,11 @@ void score_refraction(const ScoreCliOptions& o, const std::set<std::string>& sol
             << "  recall without unresolved pairs (another star within 2 px): " << recalled_resolved << " of "
             << eligible_resolved << " (" << 100.0 * recalled_resolved / std::max(1, eligible_resolved) << " %)\n"
             << "  unrefracted stars flagged:   " << unrefracted << "\n"
-            << "  largest sigma for V <= 5:    " << max_sigma_bright << " arcsec (" << bright << " stars)\n";
+            << "  largest sigma for V <= 5:    " << max_sigma_bright << " arcsec (" << bright << " stars)\n"
+            << "  V <= 5: median sigma " << median(sigma_bright) << " arcsec, median Cramer-Rao bound of the centroid "
+            << median(crlb_bright) << " arcsec (dimmed flux on the local background; sigma also holds the attitude)"
+            << "; h_g >= 40 km: median sigma " << median(sigma_bright_high) << " arcsec (" << sigma_bright_high.size()
+            << " stars)\n";
 }
 
 int run_score(const ScoreCliOptions& o) {

@@ -24,7 +24,7 @@ struct RenderCliOptions {
   std::uint64_t seed = 1;
   double mag_max = 8.0, false_mag_min = 3.0, false_mag_max = 7.0;
   int false_stars = 0;
-  bool no_smear = false, no_noise = false, png = false, resume = false;
+  bool no_smear = false, no_noise = false, no_earth = false, png = false, resume = false;
   bool limb = false;
   double altitude_km = 1000.0, limb_height_km = 35.0, limb_offset_px = 0.0;
 };
@@ -73,6 +73,7 @@ int run_render(const RenderCliOptions& o) {
   ro.false_mag_max = o.false_mag_max;
   ro.smear = !o.no_smear;
   ro.noise = !o.no_noise;
+  ro.earth = !o.no_earth;
 
   fs::create_directories(o.out);
   std::ostringstream index_csv;
@@ -164,6 +165,8 @@ void add_render_command(CLI::App& parent, CommandList& out) {
       ->capture_default_str();
   cmd->add_flag("--no-smear", o->no_smear, "Ignore the angular rate during the exposure");
   cmd->add_flag("--no-noise", o->no_noise, "Expected signal only (no detector noise)");
+  cmd->add_flag("--no-earth", o->no_earth,
+                "No Earth in the image: no disk, occultation or refraction (the same --limb poses as a reference)");
   cmd->add_flag("--png", o->png, "Also write 8-bit PNG previews");
   cmd->add_flag("--resume", o->resume, "Skip frames whose FITS file is already complete");
   cmd->add_option("--rasterizer", o->rasterizer, "Star drawing backend")

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <vector>
@@ -157,27 +158,53 @@ cv::Mat BackgroundMap::rms_image() const {
 }
 
 BackgroundMap estimate_background(const cv::Mat& img, const BackgroundOptions& o) {
+  return estimate_background(img, cv::Mat(), 0, o);
+}
+
+BackgroundMap estimate_background(const cv::Mat& img, const cv::Mat& ignore, int shift, const BackgroundOptions& o) {
   if (img.type() != CV_32F || img.empty()) throw std::invalid_argument("estimate_background: expected a CV_32F image");
+  const int bin = 1 << shift;
+  if (!ignore.empty() && (ignore.type() != CV_8U || ignore.cols != (img.cols + bin - 1) / bin ||
+                          ignore.rows != (img.rows + bin - 1) / bin))
+    throw std::invalid_argument(
+        "estimate_background: the ignore mask must be CV_8U, the image's size binned by 2^shift");
   if (o.mesh_px < 4 || o.subsample < 1) throw std::invalid_argument("estimate_background: bad mesh options");
   const int mesh_cols = std::max(1, (img.cols + o.mesh_px / 2) / o.mesh_px);
   const int mesh_rows = std::max(1, (img.rows + o.mesh_px / 2) / o.mesh_px);
   cv::Mat level(mesh_rows, mesh_cols, CV_64F), rms(mesh_rows, mesh_cols, CV_64F);
   // Mesh rows are independent: split them over the available threads.
   cv::parallel_for_(cv::Range(0, mesh_rows), [&](const cv::Range& range) {
-    std::vector<float> v;
+    std::vector<float> v, d;
     for (int r = range.start; r < range.end; ++r) {
       const int y0 = r * img.rows / mesh_rows, y1 = (r + 1) * img.rows / mesh_rows;
       for (int c = 0; c < mesh_cols; ++c) {
         const int x0 = c * img.cols / mesh_cols, x1 = (c + 1) * img.cols / mesh_cols;
         v.clear();
+        d.clear();
         for (int y = y0; y < y1; y += o.subsample) {
           const float* row = img.ptr<float>(y);
-          for (int x = x0; x < x1; x += o.subsample)
-            if (std::isfinite(row[x])) v.push_back(row[x]);
+          const float* above = img.ptr<float>(std::max(y - 1, 0));
+          const float* below = img.ptr<float>(std::min(y + 1, img.rows - 1));
+          const std::uint8_t* skip = ignore.empty() ? nullptr : ignore.ptr<std::uint8_t>(y >> shift);
+          const std::uint8_t* skip_above =
+              ignore.empty() ? nullptr : ignore.ptr<std::uint8_t>(std::max(y - 1, 0) >> shift);
+          const std::uint8_t* skip_below =
+              ignore.empty() ? nullptr : ignore.ptr<std::uint8_t>(std::min(y + 1, img.rows - 1) >> shift);
+          for (int x = x0; x < x1; x += o.subsample) {
+            if (!std::isfinite(row[x]) || (skip && skip[x >> shift])) continue;
+            v.push_back(row[x]);
+            // The discrete Laplacian carries the pixel noise (x sqrt 20) but not smooth structure: on the limb
+            // glow the spread of the values is the gradient's, that of the Laplacian still the noise's.
+            if (y == 0 || x == 0 || y + 1 >= img.rows || x + 1 >= img.cols) continue;
+            if (skip &&
+                (skip[(x - 1) >> shift] || skip[(x + 1) >> shift] || skip_above[x >> shift] || skip_below[x >> shift]))
+              continue;
+            const float lap = row[x - 1] + row[x + 1] + above[x] + below[x] - 4.0f * row[x];
+            if (std::isfinite(lap)) d.push_back(lap);
+          }
         }
-        const auto [b, s] = clipped_stats(v, o);
-        level.at<double>(r, c) = b;
-        rms.at<double>(r, c) = s;
+        level.at<double>(r, c) = clipped_stats(v, o).first;
+        rms.at<double>(r, c) = clipped_stats(d, o).second / std::sqrt(20.0);
       }
     }
   });

@@ -53,10 +53,13 @@ void clean_sharp_pixels(const cv::Mat& img, const BackgroundMap& bg, const Detec
       const float* level = ws.level.ptr<float>(y);
       const float* rms = ws.rms.ptr<float>(y);
       float* dst = out.ptr<float>(y);
+      const std::uint8_t* excl = ws.exclude.empty() ? nullptr : ws.exclude.ptr<std::uint8_t>(y >> ws.exclude_shift);
       for (int x = 0; x < img.cols; ++x) {
         const float v = std::isfinite(src[x]) ? src[x] : level[x];
         dst[x] = v;
-        if (!o.reject_hot_pixels || v <= level[x] + 5.0f * rms[x] || v >= o.saturation_dn) continue;
+        // (Excluded pixels, the masked disk, are all far above the sky's level and never detected.)
+        if (!o.reject_hot_pixels || v <= level[x] + 5.0f * rms[x] || v >= o.saturation_dn || (excl && excl[x]))
+          continue;
         const double b = level[x];
         int n = 0;
         double sum = 0.0;
@@ -114,9 +117,12 @@ std::vector<Candidate> detect_sources(const cv::Mat& img, const BackgroundMap& b
         const float* level = ws.level.ptr<float>(y);
         const float* rms = ws.rms.ptr<float>(y);
         std::uint8_t* m = mask.ptr<std::uint8_t>(y);
+        const std::uint8_t* excl = ws.exclude.empty() ? nullptr : ws.exclude.ptr<std::uint8_t>(y >> ws.exclude_shift);
         for (int x = 0; x < img.cols; ++x) {
           // The floor keeps noise-free (synthetic) images from turning flat areas into one component.
           m[x] = f[x] > level[x] + std::max(k_thr * rms[x], 1e-4f * (1.0f + std::abs(level[x])));
+          // Excluded pixels (the masked disk and its band) are never grown: the disk would be one huge component.
+          if (excl && excl[x >> ws.exclude_shift]) m[x] = 0;
           if (m[x]) above[sidx].push_back(y * img.cols + x);
         }
       }
@@ -264,6 +270,11 @@ std::vector<Candidate> detect_sources(const cv::Mat& img, const BackgroundMap& b
       }
       for (const auto& p : kept) {
         const int x = p.first, y = p.second;
+        // A source cut by the exclusion mask (its peak just inside) is not measurable either.
+        if (!ws.exclude.empty() && ws.exclude.at<std::uint8_t>(y >> ws.exclude_shift, x >> ws.exclude_shift)) {
+          ++st.rejected_extended;
+          continue;
+        }
         // Hot pixel / cosmic-ray hit: the brightest raw pixel near the peak against the mean of its neighbours
         // (only those inside the image).
         if (o.reject_hot_pixels && !saturated) {

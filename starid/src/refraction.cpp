@@ -60,8 +60,10 @@ std::vector<RefractionMeasurement> measure_refraction(const std::vector<Measured
     m.y_px = s.y;
     m.u_star_i = f.u_i;
     m.u_obs_i = sol.C_s_i.transpose() * camera.unproject({s.x, s.y});
-    const double sign = (Eigen::Vector2d(s.x - p_cat->x, s.y - p_cat->y).dot(v) >= 0.0) ? 1.0 : -1.0;
-    m.refraction_rad = sign * std::atan2(m.u_obs_i.cross(f.u_i).norm(), m.u_obs_i.dot(f.u_i));
+    // R is the component along the vertical through the tangent point: the whole angle to the catalogue direction
+    // would add the across-vertical centroid noise in quadrature (a positive bias wherever R ~ sigma, above 45 km).
+    const Vec3 up = (straight.r_i.normalized() - straight.r_i.normalized().dot(f.u_i) * f.u_i).normalized();
+    m.refraction_rad = std::atan2(m.u_obs_i.dot(up), m.u_obs_i.dot(f.u_i));
     m.predicted_rad = pred.bending_rad;
     // Sigma along the vertical: the centroid's, and the attitude's projected through d pixel / d theta.
     const Vec3 u_s = sol.C_s_i * f.u_i;

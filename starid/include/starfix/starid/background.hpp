@@ -45,5 +45,9 @@ class BackgroundMap {
 
 // img: CV_32F. Pixels that are not finite are ignored.
 BackgroundMap estimate_background(const cv::Mat& img, const BackgroundOptions& o = {});
+// The same without the pixels where ignore is non-zero: CV_8U, the image binned by 2^shift (pixel (x, y) reads
+// ignore(y >> shift, x >> shift)). Meshes inside it are filled from their neighbours.
+BackgroundMap estimate_background(const cv::Mat& img, const cv::Mat& ignore, int shift,
+                                  const BackgroundOptions& o = {});
 
 }  // namespace starfix::starid

@@ -37,6 +37,8 @@ struct DetectionOptions {
   // within the band around them are rejected (the background mesh cannot follow a sharp edge).
   int max_area_px = 2000;
   int extended_band_px = 16;
+  // When an extended component is found, return without candidates (the caller detects again with it masked).
+  bool stop_at_extended = false;
 };
 
 struct Candidate {
@@ -60,6 +62,11 @@ struct DetectionStats {
 struct DetectionWorkspace {
   cv::Mat level, rms;  // CV_32F, from render_background()
   cv::Mat filtered, mask;
+  // Set by the caller: CV_8U, non-zero where nothing is detected (StarExtractor: the Earth's disk and a band
+  // around it), binned by 2^exclude_shift (pixel (x, y) reads exclude(y >> shift, x >> shift)). Its pixels never
+  // join a component, so the disk is not grown pixel by pixel.
+  cv::Mat exclude;
+  int exclude_shift = 0;
 };
 
 // Fills ws.level and ws.rms from the mesh maps (once per frame; the functions below do it when the sizes

@@ -34,6 +34,12 @@ struct ExtractOptions {
   DetectionOptions detection;
   CentroidOptions centroid;
   std::string algorithm = "gauss";
+  // Extended bright objects (the Earth's disk) are found first on a 4 x 4 binned copy and masked (dilated by
+  // mask_dilation_px): the background meshes along the edge then hold the sky alone, and detections are rejected
+  // only within masked_band_px of the mask (instead of detection.extended_band_px around an unmasked edge).
+  bool mask_extended = true;
+  int mask_dilation_px = 3;
+  int masked_band_px = 14;
 };
 
 struct ExtractResult {
@@ -52,7 +58,10 @@ class StarExtractor {
  private:
   ExtractOptions o_;
   std::unique_ptr<Centroider> centroider_, fallback_;
-  cv::Mat clean_;
+  // The extended objects of img, found on the binned copy, as binned masks: dilated_ (the objects, widened by
+  // mask_dilation_px) and exclude_ (also the band); false if there are none.
+  bool find_extended(const cv::Mat& img);
+  cv::Mat clean_, dilated_, exclude_, binned_;
   DetectionWorkspace ws_;
 };
 

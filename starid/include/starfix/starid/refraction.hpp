@@ -21,7 +21,7 @@ struct RefractionOptions {
   double lateral_gate_px = 1.0;     // across the vertical (plus 3 sigma)
   double along_min_fraction = 0.5;  // along the vertical: between these fractions of the predicted shift
   double along_max_fraction = 1.5;  // (the fit and the truth differ by < 10 % in R over 15-50 km)
-  double along_slack_px = 0.5;  // (plus this and 3 sigma)
+  double along_slack_px = 0.5;      // (plus this and 3 sigma)
 };
 
 struct RefractionMeasurement {

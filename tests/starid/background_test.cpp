@@ -1,0 +1,109 @@
+// The background and noise maps, and the extraction next to a sharp bright edge (the Earth's disk in a limb frame).
+#include "starfix/starid/background.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <opencv2/core.hpp>
+#include <random>
+
+#include "starfix/core/psf.hpp"
+#include "starfix/starid/extract.hpp"
+
+namespace starfix::starid {
+namespace {
+
+constexpr int kSize = 256;
+constexpr double kSky = 100.0, kNoise = 5.0, kDisk = 200.0;  // DN: level, pixel noise, disk above the sky
+constexpr int kEdgeRow = 150;                                // rows >= this are the disk (inside a 32 px mesh: 128-160)
+
+// Sky with white Gaussian noise; rows from kEdgeRow on hold a flat bright disk (a limb edge along the rows).
+cv::Mat sky(bool with_disk, unsigned seed) {
+  cv::Mat img(kSize, kSize, CV_32F);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<float> n(0.0f, static_cast<float>(kNoise));
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x)
+      img.at<float>(y, x) = static_cast<float>(kSky + (with_disk && y >= kEdgeRow ? kDisk : 0.0)) + n(rng);
+  return img;
+}
+
+void add_star(cv::Mat& img, double x0, double y0, double flux_dn, double sigma_px) {
+  for (int y = static_cast<int>(y0) - 6; y <= static_cast<int>(y0) + 6; ++y)
+    for (int x = static_cast<int>(x0) - 6; x <= static_cast<int>(x0) + 6; ++x)
+      img.at<float>(y, x) +=
+          static_cast<float>(flux_dn * psf_pixel_fraction(x - x0, sigma_px) * psf_pixel_fraction(y - y0, sigma_px));
+}
+
+TEST(Background, FlatSkyLevelAndNoise) {
+  const BackgroundMap bg = estimate_background(sky(false, 1));
+  double worst_level = 0.0, worst_rms = 0.0, sum_rms = 0.0;
+  int n = 0;
+  for (int y = 8; y < kSize; y += 16)
+    for (int x = 8; x < kSize; x += 16, ++n) {
+      worst_level = std::max(worst_level, std::abs(bg.level(x, y) - kSky));
+      worst_rms = std::max(worst_rms, std::abs(bg.rms(x, y) / kNoise - 1.0));
+      sum_rms += bg.rms(x, y) / kNoise;
+    }
+  // ~120 values and ~230 differences per mesh, then a 3x3 median: the level to ~0.3 DN, the rms to ~3 % each
+  // (the 3 sigma clipping of a normal distribution takes 1.3 % off its spread).
+  EXPECT_LT(worst_level, 1.0);
+  EXPECT_LT(worst_rms, 0.10);
+  EXPECT_NEAR(sum_rms / n, 1.0, 0.025);
+}
+
+TEST(Background, NoiseOnTheLimbGlowIsThePixelNoise) {
+  // A glow rising exponentially (10 px scale) to 150 DN at a line: within a mesh the values spread by the
+  // gradient (~30 DN), not by noise; the noise map must stay the pixels' or faint stars there fall below the
+  // threshold.
+  cv::Mat img = sky(false, 2);
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x)
+      img.at<float>(y, x) += static_cast<float>(150.0 * std::exp(-std::abs(y - kEdgeRow) / 10.0));
+  const BackgroundMap bg = estimate_background(img);
+  for (int y : {kEdgeRow - 40, kEdgeRow - 24, kEdgeRow - 8, kEdgeRow + 16})
+    for (int x : {40, 128, 200}) EXPECT_NEAR(bg.rms(x, y), kNoise, 0.1 * kNoise) << "row " << y;
+}
+
+TEST(Extract, FaintStarsNextToTheDiskAreFoundAndMeasured) {
+  // Stars of SNR ~12, 26-39 px above the edge: inside the band where a single background pass rejects detections,
+  // and where its mesh level mixes the disk into the sky.
+  ExtractOptions o;
+  o.detection.psf_sigma_px = 0.8;
+  o.centroid.psf_sigma_px = 0.8;
+  o.centroid.gain_dn_per_e = 1.0;
+  int found_masked = 0, found_single = 0, stars = 0;
+  double sum_dy2 = 0.0;
+  for (unsigned trial = 0; trial < 4; ++trial) {
+    cv::Mat img = sky(true, 10 + trial);
+    std::vector<cv::Point2d> truth;
+    for (int k = 0; k < 6; ++k) {
+      const cv::Point2d p(30.0 + 38.0 * k + 0.3 * trial, kEdgeRow - 26.0 - 2.4 * k + 0.17 * k * trial);
+      add_star(img, p.x, p.y, 250.0, 0.8);
+      truth.push_back(p);
+    }
+    auto count = [&](const ExtractResult& r, bool accumulate) {
+      int n = 0;
+      for (const auto& t : truth)
+        for (const auto& s : r.stars)
+          if (std::hypot(s.x - t.x, s.y - t.y) < 1.0) {
+            ++n;
+            if (accumulate) sum_dy2 += (s.y - t.y) * (s.y - t.y) / s.cov(1, 1);
+            break;
+          }
+      return n;
+    };
+    found_masked += count(StarExtractor(o).extract(img), true);
+    ExtractOptions single = o;
+    single.mask_extended = false;
+    found_single += count(StarExtractor(single).extract(img), false);
+    stars += static_cast<int>(truth.size());
+  }
+  EXPECT_EQ(found_masked, stars);
+  EXPECT_LE(found_single, stars - stars / 4);  // what the masking is for: a single pass loses a quarter or more
+  // Measured rows agree with the truth within their covariance (24 stars: RMS of z within ~30 %).
+  EXPECT_LT(std::sqrt(sum_dy2 / std::max(1, found_masked)), 1.4);
+}
+
+}  // namespace
+}  // namespace starfix::starid
