@@ -45,7 +45,7 @@ endfunction()
 
 # starfix_add_cli_test(<name> RC <code> REGEX <regex> ARGS ...): runs `starfix ARGS` and checks the exit code and
 # that the output matches the regex (usage errors exit 2, runtime errors 1, both with a message naming the fault).
-# SETUP / REQUIRES name ctest fixtures (a test that renders frames for another to read).
+# SETUP / REQUIRES name ctest fixtures (a test that renders frames for another to read; REQUIRES "a;b" for two).
 function(starfix_add_cli_test name)
   cmake_parse_arguments(ARG "" "RC;REGEX;SETUP;REQUIRES" "ARGS" ${ARGN})
   add_test(NAME cli.${name}
@@ -54,6 +54,6 @@ function(starfix_add_cli_test name)
     set_tests_properties(cli.${name} PROPERTIES FIXTURES_SETUP ${ARG_SETUP})
   endif()
   if(ARG_REQUIRES)
-    set_tests_properties(cli.${name} PROPERTIES FIXTURES_REQUIRED ${ARG_REQUIRES})
+    set_tests_properties(cli.${name} PROPERTIES FIXTURES_REQUIRED "${ARG_REQUIRES}")
   endif()
 endfunction()

@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 
+#include "starfix/apps/calibration.hpp"
 #include "starfix/apps/commands.hpp"
 #include "starfix/apps/config.hpp"
 #include "starfix/apps/image_list.hpp"
@@ -26,7 +27,8 @@ constexpr double kArcsec = std::numbers::pi / 180.0 / 3600.0;
 
 struct ProcessCliOptions {
   std::vector<std::string> inputs, sets;
-  std::string out, sensor, catalog, pattern_db, mode = "auto", stars_out, refraction_out, epoch = "2015-01-01T00:00:00";
+  std::string out, sensor, catalog, pattern_db, mode = "auto", stars_out, refraction_out, calibration,
+                                                epoch = "2015-01-01T00:00:00";
   double track_sigma_deg = 0.5;
   int pattern_stars = 0, max_candidates = 0;
 };
@@ -39,6 +41,14 @@ int run_process(const ProcessCliOptions& o) {
   if (o.pattern_stars > 0) io.pattern_stars = o.pattern_stars;
   if (o.max_candidates > 0) io.max_candidates = o.max_candidates;
   AttitudePipeline pipe(sensor, o.catalog, o.pattern_db, true, io);
+  if (!o.calibration.empty()) {
+    starid::DetectorCalibration c = read_calibration_fits(o.calibration);
+    if (c.dark_dn.cols != sensor.camera.width_px || c.dark_dn.rows != sensor.camera.height_px)
+      throw std::runtime_error(o.calibration + ": calibration of " + std::to_string(c.dark_dn.cols) + "x" +
+                               std::to_string(c.dark_dn.rows) + " for a sensor of " +
+                               std::to_string(sensor.camera.width_px) + "x" + std::to_string(sensor.camera.height_px));
+    pipe.set_calibration(std::move(c));
+  }
   const Epoch default_epoch = Epoch::parse_utc(o.epoch);
 
   std::ostringstream csv, stars;
@@ -321,6 +331,8 @@ void add_process_commands(CLI::App& parent, CommandList& out) {
       ->capture_default_str();
   cmd->add_option("--pattern-stars", o->pattern_stars, "Brightest detections that form lost-in-space patterns");
   cmd->add_option("--max-candidates", o->max_candidates, "Patterns verified before a frame is given up");
+  cmd->add_option("--calibration", o->calibration,
+                  "Dark and flat-field calibration FITS (starfix calibrate): applied to every frame first");
   cmd->add_option("--stars-out", o->stars_out, "Per-star CSV: frame,id,x,y,residual_x_px,residual_y_px");
   cmd->add_option(
       "--refraction-out", o->refraction_out,

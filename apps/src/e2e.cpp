@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "starfix/apps/calibration.hpp"
 #include "starfix/apps/io_util.hpp"
 #include "starfix/apps/sensor_bridge.hpp"
 #include "starfix/catalog/io.hpp"
@@ -72,6 +73,13 @@ ImageLoop::ImageLoop(const SensorConfig& sensor, const std::string& catalog_path
       sensor, *index_,
       render::make_osmesa_rasterizer(sensor.camera.width_px, sensor.camera.height_px, sensor.optics.psf_sigma_px));
   pipeline_ = std::make_unique<AttitudePipeline>(sensor, catalog_path, "", false, identify_options_for(sensor));
+  if (scenario.calibration_darks > 0) {
+    // The sensor's own darks and flats before the flight (the same fixed patterns as its sky frames).
+    CalibrationPlan plan;
+    plan.dark_frames = scenario.calibration_darks;
+    plan.flat_frames = scenario.calibration_flats;
+    pipeline_->set_calibration(take_calibration_frames(sensor, plan));
+  }
 }
 
 TrialImages ImageLoop::run(int trial, std::uint64_t trial_seed, const std::string& png_dir) {

@@ -1,7 +1,6 @@
 #include "starfix/apps/io_util.hpp"
 
 #include <malloc.h>
-
 #include <unistd.h>
 
 #include <algorithm>

@@ -63,11 +63,23 @@ AttitudePipeline::AttitudePipeline(const SensorConfig& sensor, const std::string
       std::make_unique<starid::StarIdentifier>(*index_, db_, camera_, identify.value_or(identify_options_for(sensor)));
 }
 
+void AttitudePipeline::set_calibration(starid::DetectorCalibration c) {
+  starid::ExtractOptions o = extract_options_for(sensor_);
+  if (!c.empty()) o.centroid.prnu = c.gain_error;
+  extractor_ = starid::StarExtractor(o);
+  calibration_ = std::move(c);
+}
+
 FrameResult AttitudePipeline::process(const cv::Mat& dn, const Epoch& t, const Vec3& v_i, const Vec3& r_i,
                                       SolveMode mode, const std::optional<Quat>& prior_q_i_s, double prior_sigma_rad) {
   FrameResult fr;
   auto t0 = std::chrono::steady_clock::now();
-  last_ = extractor_.extract(dn);
+  if (!calibration_.empty()) {
+    starid::apply_calibration(calibration_, dn, corrected_);
+    last_ = extractor_.extract(corrected_);
+  } else {
+    last_ = extractor_.extract(dn);
+  }
   fr.detect_ms = ms_since(t0);
   fr.n_detected = static_cast<int>(last_.stars.size());
   t0 = std::chrono::steady_clock::now();

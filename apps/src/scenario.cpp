@@ -94,6 +94,12 @@ Scenario load_scenario(const std::string& path_in, const std::vector<std::string
   ConfigSection img = s.section("images");
   img.read("correlated_cross_arcsec", sc.correlated_cross_arcsec, 0.0, 3600.0);
   img.read("correlated_roll_arcsec", sc.correlated_roll_arcsec, 0.0, 3600.0);
+  img.read("calibration_darks", sc.calibration_darks, 0, 100000);
+  img.read("calibration_flats", sc.calibration_flats, 0, 100000);
+  if ((sc.calibration_darks == 0) != (sc.calibration_flats == 0) || sc.calibration_darks == 1 ||
+      sc.calibration_flats == 1)
+    throw ConfigError(img.where("calibration_flats") +
+                      ": with calibration_darks, both 0 (no calibration) or both at least 2");
   img.finish();
   ConfigSection sim = s.section("simulated");
   sim.read("fov_deg", sc.simulated.fov_deg, 0.1, 90.0);

@@ -4,7 +4,7 @@ starfix_add_test(apps_config_test config_test.cpp LINKS starfix::apps)
 starfix_add_cli_test(help RC 0 REGEX "catalog +Build, inspect" ARGS --help)
 starfix_add_cli_test(help_process RC 0 REGEX "--mode" ARGS process --help)
 starfix_add_cli_test(help_score RC 0 REGEX "--results" ARGS score --help)
-foreach(cmd info config demo render detect centroid-tune catalog "catalog;build" "catalog;info" "catalog;cone")
+foreach(cmd info config demo render detect centroid-tune calibrate catalog "catalog;build" "catalog;info" "catalog;cone")
   string(REPLACE ";" "_" cmd_name "${cmd}")
   starfix_add_cli_test(help_${cmd_name} RC 0 REGEX "Usage:" ARGS ${cmd} --help)
 endforeach()
@@ -31,6 +31,12 @@ starfix_add_cli_test(render_bad_sensor_value RC 1 REGEX "default.yaml.*detector.
 starfix_add_cli_test(render_needs_one_source RC 1 REGEX "exactly one of --poses FILE or --random N" ARGS render --out ${CMAKE_BINARY_DIR}/cli_test_render_none)
 
 # Detection and centroid tuning from the command line.
+# Detector calibration: a small one (the default is 256 darks and 64 flats), applied by process.
+starfix_add_test(apps_calibration_test calibration_test.cpp LINKS starfix::apps)
+starfix_add_cli_test(calibrate RC 0 REGEX "8 darks, 4 flats at 0.500 of the full well" SETUP calibration ARGS calibrate --darks 8 --flats 4 --out ${CMAKE_BINARY_DIR}/cli_test_calibration.fits)
+starfix_add_cli_test(calibrate_one_flat RC 2 REGEX "--flats" ARGS calibrate --flats 1 --out ${CMAKE_BINARY_DIR}/cli_test_calibration_bad.fits)
+starfix_add_cli_test(process_calibrated RC 0 REGEX "3 of 3 frames solved" REQUIRES "rendered_frames;calibration" ARGS process ${CMAKE_BINARY_DIR}/cli_test_render_random --calibration ${CMAKE_BINARY_DIR}/cli_test_calibration.fits --out ${CMAKE_BINARY_DIR}/cli_test_process_calibrated.csv)
+starfix_add_cli_test(process_missing_calibration RC 1 REGEX "/nonexistent.fits: no such calibration file" REQUIRES rendered_frames ARGS process ${CMAKE_BINARY_DIR}/cli_test_render_random --calibration /nonexistent.fits --out ${CMAKE_BINARY_DIR}/cli_test_process_nocal.csv)
 starfix_add_cli_test(detect_frames RC 0 REGEX "3 images, [0-9]+ stars, 0 failed" REQUIRES rendered_frames ARGS detect ${CMAKE_BINARY_DIR}/cli_test_render_random --out ${CMAKE_BINARY_DIR}/cli_test_detect.csv)
 starfix_add_cli_test(detect_png RC 0 REGEX "1 images, [0-9]+ stars, 0 failed" REQUIRES rendered_frames ARGS detect ${CMAKE_BINARY_DIR}/cli_test_render_random/frame_000000.png --out ${CMAKE_BINARY_DIR}/cli_test_detect_png.csv)
 starfix_add_cli_test(detect_missing RC 1 REGEX "/nonexistent.fits: no such file or folder" ARGS detect /nonexistent.fits --out ${CMAKE_BINARY_DIR}/cli_test_none.csv)

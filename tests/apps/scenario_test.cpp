@@ -45,6 +45,15 @@ TEST(Scenario, OverridesAndErrors) {
     EXPECT_NE(std::string(e.what()).find("filter.refraction_max_km"), std::string::npos) << e.what();
   }
   EXPECT_THROW(load_scenario("", {"windows=3"}), ConfigError);
+  try {
+    load_scenario("", {"star_sensor.images.calibration_darks=0"});
+    FAIL() << "flats without darks were accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("calibration_flats"), std::string::npos) << e.what();
+  }
+  const Scenario uncalibrated =
+      load_scenario("", {"star_sensor.images.calibration_darks=0", "star_sensor.images.calibration_flats=0"});
+  EXPECT_EQ(uncalibrated.calibration_darks, 0);
 }
 
 }  // namespace

@@ -59,9 +59,13 @@ star_sensor:
   sensor_file: ""     # empty: assets/sensors/default.yaml
   rate_hz: 5.0        # frames per second in the windows (0.1 s exposures); 51 frames per window
   mag_limit: 7.0     # as the image pipeline's refraction search (starid verify_mag_max)
-  images:             # attitude error common to a window's frames (docs/e2e.md), added N times per frame
-    correlated_cross_arcsec: 0.12
-    correlated_roll_arcsec: 2.5
+  images:
+    # dark and flat frames averaged into the detector calibration before the flight (0: frames uncalibrated)
+    calibration_darks: 256
+    calibration_flats: 64
+    # attitude error common to a window's frames (docs/e2e.md), added N times to each frame's covariance
+    correlated_cross_arcsec: 0.03
+    correlated_roll_arcsec: 0.6
   simulated:          # the measurement model without images (from limb frames of the default sensor)
     fov_deg: 12.0
     sigma_cross_arcsec: 0.30

@@ -22,6 +22,7 @@ void add_render_command(CLI::App& parent, CommandList& out);
 void add_detect_command(CLI::App& parent, CommandList& out);
 void add_tune_command(CLI::App& parent, CommandList& out);
 void add_process_commands(CLI::App& parent, CommandList& out);
+void add_calibrate_command(CLI::App& parent, CommandList& out);
 void add_nav_command(CLI::App& parent, CommandList& out);
 void add_e2e_command(CLI::App& parent, CommandList& out);
 void add_demo_command(CLI::App& parent, CommandList& out);

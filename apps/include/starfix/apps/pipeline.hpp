@@ -9,6 +9,7 @@
 #include "starfix/catalog/sky_index.hpp"
 #include "starfix/core/camera.hpp"
 #include "starfix/core/sensor_config.hpp"
+#include "starfix/starid/calibration.hpp"
 #include "starfix/starid/extract.hpp"
 #include "starfix/starid/identify.hpp"
 #include "starfix/starid/pattern_db.hpp"
@@ -33,6 +34,11 @@ class AttitudePipeline {
   AttitudePipeline(const SensorConfig& sensor, const std::string& catalog_path, const std::string& pattern_db_path,
                    bool verbose = true, std::optional<starid::IdentifyOptions> identify = std::nullopt);
 
+  // Dark and flat-field correction of every frame before extraction (the centroider's PRNU term becomes what the
+  // calibration leaves, its gain error). An empty calibration switches it off.
+  void set_calibration(starid::DetectorCalibration c);
+  const starid::DetectorCalibration& calibration() const { return calibration_; }
+
   // One frame: extraction, then identification (track from the prior when given and asked for, lost-in-space
   // otherwise or as the fallback in auto mode).
   FrameResult process(const cv::Mat& dn, const Epoch& t, const Vec3& v_i, const Vec3& r_i, SolveMode mode,
@@ -53,6 +59,8 @@ class AttitudePipeline {
   starid::StarExtractor extractor_;
   std::unique_ptr<starid::StarIdentifier> identifier_;
   starid::ExtractResult last_;
+  starid::DetectorCalibration calibration_;
+  cv::Mat corrected_;
 };
 
 }  // namespace starfix::apps

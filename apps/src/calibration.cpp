@@ -1,0 +1,125 @@
+#include "starfix/apps/calibration.hpp"
+
+#include <filesystem>
+#include <stdexcept>
+#include <vector>
+
+#include "starfix/core/fits.hpp"
+#include "starfix/render/noise.hpp"
+
+namespace starfix::apps {
+
+namespace {
+
+void check(int status, const std::string& path, const std::string& what) {
+  fits::check<std::runtime_error>(status, path, what);
+}
+
+}  // namespace
+
+starid::DetectorCalibration take_calibration_frames(const SensorConfig& sensor, const CalibrationPlan& plan) {
+  if (plan.dark_frames < 2 || plan.flat_frames < 2)
+    throw std::invalid_argument("calibration: at least 2 dark and 2 flat frames are needed");
+  if (!(plan.flat_level > 0.0 && plan.flat_level < 1.0))
+    throw std::invalid_argument("calibration: the flat level must be a fraction of the full well in (0, 1)");
+  const render::SensorNoise detector(sensor);
+  const int w = sensor.camera.width_px, h = sensor.camera.height_px;
+  render::ElectronImage light;
+  light.width = w;
+  light.height = h;
+  light.e.assign(static_cast<std::size_t>(w) * h, 0.0f);
+  render::NoiseOptions o;
+  o.cosmic_rays = false;  // a mean keeps every hit: real darks would be median-combined or cleaned first
+  starid::CalibrationBuilder b;
+  auto add = [&](bool flat, int k) {
+    const std::uint64_t frame_seed = plan.seed * 1000003ULL + (flat ? 500000ULL : 0ULL) + static_cast<std::uint64_t>(k);
+    render::DigitalImage img = detector.apply(light, frame_seed, o);
+    const cv::Mat dn(h, w, CV_16U, img.dn.data());
+    flat ? b.add_flat(dn) : b.add_dark(dn);
+  };
+  for (int k = 0; k < plan.dark_frames; ++k) add(false, k);
+  light.e.assign(light.e.size(), static_cast<float>(plan.flat_level * sensor.detector.full_well_e));
+  for (int k = 0; k < plan.flat_frames; ++k) add(true, k);
+  return b.finish();
+}
+
+void write_calibration_fits(const std::string& path, const starid::DetectorCalibration& c, std::uint64_t sensor_seed) {
+  if (c.empty()) throw std::invalid_argument(path + ": empty calibration");
+  const std::string tmp = path + ".tmp";
+  std::filesystem::remove(tmp);
+  {
+    fits::File ff;
+    int status = 0;
+    fits_create_file(&ff.f, tmp.c_str(), &status);
+    check(status, tmp, "create");
+    long naxes[2] = {c.dark_dn.cols, c.dark_dn.rows};
+    auto image = [&](const cv::Mat& m, const char* name) {
+      fits_create_img(ff.f, FLOAT_IMG, 2, naxes, &status);
+      fits_write_key(ff.f, TSTRING, "EXTNAME", const_cast<char*>(name), "", &status);
+      const cv::Mat cont = m.isContinuous() ? m : m.clone();
+      fits_write_img(ff.f, TFLOAT, 1, static_cast<LONGLONG>(m.total()), const_cast<float*>(cont.ptr<float>()), &status);
+      check(status, tmp, std::string(name) + " image");
+    };
+    image(c.dark_dn, "DARK");
+    double v = c.dark_mean_dn;
+    fits_write_key(ff.f, TDOUBLE, "DARKMEAN", &v, "mean of the dark frame, DN", &status);
+    v = c.dark_error_dn;
+    fits_write_key(ff.f, TDOUBLE, "DARKERR", &v, "rms error of the dark frame, DN", &status);
+    v = c.gain_error;
+    fits_write_key(ff.f, TDOUBLE, "GAINERR", &v, "rms error of the gain (fraction)", &status);
+    int n = c.dark_frames;
+    fits_write_key(ff.f, TINT, "NDARK", &n, "dark frames averaged", &status);
+    n = c.flat_frames;
+    fits_write_key(ff.f, TINT, "NFLAT", &n, "flat frames averaged", &status);
+    auto seed = static_cast<LONGLONG>(sensor_seed);
+    fits_write_key(ff.f, TLONGLONG, "SENSSEED", &seed, "sensor seed (fixed patterns)", &status);
+    check(status, tmp, "keys");
+    image(c.gain, "GAIN");
+    int close_status = 0;
+    fits_close_file(ff.f, &close_status);
+    ff.f = nullptr;
+    check(close_status, tmp, "close");
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+starid::DetectorCalibration read_calibration_fits(const std::string& path) {
+  if (!std::filesystem::exists(path)) throw std::runtime_error(path + ": no such calibration file");
+  fits::File ff;
+  int status = 0;
+  fits_open_file(&ff.f, path.c_str(), READONLY, &status);
+  check(status, path, "open");
+  auto image = [&](const char* name) {
+    int hdu_status = 0;
+    fits_movnam_hdu(ff.f, IMAGE_HDU, const_cast<char*>(name), 0, &hdu_status);
+    check(hdu_status, path, std::string("HDU ") + name);
+    int naxis = 0;
+    long naxes[2] = {0, 0};
+    fits_get_img_dim(ff.f, &naxis, &status);
+    fits_get_img_size(ff.f, 2, naxes, &status);
+    check(status, path, std::string(name) + " size");
+    if (naxis != 2) throw std::runtime_error(path + ": " + name + " is not a 2-D image");
+    cv::Mat m(static_cast<int>(naxes[1]), static_cast<int>(naxes[0]), CV_32F);
+    int anynul = 0;
+    fits_read_img(ff.f, TFLOAT, 1, static_cast<LONGLONG>(m.total()), nullptr, m.ptr<float>(), &anynul, &status);
+    check(status, path, std::string(name) + " pixels");
+    return m;
+  };
+  starid::DetectorCalibration c;
+  c.dark_dn = image("DARK");
+  auto key = [&](const char* name, double& v) {
+    fits_read_key(ff.f, TDOUBLE, name, &v, nullptr, &status);
+    check(status, path, std::string("key ") + name + " in DARK");
+  };
+  key("DARKMEAN", c.dark_mean_dn);
+  key("DARKERR", c.dark_error_dn);
+  key("GAINERR", c.gain_error);
+  fits_read_key(ff.f, TINT, "NDARK", &c.dark_frames, nullptr, &status);
+  fits_read_key(ff.f, TINT, "NFLAT", &c.flat_frames, nullptr, &status);
+  check(status, path, "keys NDARK/NFLAT in DARK");
+  c.gain = image("GAIN");
+  if (c.gain.size() != c.dark_dn.size()) throw std::runtime_error(path + ": GAIN and DARK differ in size");
+  return c;
+}
+
+}  // namespace starfix::apps
