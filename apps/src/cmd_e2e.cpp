@@ -148,7 +148,7 @@ int run_e2e(const E2eOptions& o) {
   // 2. The filter on every row, with the images and with simulated measurements of the same trials.
   std::map<std::uint64_t, std::shared_ptr<const TrialImages>> by_seed;
   for (int i = 0; i < o.trials; ++i) by_seed[seeds[static_cast<std::size_t>(i)]] = images[static_cast<std::size_t>(i)];
-  nav::SourceFactory from_images = [&](std::uint64_t s) { return ImageLoop::replay(by_seed.at(s), truth.dt); };
+  nav::SourceFactory from_images = [&](std::uint64_t s) { return ImageLoop::replay(by_seed.at(s), truth, sc); };
   const nav::SourceFactory simulated = simulated_sensor_factory(truth, stars, sc, sensor);
   std::vector<SummaryRow> summary;
   for (const auto& [c, con] : table_rows(o.case_name, o.constraint)) {

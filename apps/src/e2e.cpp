@@ -134,14 +134,7 @@ TrialImages ImageLoop::run(int trial, std::uint64_t trial_seed, const std::strin
         nav::StarEpoch ep;
         ep.attitude_valid = true;
         ep.q_i_s = sol.q_i_s;
-        const double n_window = std::floor((truth_.spec.windows[static_cast<std::size_t>(w)].end_s -
-                                            truth_.spec.windows[static_cast<std::size_t>(w)].start_s) *
-                                               scenario_.nav.star_rate_hz +
-                                           1e-9) +
-                                1.0;
-        const Vec3 common(scenario_.correlated_cross_arcsec, scenario_.correlated_cross_arcsec,
-                          scenario_.correlated_roll_arcsec);
-        ep.cov_s = sol.P + n_window * Mat3((common * kArcsec).array().square().matrix().asDiagonal());
+        ep.cov_s = sol.P;  // as reported (the window-common part is the replay's)
         const auto& detections = pipeline_->last_extraction().stars;
         const CameraModel& cam = pipeline_->camera();
         for (const auto& r : fr.refraction) {
@@ -170,17 +163,33 @@ TrialImages ImageLoop::run(int trial, std::uint64_t trial_seed, const std::strin
   return out;
 }
 
-nav::StarSensorSource ImageLoop::replay(std::shared_ptr<const TrialImages> images, double dt) {
-  return
-      [images, dt](const nav::TruthSample& t, const nav::NavSolution&, std::size_t) -> std::optional<nav::StarEpoch> {
-        const auto it = images->epochs.find(static_cast<std::size_t>(std::llround(t.t / dt)));
-        if (it == images->epochs.end()) return std::nullopt;
-        return it->second;
-      };
+nav::StarSensorSource ImageLoop::replay(std::shared_ptr<const TrialImages> images, const nav::Trajectory& truth,
+                                        const Scenario& sc) {
+  // The window-common attitude error: N times its variance on each of a window's N frames, so that they weigh as
+  // their mean with the common error (docs/e2e.md).
+  const Vec3 common = Vec3(sc.correlated_cross_arcsec, sc.correlated_cross_arcsec, sc.correlated_roll_arcsec) * kArcsec;
+  std::vector<Mat3> extra;
+  for (const auto& w : truth.spec.windows) {
+    const double n = std::floor((w.end_s - w.start_s) * sc.nav.star_rate_hz + 1e-9) + 1.0;
+    extra.push_back(n * Mat3(common.array().square().matrix().asDiagonal()));
+  }
+  std::map<std::size_t, int> window_of;  // truth sample -> window
+  for (const auto& f : images->frames)
+    window_of[static_cast<std::size_t>(std::llround(f.t_s / truth.dt))] = f.window;
+  const double dt = truth.dt;
+  return [images, dt, extra = std::move(extra), window_of = std::move(window_of)](
+             const nav::TruthSample& t, const nav::NavSolution&, std::size_t) -> std::optional<nav::StarEpoch> {
+    const std::size_t k = static_cast<std::size_t>(std::llround(t.t / dt));
+    const auto it = images->epochs.find(k);
+    if (it == images->epochs.end() || !it->second) return std::nullopt;
+    nav::StarEpoch ep = *it->second;
+    if (const auto w = window_of.find(k); w != window_of.end()) ep.cov_s += extra[static_cast<std::size_t>(w->second)];
+    return ep;
+  };
 }
 
 namespace {
-const char* kHeader = "# starfix e2e trial images v2";
+const char* kHeader = "# starfix e2e trial images v3";  // v3: attitude covariance as reported
 }
 
 void save_trial_images(const std::string& path, const TrialImages& t) {

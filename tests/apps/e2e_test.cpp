@@ -59,7 +59,7 @@ TEST(EndToEnd, FilterWithImagesConvergesAsWithSimulatedMeasurements) {
   const ShortRun& r = run();
   const nav::StarSensorSource simulated = simulated_sensor_factory(r.truth, r.stars, r.sc, r.sensor)(11);
   const nav::TrialResult with_images =
-      nav::run_trial(r.truth, r.sc.nav, nav::Case::rcns, true, r.seed, ImageLoop::replay(r.images, r.truth.dt));
+      nav::run_trial(r.truth, r.sc.nav, nav::Case::rcns, true, r.seed, ImageLoop::replay(r.images, r.truth, r.sc));
   const nav::TrialResult with_sim = nav::run_trial(r.truth, r.sc.nav, nav::Case::rcns, true, r.seed, simulated);
   EXPECT_EQ(with_images.attitude.fused, 7);
   EXPECT_EQ(with_images.frames_failed, 0);

@@ -64,8 +64,8 @@ star_sensor:
     calibration_darks: 256
     calibration_flats: 64
     # attitude error common to a window's frames (docs/e2e.md), added N times to each frame's covariance
-    correlated_cross_arcsec: 0.03
-    correlated_roll_arcsec: 0.6
+    correlated_cross_arcsec: 0.02
+    correlated_roll_arcsec: 0.3
   simulated:          # the measurement model without images (from limb frames of the default sensor)
     fov_deg: 12.0
     sigma_cross_arcsec: 0.30

@@ -43,8 +43,10 @@ class ImageLoop {
             const Scenario& scenario);
   // png_dir non-empty: writes an annotated PNG of the first frame of every window there.
   TrialImages run(int trial, std::uint64_t trial_seed, const std::string& png_dir = "");
-  // A source for nav::run_trial that replays a trial's epochs (dt: the truth's sample interval).
-  static nav::StarSensorSource replay(std::shared_ptr<const TrialImages> images, double dt);
+  // A source for nav::run_trial that replays a trial's epochs, each frame's attitude covariance increased by the
+  // scenario's window-common error (star_sensor.images.correlated_*).
+  static nav::StarSensorSource replay(std::shared_ptr<const TrialImages> images, const nav::Trajectory& truth,
+                                      const Scenario& sc);
 
  private:
   const nav::Trajectory& truth_;
