@@ -45,13 +45,10 @@ starid::DetectorCalibration take_calibration_frames(const SensorConfig& sensor, 
 
 void write_calibration_fits(const std::string& path, const starid::DetectorCalibration& c, std::uint64_t sensor_seed) {
   if (c.empty()) throw std::invalid_argument(path + ": empty calibration");
-  const std::string tmp = path + ".tmp";
-  std::filesystem::remove(tmp);
+  fits::TempFile<std::runtime_error> ff(path);
+  const std::string& tmp = ff.tmp;
   {
-    fits::File ff;
     int status = 0;
-    fits_create_file(&ff.f, tmp.c_str(), &status);
-    check(status, tmp, "create");
     long naxes[2] = {c.dark_dn.cols, c.dark_dn.rows};
     auto image = [&](const cv::Mat& m, const char* name) {
       fits_create_img(ff.f, FLOAT_IMG, 2, naxes, &status);
@@ -75,12 +72,8 @@ void write_calibration_fits(const std::string& path, const starid::DetectorCalib
     fits_write_key(ff.f, TLONGLONG, "SENSSEED", &seed, "sensor seed (fixed patterns)", &status);
     check(status, tmp, "keys");
     image(c.gain, "GAIN");
-    int close_status = 0;
-    fits_close_file(ff.f, &close_status);
-    ff.f = nullptr;
-    check(close_status, tmp, "close");
   }
-  std::filesystem::rename(tmp, path);
+  ff.commit();
 }
 
 starid::DetectorCalibration read_calibration_fits(const std::string& path) {

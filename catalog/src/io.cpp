@@ -141,66 +141,57 @@ constexpr const char* kExtName = "CATALOG";
 }  // namespace
 
 void write_catalog_fits(const Catalog& c, const std::string& path) {
-  const std::string tmp = path + ".tmp";
-  std::filesystem::remove(tmp);
   if (const auto parent = std::filesystem::path(path).parent_path(); !parent.empty()) {
     std::filesystem::create_directories(parent);
   }
-  {
-    fits::File ff;
-    int status = 0;
-    fits_create_file(&ff.f, tmp.c_str(), &status);
-    fits::check<CatalogError>(status, tmp, "create");
-    const char* names[] = {"ID", "RA", "DEC", "EPOCH", "PMRA", "PMDEC", "PARALLAX", "VMAG", "BV"};
-    const char* forms[] = {"1K", "1D", "1D", "1D", "1D", "1D", "1D", "1E", "1E"};
-    const char* units[] = {"", "deg", "deg", "yr", "mas/yr", "mas/yr", "mas", "mag", "mag"};
-    fits_create_tbl(ff.f, BINARY_TBL, 0, 9, const_cast<char**>(names), const_cast<char**>(forms),
-                    const_cast<char**>(units), kExtName, &status);
-    int version = kFitsFormatVersion;
-    double epoch = c.epoch_jyear, maglim = c.mag_limit;
-    long nstars = static_cast<long>(c.stars.size());
-    fits_write_key(ff.f, TINT, "SFXFMT", &version, "starfix catalogue format version", &status);
-    fits_write_key(ff.f, TSTRING, "SOURCE", const_cast<char*>(c.source.c_str()), "origin of the data", &status);
-    fits_write_key(ff.f, TDOUBLE, "EPOCH", &epoch, "reference epoch of positions (Julian year)", &status);
-    fits_write_key(ff.f, TDOUBLE, "MAGLIM", &maglim, "V magnitude limit", &status);
-    fits_write_key(ff.f, TLONG, "NSTARS", &nstars, "number of stars", &status);
-    fits_write_key(ff.f, TSTRING, "RADESYS", const_cast<char*>("ICRS"), "positions are ICRS", &status);
-    fits_write_comment(ff.f, "PMRA is the proper motion in RA times cos(Dec).", &status);
-    fits::check<CatalogError>(status, tmp, "header");
-    const std::size_t n = c.stars.size();
-    std::vector<long long> id(n);
-    std::vector<double> ra(n), dec(n), ep(n), pmra(n), pmdec(n), plx(n);
-    std::vector<float> v(n), bv(n);
-    for (std::size_t k = 0; k < n; ++k) {
-      const auto& s = c.stars[k];
-      id[k] = s.id;
-      ra[k] = s.ra_deg;
-      dec[k] = s.dec_deg;
-      ep[k] = s.epoch_jyear;
-      pmra[k] = s.pmra_cosdec_mas_yr;
-      pmdec[k] = s.pmdec_mas_yr;
-      plx[k] = s.parallax_mas;
-      v[k] = static_cast<float>(s.vmag);
-      bv[k] = static_cast<float>(s.bv);
-    }
-    const auto nn = static_cast<LONGLONG>(n);
-    fits_write_col(ff.f, TLONGLONG, 1, 1, 1, nn, id.data(), &status);
-    fits_write_col(ff.f, TDOUBLE, 2, 1, 1, nn, ra.data(), &status);
-    fits_write_col(ff.f, TDOUBLE, 3, 1, 1, nn, dec.data(), &status);
-    fits_write_col(ff.f, TDOUBLE, 4, 1, 1, nn, ep.data(), &status);
-    fits_write_col(ff.f, TDOUBLE, 5, 1, 1, nn, pmra.data(), &status);
-    fits_write_col(ff.f, TDOUBLE, 6, 1, 1, nn, pmdec.data(), &status);
-    fits_write_col(ff.f, TDOUBLE, 7, 1, 1, nn, plx.data(), &status);
-    fits_write_col(ff.f, TFLOAT, 8, 1, 1, nn, v.data(), &status);
-    fits_write_col(ff.f, TFLOAT, 9, 1, 1, nn, bv.data(), &status);
-    fits_write_chksum(ff.f, &status);
-    fits::check<CatalogError>(status, tmp, "write");
-    int close_status = 0;
-    fits_close_file(ff.f, &close_status);
-    ff.f = nullptr;
-    fits::check<CatalogError>(close_status, tmp, "close");
+  fits::TempFile<CatalogError> ff(path);
+  const std::string& tmp = ff.tmp;
+  int status = 0;
+  const char* names[] = {"ID", "RA", "DEC", "EPOCH", "PMRA", "PMDEC", "PARALLAX", "VMAG", "BV"};
+  const char* forms[] = {"1K", "1D", "1D", "1D", "1D", "1D", "1D", "1E", "1E"};
+  const char* units[] = {"", "deg", "deg", "yr", "mas/yr", "mas/yr", "mas", "mag", "mag"};
+  fits_create_tbl(ff.f, BINARY_TBL, 0, 9, const_cast<char**>(names), const_cast<char**>(forms),
+                  const_cast<char**>(units), kExtName, &status);
+  int version = kFitsFormatVersion;
+  double epoch = c.epoch_jyear, maglim = c.mag_limit;
+  long nstars = static_cast<long>(c.stars.size());
+  fits_write_key(ff.f, TINT, "SFXFMT", &version, "starfix catalogue format version", &status);
+  fits_write_key(ff.f, TSTRING, "SOURCE", const_cast<char*>(c.source.c_str()), "origin of the data", &status);
+  fits_write_key(ff.f, TDOUBLE, "EPOCH", &epoch, "reference epoch of positions (Julian year)", &status);
+  fits_write_key(ff.f, TDOUBLE, "MAGLIM", &maglim, "V magnitude limit", &status);
+  fits_write_key(ff.f, TLONG, "NSTARS", &nstars, "number of stars", &status);
+  fits_write_key(ff.f, TSTRING, "RADESYS", const_cast<char*>("ICRS"), "positions are ICRS", &status);
+  fits_write_comment(ff.f, "PMRA is the proper motion in RA times cos(Dec).", &status);
+  fits::check<CatalogError>(status, tmp, "header");
+  const std::size_t n = c.stars.size();
+  std::vector<long long> id(n);
+  std::vector<double> ra(n), dec(n), ep(n), pmra(n), pmdec(n), plx(n);
+  std::vector<float> v(n), bv(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto& s = c.stars[k];
+    id[k] = s.id;
+    ra[k] = s.ra_deg;
+    dec[k] = s.dec_deg;
+    ep[k] = s.epoch_jyear;
+    pmra[k] = s.pmra_cosdec_mas_yr;
+    pmdec[k] = s.pmdec_mas_yr;
+    plx[k] = s.parallax_mas;
+    v[k] = static_cast<float>(s.vmag);
+    bv[k] = static_cast<float>(s.bv);
   }
-  std::filesystem::rename(tmp, path);
+  const auto nn = static_cast<LONGLONG>(n);
+  fits_write_col(ff.f, TLONGLONG, 1, 1, 1, nn, id.data(), &status);
+  fits_write_col(ff.f, TDOUBLE, 2, 1, 1, nn, ra.data(), &status);
+  fits_write_col(ff.f, TDOUBLE, 3, 1, 1, nn, dec.data(), &status);
+  fits_write_col(ff.f, TDOUBLE, 4, 1, 1, nn, ep.data(), &status);
+  fits_write_col(ff.f, TDOUBLE, 5, 1, 1, nn, pmra.data(), &status);
+  fits_write_col(ff.f, TDOUBLE, 6, 1, 1, nn, pmdec.data(), &status);
+  fits_write_col(ff.f, TDOUBLE, 7, 1, 1, nn, plx.data(), &status);
+  fits_write_col(ff.f, TFLOAT, 8, 1, 1, nn, v.data(), &status);
+  fits_write_col(ff.f, TFLOAT, 9, 1, 1, nn, bv.data(), &status);
+  fits_write_chksum(ff.f, &status);
+  fits::check<CatalogError>(status, tmp, "write");
+  ff.commit();
 }
 
 Catalog read_catalog_fits(const std::string& path) {

@@ -34,13 +34,10 @@ void write_frame_fits(const std::string& path, const FrameHeader& h, const Camer
                       const std::vector<std::uint16_t>& dn, const std::vector<TruthStar>& truth) {
   const int w = cam.width(), ht = cam.height();
   if (dn.size() != static_cast<std::size_t>(w) * ht) throw FrameFileError(path + ": image size differs from camera");
-  const std::string tmp = path + ".tmp";
-  std::filesystem::remove(tmp);
+  fits::TempFile<FrameFileError> ff(path);
+  const std::string& tmp = ff.tmp;
   {
-    fits::File ff;
     int status = 0;
-    fits_create_file(&ff.f, tmp.c_str(), &status);
-    check(status, tmp, "create");
     long naxes[2] = {w, ht};
     fits_create_img(ff.f, USHORT_IMG, 2, naxes, &status);  // BITPIX 16, BZERO 32768
 
@@ -143,12 +140,8 @@ void write_frame_fits(const std::string& path, const FrameHeader& h, const Camer
       fits_write_col(ff.f, TDOUBLE, 11, 1, 1, nn, refr.data(), &status);
     }
     check(status, tmp, "TRUTH table");
-    int close_status = 0;
-    fits_close_file(ff.f, &close_status);
-    ff.f = nullptr;
-    check(close_status, tmp, "close");
   }
-  std::filesystem::rename(tmp, path);
+  ff.commit();
 }
 
 FrameFile read_frame_fits(const std::string& path, bool with_truth, bool with_pixels) {
