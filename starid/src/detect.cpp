@@ -58,7 +58,8 @@ void clean_sharp_pixels(const cv::Mat& img, const BackgroundMap& bg, const Detec
         const float v = std::isfinite(src[x]) ? src[x] : level[x];
         dst[x] = v;
         // (Excluded pixels, the masked disk, are all far above the sky's level and never detected.)
-        if (!o.reject_hot_pixels || v <= level[x] + 5.0f * rms[x] || v >= o.saturation_dn || (excl && excl[x]))
+        if (!o.reject_hot_pixels || v <= level[x] + 5.0f * rms[x] || v >= o.saturation_dn ||
+            (excl && excl[x >> ws.exclude_shift]))
           continue;
         const double b = level[x];
         int n = 0;
