@@ -188,34 +188,32 @@ TrialResult run_trial(const Trajectory& truth, const NavConfig& cfg, Case c, boo
             const Mat3 C_e = truth.C_e_i(truth.samples[k].t);
             const Mat3 C_i_s_hat = nav.C_i_b * truth.C_b_s;
             for (const auto& given : ep->refraction) {
-              RefractionObservation obs = given;
-              if (obs.has_sensor_direction) {
-                obs.refraction_rad = refraction_angle(nav.r_i, obs.u_star_i, C_i_s_hat * obs.u_obs_s);
-                obs.sigma_rad = obs.sigma_centroid_rad;
-              }
-              if (!(obs.refraction_rad > 0.0)) continue;  // the fitted model needs R > 0
-              const HeightMeasurement m =
-                  apparent_height_measurement(nav.r_i, C_e, obs, *height_model, fc.refraction_model_sigma_m);
-              if (!(m.h_g_model_m >= fc.refraction_min_km * 1e3 && m.h_g_model_m <= fc.refraction_max_km * 1e3))
+              const bool from_sensor = given.has_sensor_direction;
+              const double R_meas = from_sensor ? refraction_angle(nav.r_i, given.u_star_i, C_i_s_hat * given.u_obs_s)
+                                                : given.refraction_rad;
+              const double sigma_R = from_sensor ? given.sigma_centroid_rad : given.sigma_rad;
+              const RefractionPrediction pred =
+                  predict_refraction(nav.r_i, C_e, given.u_star_i, *height_model, nav.h_bias_m, R_meas);
+              if (!pred.valid ||
+                  !(pred.h_g_model_m >= fc.refraction_min_km * 1e3 && pred.h_g_model_m <= fc.refraction_max_km * 1e3))
                 continue;
+              // z = R_measured - R_predicted; with the error state x^ - x, H = -dR_predicted/dx, plus the SINS
+              // attitude's share when R is formed from the sensor-frame direction.
               Eigen::MatrixXd H = Eigen::MatrixXd::Zero(1, kStates);
-              H.block<1, 3>(0, ix::r) = m.H_r;
-              if (obs.has_sensor_direction) {
-                // The SINS attitude error rotates the observed direction: dz/dtheta by differences (C^ <- exp(-[s x])
-                // C^ adds s to the error).
+              H.block<1, 3>(0, ix::r) = -pred.dR_dr;
+              if (fc.refraction_bias_state) H(0, ix::hb) = -pred.dR_dbias;
+              if (from_sensor) {
+                // C^ <- exp(-[s x]) C^ adds s to the attitude error.
                 constexpr double step = 1e-7;
                 for (int j = 0; j < 3; ++j) {
-                  RefractionObservation o2 = obs;
-                  o2.refraction_rad = refraction_angle(
-                      nav.r_i, obs.u_star_i, dcm_from_rotvec(-step * Vec3::Unit(j)) * C_i_s_hat * obs.u_obs_s);
+                  const Mat3 C_turned = dcm_from_rotvec(-step * Vec3::Unit(j)) * C_i_s_hat;
                   H(0, ix::th + j) =
-                      (apparent_height_measurement(nav.r_i, C_e, o2, *height_model, 0.0).z_m - m.z_m) / step;
+                      (refraction_angle(nav.r_i, given.u_star_i, C_turned * given.u_obs_s) - R_meas) / step;
                 }
               }
-              // z = h_geometric - (h_model + b^_h): the bias estimate enters with -1.
-              if (fc.refraction_bias_state) H(0, ix::hb) = -1.0;
-              const auto g = filter.add(H, Eigen::MatrixXd::Constant(1, 1, m.sigma_m * m.sigma_m),
-                                        Eigen::VectorXd::Constant(1, m.z_m - nav.h_bias_m), gate1);
+              const double var = sigma_R * sigma_R + std::pow(fc.refraction_model_sigma_m / pred.df_dR_m, 2);
+              const auto g = filter.add(H, Eigen::MatrixXd::Constant(1, 1, var),
+                                        Eigen::VectorXd::Constant(1, R_meas - pred.R_rad), gate1);
               ++(g.accepted ? res.refraction.fused : res.refraction.rejected);
             }
           }

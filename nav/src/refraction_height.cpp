@@ -1,6 +1,7 @@
 #include "starfix/nav/refraction_height.hpp"
 
 #include <cmath>
+#include <numbers>
 
 #include "starfix/core/earth.hpp"
 #include "starfix/core/limb.hpp"
@@ -57,6 +58,45 @@ HeightMeasurement apparent_height_measurement(const Vec3& r_s_i, const Mat3& C_e
                  std::sin(g.lat_rad));
   m.H_r = (C_e_i.transpose() * n_e).transpose();
   return m;
+}
+
+RefractionPrediction predict_refraction(const Vec3& r_s_i, const Mat3& C_e_i, const Vec3& u_star_i,
+                                        const HeightModel& model, double h_bias_m, double R_guess_rad) {
+  RefractionPrediction p;
+  auto f_of = [&](double R, TangentPoint* tp_out) {
+    const TangentPoint tp = tangent_point(r_s_i, raised_direction(r_s_i, u_star_i, R), C_e_i);
+    if (tp_out) *tp_out = tp;
+    return tp.height_m - model.apparent_height_m(R, tp.local_radius_m) - h_bias_m;
+  };
+  // Safeguarded Newton on f, increasing in R: f -> -inf as R -> 0 (the model's h_g grows as -ln R).
+  constexpr double kArcsec = std::numbers::pi / 180.0 / 3600.0;
+  double lo = 1e-3 * kArcsec, hi = 3600.0 * kArcsec;
+  if (!(f_of(lo, nullptr) < 0.0) || !(f_of(hi, nullptr) > 0.0)) return p;
+  double R = R_guess_rad > lo && R_guess_rad < hi ? R_guess_rad : std::sqrt(lo * hi), f = f_of(R, nullptr), df = 0.0;
+  for (int it = 0; it < 100; ++it) {
+    (f < 0.0 ? lo : hi) = R;
+    const double dR = 1e-6 * R;
+    df = (f_of(R + dR, nullptr) - f) / dR;
+    double next = R - f / df;
+    if (!(next > lo && next < hi)) next = std::sqrt(lo * hi);  // Newton left the bracket: bisect in ln R
+    const bool done = std::abs(next - R) < 1e-9 * kArcsec;
+    R = next;
+    f = f_of(R, nullptr);
+    if (done) break;
+  }
+  TangentPoint tp;
+  f_of(R, &tp);
+  if (!(df > 0.0) || !tp.ahead || tp.height_m <= 0.0) return p;
+  p.valid = true;
+  p.R_rad = R;
+  p.h_g_model_m = model.tangent_height_m(R);
+  p.df_dR_m = df;
+  const Geodetic g = geodetic_from_ecef(C_e_i * tp.r_i);
+  const Vec3 n_e(std::cos(g.lat_rad) * std::cos(g.lon_rad), std::cos(g.lat_rad) * std::sin(g.lon_rad),
+                 std::sin(g.lat_rad));
+  p.dR_dr = -(C_e_i.transpose() * n_e).transpose() / df;
+  p.dR_dbias = 1.0 / df;
+  return p;
 }
 
 }  // namespace starfix::nav

@@ -1,6 +1,7 @@
 // The apparent-height observation: at the true position with the ray-traced R its geometric side equals the
 // ray tracer's h_a (the same geometry from the other end), H_r matches finite differences of z, and dz/dR is the
-// lever arm L plus the model's slope (models.md: sigma(h_a) ~ (H/R + L) sigma_R).
+// lever arm L plus the model's slope (models.md: sigma(h_a) ~ (H/R + L) sigma_R). The predicted R (what the filter
+// fuses against) is the ray tracer's R at the true position, and its derivatives match finite differences.
 #include "starfix/nav/refraction_height.hpp"
 
 #include <gtest/gtest.h>
@@ -76,6 +77,50 @@ TEST(ApparentHeight, SensitivityToRIsTheLeverArmPlusTheModelSlope) {
       (fit.apparent_height_m(R * 1.001, tp.local_radius_m) - fit.apparent_height_m(R * 0.999, tp.local_radius_m)) /
       (0.002 * R);
   EXPECT_NEAR(m.dz_dR_m, tp.s_m - dh_model, 0.01 * tp.s_m);
+}
+
+TEST(PredictedRefraction, RayTracedModelPredictsTheRayTracersBending) {
+  const Scene s = scene();
+  const RefractionTable table;
+  const RefractedStar rs = refract_star(s.r_s, s.u_star, s.C_e_i, table);
+  ASSERT_TRUE(rs.grazing && rs.visible);
+  const RefractionPrediction p = predict_refraction(
+      s.r_s, s.C_e_i, s.u_star, RayTracedHeightModel(std::make_shared<const RefractionTable>()), 0.0);
+  ASSERT_TRUE(p.valid);
+  constexpr double arcsec = std::numbers::pi / 180.0 / 3600.0;
+  EXPECT_NEAR(p.R_rad / arcsec, rs.bending_rad / arcsec, 0.01 * rs.bending_rad / arcsec);
+  EXPECT_NEAR(p.h_g_model_m, rs.tangent_height_m, 50.0);
+  // The fit's root differs by its model error: its h_g within a few hundred metres, and the same sign of R.
+  const RefractionPrediction fit = predict_refraction(s.r_s, s.C_e_i, s.u_star, FittedHeightModel(), 0.0);
+  ASSERT_TRUE(fit.valid);
+  EXPECT_NEAR(fit.h_g_model_m, rs.tangent_height_m, 500.0);
+}
+
+TEST(PredictedRefraction, DerivativesMatchFiniteDifferences) {
+  const Scene s = scene();
+  const FittedHeightModel model;
+  const RefractionPrediction p = predict_refraction(s.r_s, s.C_e_i, s.u_star, model, 30.0);
+  ASSERT_TRUE(p.valid);
+  for (int j = 0; j < 3; ++j) {
+    Vec3 d = Vec3::Zero();
+    d(j) = 100.0;
+    const double Rp = predict_refraction(s.r_s + d, s.C_e_i, s.u_star, model, 30.0).R_rad;
+    const double Rm = predict_refraction(s.r_s - d, s.C_e_i, s.u_star, model, 30.0).R_rad;
+    EXPECT_NEAR(p.dR_dr(j), (Rp - Rm) / 200.0, 1e-3 * p.dR_dr.norm()) << "axis " << j;
+  }
+  const double Rb = predict_refraction(s.r_s, s.C_e_i, s.u_star, model, 40.0).R_rad;
+  const double Ra = predict_refraction(s.r_s, s.C_e_i, s.u_star, model, 20.0).R_rad;
+  EXPECT_NEAR(p.dR_dbias, (Rb - Ra) / 20.0, 1e-3 * std::abs(p.dR_dbias));
+  // f' is the height-domain sensitivity at the same R: the lever arm plus the fit's slope.
+  const HeightMeasurement m = apparent_height_measurement(s.r_s, s.C_e_i, {s.u_star, p.R_rad, 1e-6}, model, 0.0);
+  EXPECT_NEAR(p.df_dR_m, m.dz_dR_m, 1e-4 * m.dz_dR_m);
+  EXPECT_NEAR(m.z_m - 30.0, 0.0, 1e-3);  // at the root the height residual is the bias
+}
+
+TEST(PredictedRefraction, AStarWhoseLineHitsTheEarthHasNoPrediction) {
+  const Scene s = scene();
+  const Vec3 down = -s.r_s.normalized();
+  EXPECT_FALSE(predict_refraction(s.r_s, s.C_e_i, down, FittedHeightModel(), 0.0).valid);
 }
 
 }  // namespace

@@ -1,11 +1,11 @@
 #pragma once
-// The apparent-height observation of one refraction star (models.md section 3):
-//   z = h_a(geometry: SINS position, catalogue direction, measured R) - h_a(fitted atmosphere, measured R).
-// The geometric side is the geodetic height above WGS84 of the straight asymptote u_obs = cos R u + sin R up from
-// the SINS position (up: away from the Earth, perpendicular to u, in the plane of the observer and the star); the
-// model side is RefractionFitModel's h_a with the ellipsoid's local radius. H = [n^T, 0, 0, 0, 0], n the ellipsoid
-// normal at the tangent point (the envelope theorem: the lowest point of a line moves with the observer along n).
-// R is measured in the image against the unrefracted stars of the same frame, so the SINS attitude does not enter.
+// The refraction-star observation (models.md section 3). Its model is the apparent-height residual
+//   f(R) = h_a(geometry: SINS position, catalogue direction, R) - h_a(fitted atmosphere, R)
+// where the geometric side is the geodetic height above WGS84 of the straight asymptote u_obs = cos R u + sin R up
+// from the SINS position (up: away from the Earth, perpendicular to u, in the plane of the observer and the star) and
+// the model side is the fit's h_a with the ellipsoid's local radius; df/dr = n^T, n the ellipsoid normal at the
+// tangent point (the envelope theorem: the lowest point of a line moves with the observer along n).
+// The filter fuses the angle: R measured minus the root of f (predict_refraction, docs/nav.md says why).
 #include <memory>
 
 #include "starfix/core/atmosphere.hpp"
@@ -66,6 +66,25 @@ class RayTracedHeightModel final : public HeightModel {
 
 HeightMeasurement apparent_height_measurement(const Vec3& r_s_i, const Mat3& C_e_i, const RefractionObservation& obs,
                                               const HeightModel& model, double model_sigma_m);
+
+// The refraction angle the model predicts for a star seen from r_s_i: the root of
+//   f(R) = h_geo(r_s_i, u_obs(R)) - h_model(R) - h_bias_m = 0
+// (f' = L + H/R > 0, so the root is unique). The filter fuses z = R_measured - R_predicted: the centroid noise is
+// additive and Gaussian in R, its weight does not depend on the noise, and the star's height band is decided by the
+// state, not by the noisy R (in the height domain, h = 57.08 km - 6.441 km ln R of a faint star at 45 km, R ~ 7" +- 3",
+// is skewed and biased by H sigma^2 / 2R^2 ~ 0.6 km, and its variance was computed at the noisy R).
+// R_guess_rad (e.g. the measured R) only starts the iteration.
+struct RefractionPrediction {
+  bool valid = false;  // the root exists in (0, 1 deg) and the ray does not hit the Earth
+  double R_rad = 0.0;
+  double h_g_model_m = 0.0;  // the model's tangent height at R
+  double df_dR_m = 0.0;      // f' = L + H/R at the root (metres per radian)
+  // dR/d(position) and dR/d(bias) at the root: -(df/dx) / f' with df/dr = n^T (the envelope theorem), df/db = -1.
+  Eigen::RowVector3d dR_dr = Eigen::RowVector3d::Zero();
+  double dR_dbias = 0.0;
+};
+RefractionPrediction predict_refraction(const Vec3& r_s_i, const Mat3& C_e_i, const Vec3& u_star_i,
+                                        const HeightModel& model, double h_bias_m, double R_guess_rad = 0.0);
 
 // The apparent direction of a star raised by R away from the Earth, seen from r_s_i.
 Vec3 raised_direction(const Vec3& r_s_i, const Vec3& u_star_i, double refraction_rad);
