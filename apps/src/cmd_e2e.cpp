@@ -67,7 +67,7 @@ std::string frame_report(const std::vector<std::shared_ptr<const TrialImages>>& 
      << "| frames | solved | attitude error cross / roll (\") | reported sigma cross / roll (\") "
      << "| simulator assumes | refraction stars per frame | render / process (ms per frame) "
         "|\n|---|---|---|---|---|---|---|\n"
-     << "| " << n << " | " << ok << " | " << std::sqrt(e_cross2 / std::max(1.0, ok)) << " / "
+     << "| " << static_cast<long long>(n) << " | " << static_cast<long long>(ok) << " | " << std::sqrt(e_cross2 / std::max(1.0, ok)) << " / "
      << std::sqrt(e_roll2 / std::max(1.0, ok)) << " | " << std::sqrt(s_cross2 / std::max(1.0, ok)) << " / "
      << std::sqrt(s_roll2 / std::max(1.0, ok)) << " | " << sc.simulated.sigma_cross_arcsec << " / "
      << sc.simulated.sigma_roll_arcsec << " | " << refr / std::max(1.0, ok) << " | " << render / std::max(1.0, n)
@@ -83,7 +83,9 @@ int run_e2e(const E2eOptions& o) {
   const std::string catalog_path = o.catalog.empty() ? default_catalog_path() : o.catalog;
   std::cerr << "e2e: solving the trajectory (" << sc.path << ")\n";
   const auto stars = catalogue_directions(catalog_path, Epoch::parse_utc(sc.trajectory.launch_utc), sc.star_mag_limit);
-  const nav::Trajectory truth = nav::generate_trajectory(sc.trajectory, camera, stars.u_i.get());
+  const nav::Trajectory truth =
+      nav::generate_trajectory(sc.trajectory, camera, refraction_information_score(stars, sc, sensor));
+  std::cerr << "e2e: " << window_summary(truth) << "\n";
   const auto epochs = star_epochs(truth, sc.nav.star_rate_hz);
   const std::string trial_dir = o.out + "/trials", png_dir = o.out + "/frames";
   fs::create_directories(trial_dir);
@@ -100,13 +102,23 @@ int run_e2e(const E2eOptions& o) {
     name << trial_dir << "/trial_" << std::setw(4) << std::setfill('0') << i << ".csv";
     return name.str();
   };
-  int resumed = 0;
+  std::vector<std::string> run_keys(static_cast<std::size_t>(o.trials));
+  for (int i = 0; i < o.trials; ++i)
+    run_keys[static_cast<std::size_t>(i)] =
+        trial_run_key(sc, o.overrides, catalog_path, truth, seeds[static_cast<std::size_t>(i)]);
+  int resumed = 0, stale = 0;
   if (o.resume)
-    for (int i = 0; i < o.trials; ++i)
-      if (auto t = load_trial_images(trial_file(i))) {
+    for (int i = 0; i < o.trials; ++i) {
+      bool other_run = false;
+      if (auto t = load_trial_images(trial_file(i), run_keys[static_cast<std::size_t>(i)], &other_run)) {
         images[static_cast<std::size_t>(i)] = std::make_shared<const TrialImages>(std::move(*t));
         ++resumed;
       }
+      stale += other_run ? 1 : 0;
+    }
+  if (stale > 0)
+    std::cerr << "e2e: " << stale << " trial files of another run (scenario, sensor, seed or pointing differ) are "
+              << "rendered again\n";
   Progress progress("e2e images (" + std::to_string(epochs.size()) + " frames per trial)",
                     static_cast<std::size_t>(o.trials));
   std::atomic<int> next{0}, done{resumed};
@@ -123,7 +135,7 @@ int run_e2e(const E2eOptions& o) {
         if (images[static_cast<std::size_t>(i)]) continue;
         auto t = std::make_shared<TrialImages>(
             loop->run(i, seeds[static_cast<std::size_t>(i)], i < o.png_trials ? png_dir : std::string()));
-        save_trial_images(trial_file(i), *t);
+        save_trial_images(trial_file(i), *t, run_keys[static_cast<std::size_t>(i)]);
         std::lock_guard lock(mutex);
         images[static_cast<std::size_t>(i)] = t;
         progress.step(static_cast<std::size_t>(++done));

@@ -32,13 +32,15 @@ int run_nav(const NavOptions& o) {
   std::cerr << "nav: solving the trajectory (" << sc.path << ")\n";
   const std::string catalog_path = o.catalog.empty() ? default_catalog_path() : o.catalog;
   const auto stars = catalogue_directions(catalog_path, Epoch::parse_utc(sc.trajectory.launch_utc), sc.star_mag_limit);
-  const nav::Trajectory truth = nav::generate_trajectory(sc.trajectory, camera, stars.u_i.get());
+  const nav::Trajectory truth =
+      nav::generate_trajectory(sc.trajectory, camera, refraction_information_score(stars, sc, sensor));
   const auto& b = truth.burnout;
   std::cout << std::fixed << std::setprecision(1) << "trajectory: lift-off thrust " << b.thrust_accel0_mps2
             << " m/s^2, burnout pitch " << b.burnout_elevation_deg << " deg, burnout " << b.burnout_altitude_km
             << " km at " << b.burnout_speed_mps << " m/s; " << b.altitude_at_100s_km << " km at 100 s; apogee "
             << b.apogee_km << " km; range " << b.range_km << " km; " << b.end_altitude_km << " km at "
             << sc.trajectory.end_s << " s\n";
+  std::cout << window_summary(truth) << "\n";
 
   if (o.calibrate) {
     const Calibration cal = calibrate_initial_errors(truth, sc.nav);

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <numbers>
@@ -10,6 +11,7 @@
 #include <sstream>
 
 #include "starfix/apps/calibration.hpp"
+#include "starfix/apps/config.hpp"
 #include "starfix/apps/io_util.hpp"
 #include "starfix/apps/sensor_bridge.hpp"
 #include "starfix/catalog/io.hpp"
@@ -174,8 +176,7 @@ nav::StarSensorSource ImageLoop::replay(std::shared_ptr<const TrialImages> image
     extra.push_back(n * Mat3(common.array().square().matrix().asDiagonal()));
   }
   std::map<std::size_t, int> window_of;  // truth sample -> window
-  for (const auto& f : images->frames)
-    window_of[static_cast<std::size_t>(std::llround(f.t_s / truth.dt))] = f.window;
+  for (const auto& f : images->frames) window_of[static_cast<std::size_t>(std::llround(f.t_s / truth.dt))] = f.window;
   const double dt = truth.dt;
   return [images, dt, extra = std::move(extra), window_of = std::move(window_of)](
              const nav::TruthSample& t, const nav::NavSolution&, std::size_t) -> std::optional<nav::StarEpoch> {
@@ -192,9 +193,36 @@ namespace {
 const char* kHeader = "# starfix e2e trial images v3";  // v3: attitude covariance as reported
 }
 
-void save_trial_images(const std::string& path, const TrialImages& t) {
+std::string trial_run_key(const Scenario& sc, const std::vector<std::string>& overrides,
+                          const std::string& catalog_path, const nav::Trajectory& truth, std::uint64_t trial_seed) {
+  std::uint64_t h = 1469598103934665603ull;  // FNV-1a: a fingerprint, not a security hash
+  auto add = [&h](const std::string& bytes) {
+    for (unsigned char c : bytes) h = (h ^ c) * 1099511628211ull;
+    h = (h ^ 0xffu) * 1099511628211ull;  // separator, so concatenations differ
+  };
+  auto file = [](const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream os;
+    os << in.rdbuf();
+    return os.str();
+  };
+  add(file(sc.path));
+  add(file(sc.sensor_file.empty() ? default_sensor_path() : sc.sensor_file));
+  for (const auto& o : overrides) add(o);
+  std::error_code ec;
+  add(std::to_string(std::filesystem::file_size(catalog_path, ec)));
+  std::ostringstream q;
+  q << std::setprecision(17) << trial_seed;
+  for (const Quat& w : truth.window_q_i_s) q << ',' << w.w() << ',' << w.x() << ',' << w.y() << ',' << w.z();
+  add(q.str());
+  std::ostringstream out;
+  out << std::hex << std::setw(16) << std::setfill('0') << h;
+  return out.str();
+}
+
+void save_trial_images(const std::string& path, const TrialImages& t, const std::string& run_key) {
   std::ostringstream os;
-  os << kHeader << "\n" << std::setprecision(17);
+  os << kHeader << "\n# run " << run_key << "\n" << std::setprecision(17);
   for (const auto& f : t.frames)
     os << "F," << f.trial << ',' << f.window << ',' << f.t_s << ',' << f.status << ',' << f.mode << ',' << f.n_detected
        << ',' << f.n_matched << ',' << f.n_refraction << ',' << f.error_arcsec.x() << ',' << f.error_arcsec.y() << ','
@@ -219,11 +247,15 @@ void save_trial_images(const std::string& path, const TrialImages& t) {
   write_text_atomic(path, os.str());
 }
 
-std::optional<TrialImages> load_trial_images(const std::string& path) {
+std::optional<TrialImages> load_trial_images(const std::string& path, const std::string& run_key, bool* stale) {
+  if (stale) *stale = false;
   std::ifstream in(path);
   if (!in) return std::nullopt;
   std::string line;
-  if (!std::getline(in, line) || line != kHeader) return std::nullopt;
+  if (!std::getline(in, line) || line != kHeader || !std::getline(in, line) || line != "# run " + run_key) {
+    if (stale) *stale = true;
+    return std::nullopt;
+  }
   TrialImages t;
   bool complete = false;
   try {

@@ -56,19 +56,51 @@ CatalogueDirections catalogue_directions(const std::string& catalog_path, const 
   return {u, v};
 }
 
+std::function<double(double, double)> refraction_centroid_sigma(const SensorConfig& sensor) {
+  const double focal_px = CameraModel(sensor.camera).focal_px();
+  return [sensor, focal_px](double vmag, double attenuation) {
+    starid::CrlbInput in;
+    in.flux_e = render::electrons_from_vmag(sensor, vmag) * attenuation;
+    in.background_e = sensor.detector.dark_current_e_s * sensor.detector.exposure_s;
+    in.read_noise_e = sensor.detector.read_noise_e;
+    in.psf_sigma_px = sensor.optics.psf_sigma_px;
+    return starid::crlb_x_mortensen(in) / focal_px;
+  };
+}
+
+nav::ViewScore refraction_information_score(const CatalogueDirections& stars, const Scenario& sc,
+                                            const SensorConfig& sensor) {
+  auto atmosphere = std::make_shared<const RefractionTable>();
+  const auto sigma = refraction_centroid_sigma(sensor);
+  const double fov_deg = CameraModel(sensor.camera).fov_x_rad() * 180.0 / std::numbers::pi;
+  const double min_km = sc.nav.filter.refraction_min_km, max_km = sc.nav.filter.refraction_max_km;
+  const double b_m = RefractionFitModel{}.b_km * 1e3;
+  return
+      [stars, atmosphere, sigma, fov_deg, min_km, max_km, b_m](const Vec3& r_i, const Mat3& C_e_i, const Mat3& C_i_s) {
+        double information = 0.0;
+        for (const nav::GrazingStar& g : nav::grazing_stars_in_view(r_i, C_e_i, C_i_s, fov_deg, *stars.u_i,
+                                                                    stars.vmag.get(), *atmosphere, min_km, max_km)) {
+          const double L = tangent_point(r_i, g.refracted.u_obs_i, C_e_i).s_m;
+          const double f_prime = L + b_m / g.refracted.bending_rad;
+          information += 1.0 / std::pow(f_prime * sigma(g.vmag, g.refracted.attenuation), 2);
+        }
+        return information;
+      };
+}
+
+std::string window_summary(const nav::Trajectory& truth) {
+  std::ostringstream os;
+  os << std::fixed << std::setprecision(0) << "windows (start s: azimuth deg from the heading):";
+  for (std::size_t w = 0; w < truth.window_azimuth_deg.size(); ++w)
+    os << (w ? ", " : " ") << truth.spec.windows[w].start_s << ": " << std::showpos << truth.window_azimuth_deg[w]
+       << std::noshowpos;
+  return os.str();
+}
+
 nav::SourceFactory simulated_sensor_factory(const nav::Trajectory& truth, const CatalogueDirections& stars,
                                             const Scenario& sc, const SensorConfig& sensor) {
   nav::SimulatedSensorConfig cfg = sc.simulated;
-  const double focal_px = CameraModel(sensor.camera).focal_px();
-  if (sc.refraction_noise_crlb)
-    cfg.refraction_sigma = [sensor, focal_px](double vmag, double attenuation) {
-      starid::CrlbInput in;
-      in.flux_e = render::electrons_from_vmag(sensor, vmag) * attenuation;
-      in.background_e = sensor.detector.dark_current_e_s * sensor.detector.exposure_s;
-      in.read_noise_e = sensor.detector.read_noise_e;
-      in.psf_sigma_px = sensor.optics.psf_sigma_px;
-      return starid::crlb_x_mortensen(in) / focal_px;
-    };
+  if (sc.refraction_noise_crlb) cfg.refraction_sigma = refraction_centroid_sigma(sensor);
   auto atmosphere = std::make_shared<const RefractionTable>();
   const nav::Trajectory* tr = &truth;
   return [tr, stars, atmosphere, cfg](std::uint64_t seed) -> nav::StarSensorSource {

@@ -1,5 +1,6 @@
 #include "starfix/nav/simulated_sensor.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -23,30 +24,35 @@ SimulatedStarSensor::SimulatedStarSensor(const Trajectory& truth, std::shared_pt
     throw std::invalid_argument("SimulatedStarSensor: a per-star refraction sigma needs the stars' magnitudes");
 }
 
-std::vector<SimulatedStarSensor::Grazing> SimulatedStarSensor::grazing_stars(const TruthSample& s) const {
-  std::vector<Grazing> out;
-  const Mat3 C_i_s = s.q_i_b.toRotationMatrix() * truth_->C_b_s;
+std::vector<GrazingStar> grazing_stars_in_view(const Vec3& r_i, const Mat3& C_e_i, const Mat3& C_i_s, double fov_deg,
+                                               const std::vector<Vec3>& stars_i, const std::vector<double>* vmag,
+                                               const RefractionTable& atmosphere, double min_km, double max_km) {
+  std::vector<GrazingStar> out;
   const Vec3 boresight = C_i_s.col(2);
-  const double half = 0.5 * cfg_.fov_deg * std::numbers::pi / 180.0, tan_half = std::tan(half);
+  const double half = 0.5 * fov_deg * std::numbers::pi / 180.0, tan_half = std::tan(half);
   const double cos_cone = std::cos(1.5 * half);
-  const Mat3 C_e = truth_->C_e_i(s.t);
-  const double r = s.r_i.norm();
-  for (std::size_t i = 0; i < stars_->size(); ++i) {
-    const Vec3& u = (*stars_)[i];
+  const double r = r_i.norm();
+  for (std::size_t i = 0; i < stars_i.size(); ++i) {
+    const Vec3& u = stars_i[i];
     if (u.dot(boresight) < cos_cone) continue;
     // Straight-line tangent height on a sphere: only rays that pass below ~120 km can be refracted into the band.
-    const double along = s.r_i.dot(u);
+    const double along = r_i.dot(u);
     if (along > 0.0) continue;
     const double rho = std::sqrt(std::max(0.0, r * r - along * along));
     if (rho > wgs84::kA + 120e3) continue;
-    const RefractedStar rs = refract_star(s.r_i, u, C_e, *atmosphere_);
+    const RefractedStar rs = refract_star(r_i, u, C_e_i, atmosphere);
     if (!rs.grazing || !rs.visible) continue;
-    if (rs.tangent_height_m < cfg_.min_tangent_km * 1e3 || rs.tangent_height_m > cfg_.max_tangent_km * 1e3) continue;
+    if (rs.tangent_height_m < min_km * 1e3 || rs.tangent_height_m > max_km * 1e3) continue;
     const Vec3 u_s = C_i_s.transpose() * rs.u_obs_i;
     if (u_s.z() <= 0.0 || std::abs(u_s.x() / u_s.z()) > tan_half || std::abs(u_s.y() / u_s.z()) > tan_half) continue;
-    out.push_back({u, rs, vmag_ ? (*vmag_)[i] : 0.0});
+    out.push_back({u, rs, vmag ? (*vmag)[i] : 0.0});
   }
   return out;
+}
+
+std::vector<GrazingStar> SimulatedStarSensor::grazing_stars(const TruthSample& s) const {
+  return grazing_stars_in_view(s.r_i, truth_->C_e_i(s.t), s.q_i_b.toRotationMatrix() * truth_->C_b_s, cfg_.fov_deg,
+                               *stars_, vmag_.get(), *atmosphere_, cfg_.min_tangent_km, cfg_.max_tangent_km);
 }
 
 std::optional<StarEpoch> SimulatedStarSensor::operator()(const TruthSample& s, const NavSolution&, std::size_t) {
@@ -59,7 +65,7 @@ std::optional<StarEpoch> SimulatedStarSensor::operator()(const TruthSample& s, c
   ep.cov_s = sd.array().square().matrix().asDiagonal();
   // The refracted star's centroid, displaced along the vertical by its noise, seen in the true sensor frame: the
   // filter forms R with its own attitude (as from images), so this noise is independent of the attitude's.
-  for (const Grazing& g : grazing_stars(s)) {
+  for (const GrazingStar& g : grazing_stars(s)) {
     const double sigma = cfg_.refraction_sigma ? cfg_.refraction_sigma(g.vmag, g.refracted.attenuation)
                                                : cfg_.refraction_sigma_arcsec * kArcsec;
     const double R = g.refracted.bending_rad + sigma * normal_(rng_);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 
@@ -173,8 +174,14 @@ int count_grazing_stars(const Vec3& r_i, const Mat3& C_e_i, const Mat3& C_i_s, c
   return n;
 }
 
-Trajectory generate_trajectory(const TrajectorySpec& spec, const CameraModel& camera,
-                               const std::vector<Vec3>* stars_i) {
+ViewScore grazing_star_count(const CameraModel& camera, std::shared_ptr<const std::vector<Vec3>> stars_i, double min_km,
+                             double max_km) {
+  return [camera, stars_i, min_km, max_km](const Vec3& r_i, const Mat3& C_e_i, const Mat3& C_i_s) {
+    return static_cast<double>(count_grazing_stars(r_i, C_e_i, C_i_s, camera, *stars_i, min_km, max_km));
+  };
+}
+
+Trajectory generate_trajectory(const TrajectorySpec& spec, const CameraModel& camera, const ViewScore& score) {
   const double focal_px = camera.focal_px();
   check_spec(spec);
   Trajectory tr;
@@ -314,15 +321,14 @@ Trajectory generate_trajectory(const TrajectorySpec& spec, const CameraModel& ca
       return q;
     };
     double az_deg = w.azimuth_deg;
-    if (w.azimuth_search_deg > 0.0 && stars_i) {
-      // The most stars in the band; ties go to the azimuth nearest the nominal one.
-      int best = -1;
+    if (w.azimuth_search_deg > 0.0 && score) {
+      // The best-scored view; ties go to the azimuth nearest the nominal one.
+      double best = -std::numeric_limits<double>::infinity();
       for (double d = 0.0; d <= w.azimuth_search_deg + 1e-9; d += 2.0)
         for (double sgn : {1.0, -1.0}) {
           const double az = w.azimuth_deg + sgn * d;
-          const int count = count_grazing_stars(mid.r_i, C_e, pointing(heading + az * kDeg).toRotationMatrix(), camera,
-                                                *stars_i, 25.0, 45.0);
-          if (count > best) best = count, az_deg = az;
+          const double value = score(mid.r_i, C_e, pointing(heading + az * kDeg).toRotationMatrix());
+          if (value > best) best = value, az_deg = az;
         }
     }
     tr.window_azimuth_deg.push_back(az_deg);

@@ -20,7 +20,8 @@ struct Fixture {
   Fixture() {
     const auto stars =
         catalogue_directions(default_catalog_path(), Epoch::parse_utc(sc.trajectory.launch_utc), sc.star_mag_limit);
-    truth = nav::generate_trajectory(sc.trajectory, CameraModel(sensor.camera), stars.u_i.get());
+    truth = nav::generate_trajectory(sc.trajectory, CameraModel(sensor.camera),
+                                     refraction_information_score(stars, sc, sensor));
     loop = std::make_unique<ImageLoop>(sensor, default_catalog_path(), truth, sc);
     loop->run(0, 0);  // warm-up: the refraction table and the GL pipeline are built on first use
   }

@@ -29,7 +29,8 @@ struct ShortRun {
   std::uint64_t seed = nav::trial_seed(3, 0);
   ShortRun() {
     stars = catalogue_directions(default_catalog_path(), Epoch::parse_utc(sc.trajectory.launch_utc), sc.star_mag_limit);
-    truth = nav::generate_trajectory(sc.trajectory, CameraModel(sensor.camera), stars.u_i.get());
+    truth = nav::generate_trajectory(sc.trajectory, CameraModel(sensor.camera),
+                                     refraction_information_score(stars, sc, sensor));
     ImageLoop loop(sensor, default_catalog_path(), truth, sc);
     images = std::make_shared<const TrialImages>(loop.run(0, seed));
   }
@@ -82,8 +83,10 @@ TEST(EndToEnd, FilterWithImagesConvergesAsWithSimulatedMeasurements) {
 TEST(EndToEnd, TrialImagesRoundTripThroughTheResumeFile) {
   const ShortRun& r = run();
   const std::string path = ::testing::TempDir() + "/trial_e2e_test.csv";
-  save_trial_images(path, *r.images);
-  const auto back = load_trial_images(path);
+  save_trial_images(path, *r.images, "run-a");
+  bool stale = true;
+  const auto back = load_trial_images(path, "run-a", &stale);
+  EXPECT_FALSE(stale);
   ASSERT_TRUE(back.has_value());
   ASSERT_EQ(back->epochs.size(), r.images->epochs.size());
   for (const auto& [k, ep] : r.images->epochs) {
@@ -94,10 +97,13 @@ TEST(EndToEnd, TrialImagesRoundTripThroughTheResumeFile) {
     EXPECT_LT((ep->cov_s - other->cov_s).norm(), 1e-18);
     EXPECT_EQ(ep->refraction.size(), other->refraction.size());
   }
+  // The file of another run (another scenario, seed or pointing) is not resumed.
+  EXPECT_FALSE(load_trial_images(path, "run-b", &stale).has_value());
+  EXPECT_TRUE(stale);
   // A truncated file (an interrupted write would never be renamed into place, but a hand-edited one might be) is
   // refused, not half-read.
-  std::ofstream(path, std::ios::trunc) << "# starfix e2e trial images v2\nE,1,0\n";
-  EXPECT_FALSE(load_trial_images(path).has_value());
+  std::ofstream(path, std::ios::trunc) << "# starfix e2e trial images v3\n# run run-a\nE,1,0\n";
+  EXPECT_FALSE(load_trial_images(path, "run-a").has_value());
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <numbers>
 
 #include "starfix/core/limb.hpp"
@@ -78,6 +79,25 @@ TEST(Trajectory, WindowsHoldTheLimbPointingAttitude) {
     const double h = tangent_point(mid.r_i, u, tr.C_e_i(mid.t)).height_m;
     EXPECT_NEAR(h, win.tangent_height_km * 1e3, 2e3) << "window " << w + 1;
   }
+}
+
+TEST(Trajectory, AzimuthSearchTakesTheBestScoredView) {
+  // The target: the view of window 1 pointed 36 deg left of its nominal azimuth. Scored by the angle to that view's
+  // boresight, the search over +-90 deg must find it.
+  TrajectorySpec aimed = TrajectorySpec::paper();
+  aimed.windows.resize(1);
+  aimed.windows[0].azimuth_deg -= 36.0;
+  aimed.windows[0].azimuth_search_deg = 0.0;
+  const Vec3 target = generate_trajectory(aimed, camera()).window_q_i_s[0] * Vec3::UnitZ();
+  TrajectorySpec searched = TrajectorySpec::paper();
+  searched.windows.resize(1);
+  searched.windows[0].azimuth_search_deg = 90.0;
+  const Trajectory tr = generate_trajectory(searched, camera(), [&](const Vec3&, const Mat3&, const Mat3& C_i_s) {
+    return -std::acos(std::clamp(C_i_s.col(2).dot(target), -1.0, 1.0));
+  });
+  ASSERT_EQ(tr.window_azimuth_deg.size(), 1u);
+  EXPECT_DOUBLE_EQ(tr.window_azimuth_deg[0], searched.windows[0].azimuth_deg - 36.0);
+  EXPECT_LT(std::acos(std::min(1.0, (tr.window_q_i_s[0] * Vec3::UnitZ()).dot(target))), 1e-9);
 }
 
 TEST(Trajectory, RejectsWindowsOutsideTheFreeFlight) {

@@ -58,8 +58,14 @@ class ImageLoop {
   std::unique_ptr<AttitudePipeline> pipeline_;
 };
 
-// Trial results on disk, so an interrupted run resumes: one CSV per trial with its epochs and frame records.
-void save_trial_images(const std::string& path, const TrialImages& t);
-std::optional<TrialImages> load_trial_images(const std::string& path);  // empty when missing or incomplete
+// Trial results on disk, so an interrupted run resumes: one CSV per trial with its epochs and frame records, and
+// the key of the run that made it. load: empty when missing, incomplete, or of another run (*stale set).
+void save_trial_images(const std::string& path, const TrialImages& t, const std::string& run_key);
+std::optional<TrialImages> load_trial_images(const std::string& path, const std::string& run_key,
+                                             bool* stale = nullptr);
+// What a trial's images depend on, hashed: the scenario and sensor files, the --set overrides, the catalogue file,
+// the solved window attitudes and the trial seed. --resume never mixes in trials of another run.
+std::string trial_run_key(const Scenario& sc, const std::vector<std::string>& overrides,
+                          const std::string& catalog_path, const nav::Trajectory& truth, std::uint64_t trial_seed);
 
 }  // namespace starfix::apps

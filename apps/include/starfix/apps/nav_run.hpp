@@ -1,6 +1,7 @@
 #pragma once
 // Shared by `starfix nav` and `starfix e2e`: the truth of a scenario, the catalogue stars the simulated sensor sees,
 // the paper's table, and the writers of summary rows, time series and plots.
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -34,6 +35,21 @@ CatalogueDirections catalogue_directions(const std::string& catalog_path, const 
 // star's centroid sigma from the sensor's photometry and the CRLB (Mortensen) of its dimmed image.
 nav::SourceFactory simulated_sensor_factory(const nav::Trajectory& truth, const CatalogueDirections& stars,
                                             const Scenario& sc, const SensorConfig& sensor);
+
+// Each refraction star's centroid sigma (rad) on the sensor: its photometry and the Cramer-Rao bound (Mortensen) of
+// its image dimmed by `attenuation` (dilution x transmission).
+std::function<double(double vmag, double attenuation)> refraction_centroid_sigma(const SensorConfig& sensor);
+
+// The windows' azimuth search, as a mission planner would choose: the apparent-height information the view's
+// refraction stars are expected to give, sum over the stars grazing the filter's band of 1 / (f' sigma_R)^2 with
+// f' = L + b / R (L the range to the tangent point, b = 6.441 km the fit's slope; docs/nav.md) and sigma_R the
+// centroid sigma above. Counting stars instead favours views of many faint stars at 40-45 km, whose heights are
+// ~10x less certain than a bright star's at 25-30 km.
+nav::ViewScore refraction_information_score(const CatalogueDirections& stars, const Scenario& sc,
+                                            const SensorConfig& sensor);
+
+// One line: each window's start and the azimuth its search chose (degrees from the ground-track heading).
+std::string window_summary(const nav::Trajectory& truth);
 
 // A Monte Carlo row as written to summary.csv.
 struct SummaryRow {

@@ -24,6 +24,18 @@ struct SimulatedSensorConfig {
   double min_tangent_km = 20.0, max_tangent_km = 50.0;
 };
 
+// A catalogue star whose refracted image is in the field, at a true pose (no noise).
+struct GrazingStar {
+  Vec3 u_star_i;
+  RefractedStar refracted;
+  double vmag = 0.0;
+};
+// The stars of stars_i (magnitudes vmag, may be null) whose rays from r_i graze [min_km, max_km] (ray-traced) and
+// whose refracted images fall in the square field fov_deg of C_i_s.
+std::vector<GrazingStar> grazing_stars_in_view(const Vec3& r_i, const Mat3& C_e_i, const Mat3& C_i_s, double fov_deg,
+                                               const std::vector<Vec3>& stars_i, const std::vector<double>* vmag,
+                                               const RefractionTable& atmosphere, double min_km, double max_km);
+
 class SimulatedStarSensor {
  public:
   // vmag: the stars' magnitudes (parallel to stars_i; may be null when cfg.refraction_sigma is not set).
@@ -33,12 +45,7 @@ class SimulatedStarSensor {
   std::optional<StarEpoch> operator()(const TruthSample& truth, const NavSolution& predicted, std::size_t window);
 
   // The refraction stars in the field at a true pose (no noise): for tests and reports.
-  struct Grazing {
-    Vec3 u_star_i;
-    RefractedStar refracted;
-    double vmag = 0.0;
-  };
-  std::vector<Grazing> grazing_stars(const TruthSample& truth) const;
+  std::vector<GrazingStar> grazing_stars(const TruthSample& truth) const;
 
  private:
   const Trajectory* truth_;

@@ -4,6 +4,8 @@
 // while powered and, in free flight, slews to and holds a limb-pointing star-gazing attitude in each observation
 // window. The burnout conditions (thrust level and final pitch) are solved so that the flight reaches a chosen
 // ground range and altitude at the end time: the default is a lofted 10,000 km shot that re-enters at 2700 s.
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -18,8 +20,8 @@ struct ObservationWindow {
   double azimuth_deg = 90.0;        // view direction from the ground-track heading (90: to the right)
   double tangent_height_km = 35.0;  // limb tangent height at the offset below the image centre
   double limb_offset_px = 0.0;      // where that tangent height crosses the field (rows grow towards the Earth)
-  // > 0: search azimuth_deg +- this for the view with the most catalogue stars grazing the refraction band
-  // (as a mission planner would), when the generator is given the stars.
+  // > 0: search azimuth_deg +- this (2 deg steps) for the best view by the generator's ViewScore (as a mission
+  // planner would), when it is given one.
   double azimuth_search_deg = 0.0;
 };
 
@@ -83,16 +85,22 @@ struct Trajectory {
   std::size_t index(double t) const;
 };
 
+// Scores a candidate star-gazing attitude C_i_s seen from r_i for a window's azimuth search (higher is better). A
+// mission planner's choice: apps scores the refraction information the view is expected to give.
+using ViewScore = std::function<double(const Vec3& r_i, const Mat3& C_e_i, const Mat3& C_i_s)>;
+
 // Solves the burnout conditions and integrates the truth at spec.rate_hz. camera: the star sensor's (for the limb
-// offset in pixels and the field); stars_i: catalogue directions for the windows' azimuth search (may be null).
+// offset in pixels and the field); score: for the windows' azimuth search (empty: the nominal azimuths).
 // Throws std::invalid_argument for an inconsistent spec (windows outside the free flight, overlapping, a target the
 // thrust program cannot reach).
-Trajectory generate_trajectory(const TrajectorySpec& spec, const CameraModel& camera,
-                               const std::vector<Vec3>* stars_i = nullptr);
+Trajectory generate_trajectory(const TrajectorySpec& spec, const CameraModel& camera, const ViewScore& score = {});
 
 // Catalogue stars whose straight line of sight from r_i grazes [min_km, max_km] inside the field of C_i_s.
 int count_grazing_stars(const Vec3& r_i, const Mat3& C_e_i, const Mat3& C_i_s, const CameraModel& camera,
                         const std::vector<Vec3>& stars_i, double min_km, double max_km);
+// That count as a ViewScore (the stars are shared, not copied).
+ViewScore grazing_star_count(const CameraModel& camera, std::shared_ptr<const std::vector<Vec3>> stars_i,
+                             double min_km = 25.0, double max_km = 45.0);
 
 // Great-circle distance (m) on a 6371 km sphere between two geodetic points.
 double ground_range_m(const Geodetic& a, const Geodetic& b);
