@@ -45,7 +45,8 @@ std::string frames_csv(const std::vector<std::shared_ptr<const TrialImages>>& tr
 }
 
 // Frame statistics for the report: what the image pipeline delivered against what the simulator assumes.
-std::string frame_report(const std::vector<std::shared_ptr<const TrialImages>>& trials, const Scenario& sc) {
+std::string frame_report(const std::vector<std::shared_ptr<const TrialImages>>& trials, const Scenario& sc,
+                         const nav::Trajectory& truth) {
   double n = 0, ok = 0, e_cross2 = 0, e_roll2 = 0, s_cross2 = 0, s_roll2 = 0, refr = 0, render = 0, process = 0,
          nees = 0;
   for (const auto& t : trials)
@@ -67,12 +68,20 @@ std::string frame_report(const std::vector<std::shared_ptr<const TrialImages>>& 
      << "| frames | solved | attitude error cross / roll (\") | reported sigma cross / roll (\") "
      << "| simulator assumes | refraction stars per frame | render / process (ms per frame) "
         "|\n|---|---|---|---|---|---|---|\n"
-     << "| " << static_cast<long long>(n) << " | " << static_cast<long long>(ok) << " | " << std::sqrt(e_cross2 / std::max(1.0, ok)) << " / "
-     << std::sqrt(e_roll2 / std::max(1.0, ok)) << " | " << std::sqrt(s_cross2 / std::max(1.0, ok)) << " / "
-     << std::sqrt(s_roll2 / std::max(1.0, ok)) << " | " << sc.simulated.sigma_cross_arcsec << " / "
-     << sc.simulated.sigma_roll_arcsec << " | " << refr / std::max(1.0, ok) << " | " << render / std::max(1.0, n)
-     << " / " << process / std::max(1.0, n) << " |\n\nAttitude NEES per frame (diagonal): " << nees / std::max(1.0, ok)
-     << " (3 expected).\n";
+     << "| " << static_cast<long long>(n) << " | " << static_cast<long long>(ok) << " | "
+     << std::sqrt(e_cross2 / std::max(1.0, ok)) << " / " << std::sqrt(e_roll2 / std::max(1.0, ok)) << " | "
+     << std::sqrt(s_cross2 / std::max(1.0, ok)) << " / " << std::sqrt(s_roll2 / std::max(1.0, ok)) << " | "
+     << sc.simulated.sigma_cross_arcsec << " / " << sc.simulated.sigma_roll_arcsec << " | " << refr / std::max(1.0, ok)
+     << " | " << render / std::max(1.0, n) << " / " << process / std::max(1.0, n)
+     << " |\n\nAttitude NEES per frame (diagonal): " << nees / std::max(1.0, ok) << " (3 expected).\n";
+  const RefractionTable atmosphere;
+  RefractionErrorStats refraction;
+  for (const auto& t : trials) refraction.add(refraction_error_stats(*t, truth, atmosphere));
+  os << "\nRefraction stars against the truth at the true pose: " << refraction.stars
+     << " star-frames, normalised error RMS " << refraction.rms_normalised << "; over " << refraction.star_windows
+     << " star-windows of " << std::setprecision(1) << refraction.mean_frames << " frames on average, RMS of sum(e) / "
+     << "sqrt(N) " << std::setprecision(3) << refraction.rms_window_z << " (1 if independent): a common part of "
+     << refraction.common_sigma << " sigma per star and window.\n";
   return os.str();
 }
 
@@ -104,8 +113,7 @@ int run_e2e(const E2eOptions& o) {
   };
   std::vector<std::string> run_keys(static_cast<std::size_t>(o.trials));
   for (int i = 0; i < o.trials; ++i)
-    run_keys[static_cast<std::size_t>(i)] =
-        trial_run_key(sc, o.overrides, catalog_path, truth, seeds[static_cast<std::size_t>(i)]);
+    run_keys[static_cast<std::size_t>(i)] = trial_run_key(sc, catalog_path, truth, seeds[static_cast<std::size_t>(i)]);
   int resumed = 0, stale = 0;
   if (o.resume)
     for (int i = 0; i < o.trials; ++i) {
@@ -117,7 +125,7 @@ int run_e2e(const E2eOptions& o) {
       stale += other_run ? 1 : 0;
     }
   if (stale > 0)
-    std::cerr << "e2e: " << stale << " trial files of another run (scenario, sensor, seed or pointing differ) are "
+    std::cerr << "e2e: " << stale << " trial files of another run (sensor, poses, calibration or seed differ) are "
               << "rendered again\n";
   Progress progress("e2e images (" + std::to_string(epochs.size()) + " frames per trial)",
                     static_cast<std::size_t>(o.trials));
@@ -179,7 +187,7 @@ int run_e2e(const E2eOptions& o) {
 
   // 3. Report.
   const std::string table = summary_table(summary);
-  const std::string frames = frame_report(images, sc);
+  const std::string frames = frame_report(images, sc, truth);
   std::ostringstream report;
   report << "# starfix e2e\n\nScenario `" << sc.path << "`, " << o.trials << " trials, seed " << o.seed << ", "
          << epochs.size() << " frames per trial at " << sc.nav.star_rate_hz << " Hz in " << truth.spec.windows.size()

@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
+#include <tuple>
 
 #include "starfix/apps/calibration.hpp"
 #include "starfix/apps/config.hpp"
@@ -165,26 +166,89 @@ TrialImages ImageLoop::run(int trial, std::uint64_t trial_seed, const std::strin
   return out;
 }
 
+void RefractionErrorStats::add(const RefractionErrorStats& o) {
+  stars += o.stars;
+  star_windows += o.star_windows;
+  sum_e2 += o.sum_e2;
+  sum_z2 += o.sum_z2;
+  sum_n += o.sum_n;
+  rms_normalised = stars > 0 ? std::sqrt(sum_e2 / stars) : 0.0;
+  rms_window_z = star_windows > 0 ? std::sqrt(sum_z2 / star_windows) : 0.0;
+  mean_frames = star_windows > 0 ? sum_n / star_windows : 0.0;
+  const double excess = rms_window_z * rms_window_z - 1.0;
+  common_sigma = mean_frames > 1.0 && excess > 0.0 ? std::sqrt(excess / (mean_frames - 1.0)) : 0.0;
+}
+
+RefractionErrorStats refraction_error_stats(const TrialImages& images, const nav::Trajectory& truth,
+                                            const RefractionTable& atmosphere) {
+  RefractionErrorStats out;
+  // A star is known across frames by its catalogue direction (to ~20"; the vehicle's aberration moves it < 0.1").
+  std::map<std::tuple<int, long, long, long>, std::pair<double, int>> groups;  // (window, direction) -> (sum e, N)
+  const double dt = truth.dt;
+  for (const auto& [k, ep] : images.epochs) {
+    if (!ep) continue;
+    const nav::TruthSample& s = truth.samples.at(k);
+    int window = -1;
+    for (std::size_t w = 0; w < truth.spec.windows.size(); ++w)
+      if (s.t >= truth.spec.windows[w].start_s - dt && s.t <= truth.spec.windows[w].end_s + dt)
+        window = static_cast<int>(w);
+    const Mat3 C_i_s = s.q_i_b.toRotationMatrix() * truth.C_b_s;
+    const Mat3 C_e = truth.C_e_i(s.t);
+    for (const auto& r : ep->refraction) {
+      if (!r.has_sensor_direction || !(r.sigma_centroid_rad > 0.0)) continue;
+      const RefractedStar rs = refract_star(s.r_i, r.u_star_i, C_e, atmosphere);
+      if (!rs.grazing || !rs.visible) continue;
+      const double R = nav::refraction_angle(s.r_i, r.u_star_i, C_i_s * r.u_obs_s);
+      const double e = (R - rs.bending_rad) / r.sigma_centroid_rad;
+      ++out.stars;
+      out.sum_e2 += e * e;
+      auto& g = groups[{window, std::lround(r.u_star_i.x() * 1e4), std::lround(r.u_star_i.y() * 1e4),
+                        std::lround(r.u_star_i.z() * 1e4)}];
+      g.first += e;
+      ++g.second;
+    }
+  }
+  for (const auto& [key, g] : groups) {
+    if (g.second < 10) continue;
+    ++out.star_windows;
+    out.sum_z2 += g.first * g.first / g.second;
+    out.sum_n += g.second;
+  }
+  out.add({});  // fills the derived figures
+  return out;
+}
+
 nav::StarSensorSource ImageLoop::replay(std::shared_ptr<const TrialImages> images, const nav::Trajectory& truth,
                                         const Scenario& sc) {
   // The window-common attitude error: N times its variance on each of a window's N frames, so that they weigh as
   // their mean with the common error (docs/e2e.md).
   const Vec3 common = Vec3(sc.correlated_cross_arcsec, sc.correlated_cross_arcsec, sc.correlated_roll_arcsec) * kArcsec;
+  // Likewise each refraction star's: its sigma grows by sqrt(1 + N c^2), c its common part in sigmas.
   std::vector<Mat3> extra;
+  std::vector<double> refraction_scale;
   for (const auto& w : truth.spec.windows) {
     const double n = std::floor((w.end_s - w.start_s) * sc.nav.star_rate_hz + 1e-9) + 1.0;
     extra.push_back(n * Mat3(common.array().square().matrix().asDiagonal()));
+    refraction_scale.push_back(std::sqrt(1.0 + n * std::pow(sc.correlated_refraction_fraction, 2)));
   }
   std::map<std::size_t, int> window_of;  // truth sample -> window
   for (const auto& f : images->frames) window_of[static_cast<std::size_t>(std::llround(f.t_s / truth.dt))] = f.window;
   const double dt = truth.dt;
-  return [images, dt, extra = std::move(extra), window_of = std::move(window_of)](
-             const nav::TruthSample& t, const nav::NavSolution&, std::size_t) -> std::optional<nav::StarEpoch> {
+  return [images, dt, extra = std::move(extra), refraction_scale = std::move(refraction_scale),
+          window_of = std::move(window_of)](const nav::TruthSample& t, const nav::NavSolution&,
+                                            std::size_t) -> std::optional<nav::StarEpoch> {
     const std::size_t k = static_cast<std::size_t>(std::llround(t.t / dt));
     const auto it = images->epochs.find(k);
     if (it == images->epochs.end() || !it->second) return std::nullopt;
     nav::StarEpoch ep = *it->second;
-    if (const auto w = window_of.find(k); w != window_of.end()) ep.cov_s += extra[static_cast<std::size_t>(w->second)];
+    if (const auto w = window_of.find(k); w != window_of.end()) {
+      const auto iw = static_cast<std::size_t>(w->second);
+      ep.cov_s += extra[iw];
+      for (auto& r : ep.refraction) {
+        r.sigma_rad *= refraction_scale[iw];
+        r.sigma_centroid_rad *= refraction_scale[iw];
+      }
+    }
     return ep;
   };
 }
@@ -193,27 +257,30 @@ namespace {
 const char* kHeader = "# starfix e2e trial images v3";  // v3: attitude covariance as reported
 }
 
-std::string trial_run_key(const Scenario& sc, const std::vector<std::string>& overrides,
-                          const std::string& catalog_path, const nav::Trajectory& truth, std::uint64_t trial_seed) {
+std::string trial_run_key(const Scenario& sc, const std::string& catalog_path, const nav::Trajectory& truth,
+                          std::uint64_t trial_seed) {
   std::uint64_t h = 1469598103934665603ull;  // FNV-1a: a fingerprint, not a security hash
   auto add = [&h](const std::string& bytes) {
     for (unsigned char c : bytes) h = (h ^ c) * 1099511628211ull;
     h = (h ^ 0xffu) * 1099511628211ull;  // separator, so concatenations differ
   };
-  auto file = [](const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream os;
-    os << in.rdbuf();
-    return os.str();
-  };
-  add(file(sc.path));
-  add(file(sc.sensor_file.empty() ? default_sensor_path() : sc.sensor_file));
-  for (const auto& o : overrides) add(o);
+  std::ifstream sensor(sc.sensor_file.empty() ? default_sensor_path() : sc.sensor_file, std::ios::binary);
+  std::ostringstream text;
+  text << sensor.rdbuf();
+  add(text.str());
   std::error_code ec;
   add(std::to_string(std::filesystem::file_size(catalog_path, ec)));
+  // What the images depend on in the scenario: the true pose of every frame (trajectory, windows, pointing, rate),
+  // the catalogue depth, the calibration frames and the trial's seed. Filter settings only re-run the filter.
   std::ostringstream q;
-  q << std::setprecision(17) << trial_seed;
-  for (const Quat& w : truth.window_q_i_s) q << ',' << w.w() << ',' << w.x() << ',' << w.y() << ',' << w.z();
+  q << std::setprecision(17) << trial_seed << ',' << sc.star_mag_limit << ',' << sc.calibration_darks << ','
+    << sc.calibration_flats;
+  for (const auto& [k, w] : star_epochs(truth, sc.nav.star_rate_hz)) {
+    const nav::TruthSample& s = truth.samples[k];
+    q << ';' << k << ',' << w << ',' << s.r_i.x() << ',' << s.r_i.y() << ',' << s.r_i.z() << ',' << s.v_i.x() << ','
+      << s.v_i.y() << ',' << s.v_i.z() << ',' << s.q_i_b.w() << ',' << s.q_i_b.x() << ',' << s.q_i_b.y() << ','
+      << s.q_i_b.z();
+  }
   add(q.str());
   std::ostringstream out;
   out << std::hex << std::setw(16) << std::setfill('0') << h;

@@ -94,6 +94,7 @@ Scenario load_scenario(const std::string& path_in, const std::vector<std::string
   ConfigSection img = s.section("images");
   img.read("correlated_cross_arcsec", sc.correlated_cross_arcsec, 0.0, 3600.0);
   img.read("correlated_roll_arcsec", sc.correlated_roll_arcsec, 0.0, 3600.0);
+  img.read("correlated_refraction_fraction", sc.correlated_refraction_fraction, 0.0, 1.0);
   img.read("calibration_darks", sc.calibration_darks, 0, 100000);
   img.read("calibration_flats", sc.calibration_flats, 0, 100000);
   if ((sc.calibration_darks == 0) != (sc.calibration_flats == 0) || sc.calibration_darks == 1 ||

@@ -80,6 +80,50 @@ TEST(EndToEnd, FilterWithImagesConvergesAsWithSimulatedMeasurements) {
   EXPECT_LT(with_sim.nees_window_end.front(), nav::chi2_quantile(0.999, nav::kNavStates));
 }
 
+TEST(EndToEnd, RefractionStarErrorsMatchTheirReportedSigma) {
+  const ShortRun& r = run();
+  const RefractionErrorStats st = refraction_error_stats(*r.images, r.truth, RefractionTable());
+  ASSERT_GE(st.stars, 15);
+  // Normalised by the centroid sigma, against the ray-traced truth at the true pose (chi-square bounds for ~40).
+  EXPECT_GT(st.rms_normalised, 0.6);
+  EXPECT_LT(st.rms_normalised, 1.5);
+}
+
+TEST(EndToEnd, ReplayWeighsTheWindowCommonRefractionError) {
+  const ShortRun& r = run();
+  Scenario sc = r.sc;
+  sc.correlated_refraction_fraction = 0.2;
+  const auto source = ImageLoop::replay(r.images, r.truth, sc);
+  int checked = 0;
+  for (const auto& [k, ep] : r.images->epochs) {
+    if (!ep || ep->refraction.empty()) continue;
+    const auto replayed = source(r.truth.samples[k], nav::NavSolution{}, 0);
+    ASSERT_TRUE(replayed.has_value());
+    ASSERT_EQ(replayed->refraction.size(), ep->refraction.size());
+    // 7 frames in the window: sigma^2 (1 + 7 c^2).
+    EXPECT_NEAR(replayed->refraction[0].sigma_centroid_rad / ep->refraction[0].sigma_centroid_rad,
+                std::sqrt(1.0 + 7.0 * 0.04), 1e-12);
+    ++checked;
+  }
+  EXPECT_GT(checked, 0);
+}
+
+TEST(EndToEnd, RunKeyFollowsWhatTheImagesDependOn) {
+  const ShortRun& r = run();
+  const std::string key = trial_run_key(r.sc, default_catalog_path(), r.truth, r.seed);
+  Scenario filter_changed = r.sc;
+  filter_changed.nav.filter.refraction_model_sigma_m *= 2.0;
+  filter_changed.correlated_refraction_fraction = 0.5;
+  EXPECT_EQ(trial_run_key(filter_changed, default_catalog_path(), r.truth, r.seed), key);
+  EXPECT_NE(trial_run_key(r.sc, default_catalog_path(), r.truth, r.seed + 1), key);
+  Scenario faster = r.sc;
+  faster.nav.star_rate_hz = 4.0;
+  EXPECT_NE(trial_run_key(faster, default_catalog_path(), r.truth, r.seed), key);
+  Scenario uncalibrated = r.sc;
+  uncalibrated.calibration_darks = uncalibrated.calibration_flats = 0;
+  EXPECT_NE(trial_run_key(uncalibrated, default_catalog_path(), r.truth, r.seed), key);
+}
+
 TEST(EndToEnd, TrialImagesRoundTripThroughTheResumeFile) {
   const ShortRun& r = run();
   const std::string path = ::testing::TempDir() + "/trial_e2e_test.csv";

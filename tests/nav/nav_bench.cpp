@@ -24,6 +24,8 @@ struct Fixture {
     cfg.initial = {78.3, 0.02, 18.2};
     cfg.filter.refraction_min_km = 25.0;
     cfg.filter.refraction_max_km = 45.0;
+    cfg.filter.refraction_model_sigma_m = 80.0;
+    cfg.star_rate_hz = 10.0;  // the default scenario's
   }
 };
 

@@ -48,7 +48,9 @@ filter:
   gate_probability: 0.9999
   refraction_min_km: 25.0   # where the fit is within ~150 m of the ray-traced truth (docs/nav.md)
   refraction_max_km: 45.0
-  refraction_model_sigma_m: 50.0   # the fit's height-dependent error left after the common bias
+  # the fit's height-dependent error left after the common bias: the RMS about its mean over 25-45 km of the fit's
+  # h_g error at the ray-traced R (docs/refraction.md: -160, -80, -30, 0, -220 m at 25, 30, 35, 40, 45 km) is 84 m
+  refraction_model_sigma_m: 80.0
   refraction_model: fit   # fit (the paper's, default) or raytraced (a diagnostic without model error)
   # The fit's apparent heights are biased against the ray-traced US76 truth (docs/nav.md): one extra state
   # estimates that common bias (false: the paper's 15 states).
@@ -57,7 +59,9 @@ filter:
   output_interval_s: 1.0
 star_sensor:
   sensor_file: ""     # empty: assets/sensors/default.yaml
-  rate_hz: 5.0        # frames per second in the windows (0.1 s exposures); 51 frames per window
+  # frames per second in the windows: 0.1 s exposures back to back (global shutter, integrating while the last frame
+  # is read out); 101 frames per window. 5 Hz gives 104 m instead of 88 m for constrained SINS/RCNS (docs/e2e.md).
+  rate_hz: 10.0
   mag_limit: 7.0     # as the image pipeline's refraction search (starid verify_mag_max)
   images:
     # dark and flat frames averaged into the detector calibration before the flight (0: frames uncalibrated)
@@ -66,6 +70,9 @@ star_sensor:
     # attitude error common to a window's frames (docs/e2e.md), added N times to each frame's covariance
     correlated_cross_arcsec: 0.02
     correlated_roll_arcsec: 0.3
+    # each refraction star's centroid error common to its frames in a window, in its sigmas (docs/e2e.md: 0.091
+    # measured on 5714 star-windows), added N times to each frame's variance
+    correlated_refraction_fraction: 0.09
   simulated:          # the measurement model without images (from limb frames of the default sensor)
     fov_deg: 12.0
     sigma_cross_arcsec: 0.30

@@ -58,14 +58,32 @@ class ImageLoop {
   std::unique_ptr<AttitudePipeline> pipeline_;
 };
 
+// The refraction stars a trial's images delivered, against the truth at the true pose: each error normalised by
+// its reported centroid sigma, and per star and window z = sum(e) / sqrt(N) over its N frames. Independent errors
+// give RMS(z) = 1; a part c (in sigmas) common to a star's frames gives RMS(z)^2 = 1 + (N - 1) c^2.
+struct RefractionErrorStats {
+  int stars = 0;                            // star-frames measured
+  int star_windows = 0;                     // stars followed through >= 10 frames of a window
+  double rms_normalised = 0.0;              // per frame
+  double rms_window_z = 0.0;                // over the star-windows
+  double mean_frames = 0.0;                 // N per star-window
+  double common_sigma = 0.0;                // c implied by the two
+  void add(const RefractionErrorStats& o);  // pools another trial's
+  // sums for pooling
+  double sum_e2 = 0.0, sum_z2 = 0.0, sum_n = 0.0;
+};
+RefractionErrorStats refraction_error_stats(const TrialImages& images, const nav::Trajectory& truth,
+                                            const RefractionTable& atmosphere);
+
 // Trial results on disk, so an interrupted run resumes: one CSV per trial with its epochs and frame records, and
 // the key of the run that made it. load: empty when missing, incomplete, or of another run (*stale set).
 void save_trial_images(const std::string& path, const TrialImages& t, const std::string& run_key);
 std::optional<TrialImages> load_trial_images(const std::string& path, const std::string& run_key,
                                              bool* stale = nullptr);
-// What a trial's images depend on, hashed: the scenario and sensor files, the --set overrides, the catalogue file,
-// the solved window attitudes and the trial seed. --resume never mixes in trials of another run.
-std::string trial_run_key(const Scenario& sc, const std::vector<std::string>& overrides,
-                          const std::string& catalog_path, const nav::Trajectory& truth, std::uint64_t trial_seed);
+// What a trial's images depend on, hashed: the sensor file, the catalogue file, the true pose of every frame, the
+// catalogue depth, the calibration frames and the trial seed. --resume never mixes in trials of another run, and a
+// change of filter settings re-runs only the filter.
+std::string trial_run_key(const Scenario& sc, const std::string& catalog_path, const nav::Trajectory& truth,
+                          std::uint64_t trial_seed);
 
 }  // namespace starfix::apps

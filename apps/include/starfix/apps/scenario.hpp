@@ -23,6 +23,9 @@ struct Scenario {
   bool refraction_noise_crlb = true;  // simulated refraction noise: the sensor's CRLB per star, or the constant
   double correlated_cross_arcsec = 0.0;
   double correlated_roll_arcsec = 0.0;
+  // Images: the part of each refraction star's centroid error common to its frames in a window, in units of its
+  // sigma (the limb glow and the calibration residual under it do not change); each frame's sigma^2 gains N c^2.
+  double correlated_refraction_fraction = 0.0;
   // Images: dark and flat frames the sensor takes before the flight (0 darks: frames are processed uncalibrated).
   int calibration_darks = 0;
   int calibration_flats = 0;
