@@ -8,6 +8,16 @@
 
 namespace starfix::nav {
 
+namespace {
+// The WGS84 ellipsoid normal below r_i, in i: the lowest point of a line moves with the observer along it.
+Vec3 ellipsoid_normal_i(const Vec3& r_i, const Mat3& C_e_i) {
+  const Geodetic g = geodetic_from_ecef(C_e_i * r_i);
+  const Vec3 n_e(std::cos(g.lat_rad) * std::cos(g.lon_rad), std::cos(g.lat_rad) * std::sin(g.lon_rad),
+                 std::sin(g.lat_rad));
+  return C_e_i.transpose() * n_e;
+}
+}  // namespace
+
 double RayTracedHeightModel::tangent_height_m(double R_rad) const {
   double lo = table_->min_height_m(), hi = table_->max_height_m();
   for (int i = 0; i < 60; ++i) {
@@ -53,10 +63,7 @@ HeightMeasurement apparent_height_measurement(const Vec3& r_s_i, const Mat3& C_e
                z_of(obs.refraction_rad - dR, nullptr, nullptr, nullptr)) /
               (2.0 * dR);
   m.sigma_m = std::hypot(m.dz_dR_m * obs.sigma_rad, model_sigma_m);
-  const Geodetic g = geodetic_from_ecef(C_e_i * tp.r_i);
-  const Vec3 n_e(std::cos(g.lat_rad) * std::cos(g.lon_rad), std::cos(g.lat_rad) * std::sin(g.lon_rad),
-                 std::sin(g.lat_rad));
-  m.H_r = (C_e_i.transpose() * n_e).transpose();
+  m.H_r = ellipsoid_normal_i(tp.r_i, C_e_i).transpose();
   return m;
 }
 
@@ -91,10 +98,7 @@ RefractionPrediction predict_refraction(const Vec3& r_s_i, const Mat3& C_e_i, co
   p.R_rad = R;
   p.h_g_model_m = model.tangent_height_m(R);
   p.df_dR_m = df;
-  const Geodetic g = geodetic_from_ecef(C_e_i * tp.r_i);
-  const Vec3 n_e(std::cos(g.lat_rad) * std::cos(g.lon_rad), std::cos(g.lat_rad) * std::sin(g.lon_rad),
-                 std::sin(g.lat_rad));
-  p.dR_dr = -(C_e_i.transpose() * n_e).transpose() / df;
+  p.dR_dr = -ellipsoid_normal_i(tp.r_i, C_e_i).transpose() / df;
   p.dR_dbias = 1.0 / df;
   return p;
 }
