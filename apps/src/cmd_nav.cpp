@@ -22,7 +22,7 @@ struct NavOptions {
   std::vector<std::string> overrides;
   int trials = 100, threads = 0;
   std::uint64_t seed = 1;
-  bool calibrate = false;
+  bool calibrate = false, linear_twin = false;
 };
 
 int run_nav(const NavOptions& o) {
@@ -44,12 +44,15 @@ int run_nav(const NavOptions& o) {
 
   if (o.calibrate) {
     const Calibration cal = calibrate_initial_errors(truth, sc.nav);
-    std::cout << std::setprecision(4) << "initial errors reproducing the paper's stand-alone SINS row:\n"
-              << "initial_errors:\n  position_m: " << cal.initial.position_m
-              << "\n  velocity_mps: " << cal.initial.velocity_mps
-              << "\n  attitude_arcsec: " << cal.initial.attitude_arcsec
-              << "\npredicted stand-alone RMSE at the end: " << cal.pos_m << " m, " << cal.vel_mps << " m/s, "
-              << cal.att_arcsec << "\" (paper 3148.73 m, 3.7982 m/s, 39.562\")\n";
+    std::cout << std::setprecision(1) << "initial errors reproducing the paper's inertial-only rows:\n"
+              << "initial_errors:\n  position_m: " << cal.initial.position_m << "\n  velocity_mps: "
+              << std::setprecision(3) << cal.initial.velocity_mps << "  # as configured\n  attitude_arcsec: "
+              << std::setprecision(1) << cal.initial.attitude_arcsec
+              << "\npredicted stand-alone RMSE at the end: " << cal.pos_m << " m, " << std::setprecision(3)
+              << cal.vel_mps << " m/s, " << std::setprecision(2) << cal.att_arcsec
+              << "\" (paper 3148.73 m, 3.7982 m/s, 39.562\")\npredicted constrained RMSE at the end: "
+              << std::setprecision(1) << cal.constrained_pos_m << " m, " << std::setprecision(3)
+              << cal.constrained_vel_mps << " m/s (paper 1712.02 m, 1.1354 m/s)\n";
     return 0;
   }
 
@@ -62,7 +65,9 @@ int run_nav(const NavOptions& o) {
   for (const auto& [c, con] : rows) {
     const std::string stem = nav::to_string(c) + "_" + (con ? "on" : "off");
     Progress progress("nav " + stem, static_cast<std::size_t>(o.trials));
-    nav::MonteCarloResult mc = nav::run_monte_carlo(truth, sc.nav, c, con, o.trials, o.seed, factory, threads,
+    nav::NavConfig cfg = sc.nav;
+    cfg.linear_twin = o.linear_twin;
+    nav::MonteCarloResult mc = nav::run_monte_carlo(truth, cfg, c, con, o.trials, o.seed, factory, threads,
                                                     [&](int done) { progress.step(static_cast<std::size_t>(done)); });
     std::ostringstream note;
     note << std::setprecision(3) << mc.seconds << " s";
@@ -105,8 +110,11 @@ void add_nav_command(CLI::App& parent, CommandList& out) {
   cmd->add_option("--out", o->out, "Output folder")->capture_default_str();
   cmd->add_option("--catalog", o->catalog, "Catalogue FITS (default: the built one)");
   cmd->add_option("--set", o->overrides, "Override a scenario key, e.g. --set filter.step_s=0.05");
+  cmd->add_flag("--linear-twin", o->linear_twin,
+                "Run beside each trial a linear world with the filter's own model, consistent by construction: the "
+                "reference share of trials within 3 sigma (slower)");
   cmd->add_flag("--calibrate", o->calibrate,
-                "Print the initial errors that make stand-alone SINS reproduce the paper's first row, and stop");
+                "Print the initial position and attitude errors that make stand-alone SINS (without and with the constraint) reproduce the paper's first two rows, and stop");
   out.push_back({cmd, [o] { return run_nav(*o); }});
 }
 

@@ -135,7 +135,7 @@ std::string summary_csv(const std::vector<SummaryRow>& rows) {
         "att_3sigma_arcsec,nees_mean,nees_lo95,nees_hi95,consistent_fraction,component_within_fraction,constraint_"
         "fused,constraint_rejected,"
         "attitude_fused,attitude_rejected,refraction_fused,refraction_rejected,frames_failed,paper_pos_m,"
-        "paper_vel_mps,paper_att_arcsec,seconds\n";
+        "paper_vel_mps,paper_att_arcsec,twin_consistent_fraction,twin_nees_mean,seconds\n";
   os << std::setprecision(6);
   for (const auto& r : rows) {
     const auto& m = r.mc;
@@ -148,16 +148,19 @@ std::string summary_csv(const std::vector<SummaryRow>& rows) {
        << m.component_within_fraction << ',' << m.constraint_counts.fused << ',' << m.constraint_counts.rejected << ','
        << m.attitude_counts.fused << ',' << m.attitude_counts.rejected << ',' << m.refraction_counts.fused << ','
        << m.refraction_counts.rejected << ',' << m.frames_failed << ',' << p->pos_m << ',' << p->vel_mps << ','
-       << p->att_arcsec << ',' << m.seconds << '\n';
+       << p->att_arcsec << ',' << m.twin_consistent_fraction << ',' << m.twin_nees_mean << ',' << m.seconds << '\n';
   }
   return os.str();
 }
 
 std::string summary_table(const std::vector<SummaryRow>& rows) {
+  bool twin = false;
+  for (const auto& r : rows) twin |= !std::isnan(r.mc.twin_consistent_fraction);
   std::ostringstream os;
   os << "| mode | case | trials | position (m) | paper | velocity (m/s) | paper | attitude (\") | paper | "
-        "mean NEES (95 % interval) | trials within 3 sigma | checks within 3 sigma |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "mean NEES (95 % interval) | trials within 3 sigma | checks within 3 sigma |"
+     << (twin ? " linear twin: trials within 3 sigma | linear twin: mean NEES |" : "")
+     << "\n|---|---|---|---|---|---|---|---|---|---|---|---|" << (twin ? "---|---|" : "") << "\n";
   for (const auto& r : rows) {
     const auto& m = r.mc;
     const auto p = paper_row(m.c, m.constraint);
@@ -168,7 +171,11 @@ std::string summary_table(const std::vector<SummaryRow>& rows) {
        << m.att_rmse_rad.back() / kArcsec << " | " << p->att_arcsec << " | " << std::setprecision(2)
        << mean(m.nees_final) << " (" << lo << "-" << hi << ") | " << std::setprecision(0)
        << 100.0 * m.consistent_fraction << " % | " << std::setprecision(2) << 100.0 * m.component_within_fraction
-       << " % |\n";
+       << " % |";
+    if (twin)
+      os << ' ' << std::setprecision(0) << 100.0 * m.twin_consistent_fraction << " % | " << std::setprecision(2)
+         << m.twin_nees_mean << " |";
+    os << "\n";
   }
   return os.str();
 }
@@ -185,6 +192,13 @@ void write_series(const std::string& dir, const std::string& stem, const nav::Mo
   ne << "trial,nees_final\n" << std::setprecision(6);
   for (std::size_t i = 0; i < mc.nees_final.size(); ++i) ne << i << ',' << mc.nees_final[i] << '\n';
   write_text_atomic(dir + "/nees_" + stem + ".csv", ne.str());
+  // Which components leave 3 sigma: the trials in which each one does so at least once.
+  std::ostringstream co;
+  co << "component,trials_outside_3sigma,trials\n";
+  static const char* blocks[] = {"dr", "dv", "th", "bg", "ba"};
+  for (int j = 0; j < nav::kNavStates; ++j)
+    co << blocks[j / 3] << "xyz"[j % 3] << ',' << mc.trials_outside_by_component[j] << ',' << mc.trials << '\n';
+  write_text_atomic(dir + "/consistency_" + stem + ".csv", co.str());
   if (mc.examples.empty()) return;
   const nav::TrialResult& r = mc.examples.front();
   std::ostringstream tr;
@@ -225,38 +239,61 @@ std::string plot_nav(const std::string& dir) {
 }
 
 Calibration calibrate_initial_errors(const nav::Trajectory& truth, const nav::NavConfig& cfg) {
-  // The stand-alone filter's final covariance is deterministic: run it with one initial variance at a time.
-  auto final_sq = [&](double pos, double vel, double att) {
+  // The inertial-only filters' final covariance is deterministic and, with no measurement (or only the constraint,
+  // whose information does not depend on the state), linear in the initial variances: run them with one initial
+  // variance at a time. Targets: the paper's two inertial-only rows (stand-alone SINS with and without the
+  // constraint), five numbers. Row 1 alone leaves sigma_r0 against sigma_theta0 free within its tolerance.
+  auto final_sq = [&](double pos, double att) {
     nav::NavConfig c = cfg;
-    c.initial = {pos, vel, att};
-    const nav::TrialResult r = nav::run_trial(truth, c, nav::Case::sins, false, 1, {});
-    const nav::StateVec& s = r.sigma.back();
-    return Eigen::Vector3d(s.segment<3>(nav::ix::r).squaredNorm(), s.segment<3>(nav::ix::v).squaredNorm(),
-                           s.segment<3>(nav::ix::th).squaredNorm() / (kArcsec * kArcsec));
+    c.initial = {pos, cfg.initial.velocity_mps, att};
+    Eigen::Matrix<double, 5, 1> out;
+    for (bool constraint : {false, true}) {
+      const nav::TrialResult r = nav::run_trial(truth, c, nav::Case::sins, constraint, 1, {});
+      const nav::StateVec& s = r.sigma.back();
+      const int o = constraint ? 3 : 0;
+      out(o) = s.segment<3>(nav::ix::r).squaredNorm();
+      out(o + 1) = s.segment<3>(nav::ix::v).squaredNorm();
+      if (!constraint) out(2) = s.segment<3>(nav::ix::th).squaredNorm() / (kArcsec * kArcsec);
+    }
+    return out;
   };
-  const double tiny_p = 1e-3, tiny_v = 1e-6, tiny_a = 1e-3, unit_p = 100.0, unit_v = 0.1, unit_a = 10.0;
-  const Eigen::Vector3d base = final_sq(tiny_p, tiny_v, tiny_a);
-  Eigen::Matrix3d A;
-  A.col(0) = (final_sq(unit_p, tiny_v, tiny_a) - base) / (unit_p * unit_p);
-  A.col(1) = (final_sq(tiny_p, unit_v, tiny_a) - base) / (unit_v * unit_v);
-  A.col(2) = (final_sq(tiny_p, tiny_v, unit_a) - base) / (unit_a * unit_a);
-  const PaperRow p = *paper_row(nav::Case::sins, false);
-  const Eigen::Vector3d target(p.pos_m * p.pos_m, p.vel_mps * p.vel_mps, p.att_arcsec * p.att_arcsec);
-  // Non-negative least squares over three variables: solve, then drop any variance that comes out negative.
-  Eigen::Vector3d x = A.colPivHouseholderQr().solve(target - base);
-  for (int pass = 0; pass < 3 && (x.array() < 0.0).any(); ++pass) {
-    Eigen::Matrix3d Am = A;
-    for (int j = 0; j < 3; ++j)
-      if (x(j) < 0.0) Am.col(j).setZero();
-    x = Am.colPivHouseholderQr().solve(target - base).cwiseMax(0.0);
+  const double tiny_p = 1e-3, tiny_a = 1e-3, unit_p = 100.0, unit_a = 10.0;
+  const Eigen::Matrix<double, 5, 1> base = final_sq(tiny_p, tiny_a);
+  Eigen::Matrix<double, 5, 2> A;
+  A.col(0) = (final_sq(unit_p, tiny_a) - base) / (unit_p * unit_p);
+  A.col(1) = (final_sq(tiny_p, unit_a) - base) / (unit_a * unit_a);
+  const PaperRow p1 = *paper_row(nav::Case::sins, false), p2 = *paper_row(nav::Case::sins, true);
+  Eigen::Matrix<double, 5, 1> target;
+  target << p1.pos_m * p1.pos_m, p1.vel_mps * p1.vel_mps, p1.att_arcsec * p1.att_arcsec, p2.pos_m * p2.pos_m,
+      p2.vel_mps * p2.vel_mps;
+  // Relative residuals (each squared RMSE over its target), so that metres do not outweigh arcseconds; non-negative
+  // least squares over two variables: the better of the unconstrained solution and each single-variable one.
+  const Eigen::Matrix<double, 5, 1> w = target.cwiseInverse();
+  const Eigen::Matrix<double, 5, 2> Aw = w.asDiagonal() * A;
+  const Eigen::Matrix<double, 5, 1> bw = w.asDiagonal() * (target - base);
+  Eigen::Vector2d best = Eigen::Vector2d::Zero();
+  double best_cost = bw.squaredNorm();
+  auto consider = [&](const Eigen::Vector2d& x) {
+    const double cost = (Aw * x - bw).squaredNorm();
+    if ((x.array() >= 0.0).all() && cost < best_cost) {
+      best = x;
+      best_cost = cost;
+    }
+  };
+  consider(Aw.colPivHouseholderQr().solve(bw));
+  for (int j = 0; j < 2; ++j) {
+    Eigen::Vector2d x = Eigen::Vector2d::Zero();
+    x(j) = Aw.col(j).dot(bw) / Aw.col(j).squaredNorm();
+    consider(x);
   }
   Calibration cal;
-  cal.initial = {std::max(std::sqrt(x(0)), tiny_p), std::max(std::sqrt(x(1)), tiny_v),
-                 std::max(std::sqrt(x(2)), tiny_a)};
-  const Eigen::Vector3d got = final_sq(cal.initial.position_m, cal.initial.velocity_mps, cal.initial.attitude_arcsec);
+  cal.initial = {std::max(std::sqrt(best(0)), tiny_p), cfg.initial.velocity_mps, std::max(std::sqrt(best(1)), tiny_a)};
+  const Eigen::Matrix<double, 5, 1> got = final_sq(cal.initial.position_m, cal.initial.attitude_arcsec);
   cal.pos_m = std::sqrt(got(0));
   cal.vel_mps = std::sqrt(got(1));
   cal.att_arcsec = std::sqrt(got(2));
+  cal.constrained_pos_m = std::sqrt(got(3));
+  cal.constrained_vel_mps = std::sqrt(got(4));
   return cal;
 }
 

@@ -35,11 +35,13 @@ imu:
   vrw_ug_rt_hz: 5.0
   gyro_scale_ppm: 0.0
   accel_scale_ppm: 0.0
-# Calibrated so that stand-alone SINS reproduces the paper's first row (`starfix nav --calibrate`, README).
+# Calibrated so that stand-alone SINS, without and with the constraint, reproduces the paper's first two rows
+# (`starfix nav --calibrate`, docs/nav.md). The velocity error is not fitted: it excites the same mode as the
+# position error, and the vehicle starts at rest on the pad.
 initial_errors:
-  position_m: 78.3
+  position_m: 53.7
   velocity_mps: 0.02
-  attitude_arcsec: 18.2
+  attitude_arcsec: 18.7
 filter:
   step_s: 0.1
   constraint_interval_s: 1.0

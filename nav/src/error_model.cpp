@@ -24,8 +24,9 @@ NoiseInput noise_input(const NavSolution& nav, bool integrate_accel) {
 Discrete discretize(const StateMat& F, const NoiseInput& B, const Eigen::Matrix<double, 6, 1>& q_density, double dt) {
   Discrete d;
   d.Phi = StateMat::Identity() + F * dt;
-  const NoiseInput Gamma = 0.5 * (StateMat::Identity() + d.Phi) * B * dt;
-  d.Qd = Gamma * (q_density / dt).asDiagonal() * Gamma.transpose();
+  d.Gamma = 0.5 * (StateMat::Identity() + d.Phi) * B * dt;
+  d.w_sigma = (q_density / dt).cwiseSqrt();
+  d.Qd = d.Gamma * (q_density / dt).asDiagonal() * d.Gamma.transpose();
   return d;
 }
 

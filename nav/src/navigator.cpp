@@ -1,6 +1,7 @@
 #include "starfix/nav/navigator.hpp"
 
 #include <atomic>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -11,6 +12,7 @@
 #include <thread>
 
 #include "starfix/nav/information_filter.hpp"
+#include "starfix/nav/linear_twin.hpp"
 
 namespace starfix::nav {
 namespace {
@@ -83,7 +85,20 @@ TrialResult run_trial(const Trajectory& truth, const NavConfig& cfg, Case c, boo
   sigma0 << Vec3::Constant(ie.position_m), Vec3::Constant(ie.velocity_mps),
       Vec3::Constant(ie.attitude_arcsec * kArcsec), Vec3::Constant(cfg.imu.gyro_bias()),
       Vec3::Constant(cfg.imu.accel_bias()), fc.refraction_bias_sigma_m;
-  InformationFilter filter(StateMat(sigma0.array().square().matrix().asDiagonal()), sigma0);
+  const StateMat P0 = sigma0.array().square().matrix().asDiagonal();
+  InformationFilter filter(P0, sigma0);
+  std::optional<LinearTwin> twin;
+  if (cfg.linear_twin) twin.emplace(P0, sigma0, splitmix64(seed ^ 0x7777));
+  // Every fused measurement goes to the twin too, with the same H and R.
+  auto fuse = [&](const Eigen::MatrixXd& H, const Eigen::MatrixXd& R, const Eigen::VectorXd& z, double gate) {
+    const auto g = filter.add(H, R, z, gate);
+    if (g.accepted && twin) twin->add(H, R);
+    return g;
+  };
+  auto update = [&](NavSolution& nav) {
+    apply_feedback(nav, filter.update_and_reset());
+    if (twin) twin->update();
+  };
   Sins sins(truth.gravity, nav0, dt);
 
   Eigen::Matrix<double, 6, 1> q;
@@ -114,7 +129,19 @@ TrialResult run_trial(const Trajectory& truth, const NavConfig& cfg, Case c, boo
     const Eigen::Matrix<double, kNavStates, 1> es = en.cwiseQuotient(s);
     res.nees_window_end.push_back(es.dot(Pn.ldlt().solve(es)));
     const auto sd = P.diagonal().head<kNavStates>().cwiseSqrt();
-    res.outside_3sigma_window_end.push_back(static_cast<int>((en.cwiseAbs().array() > 3.0 * sd.array()).count()));
+    std::uint32_t mask = 0;
+    for (int j = 0; j < kNavStates; ++j)
+      if (std::abs(en(j)) > 3.0 * sd(j)) mask |= 1u << j;
+    res.outside_3sigma_window_end.push_back(mask);
+    if (twin) {
+      const StateVec et = twin->error();
+      std::uint32_t twin_mask = 0;
+      for (int j = 0; j < kNavStates; ++j)
+        if (std::abs(et(j)) > 3.0 * sd(j)) twin_mask |= 1u << j;
+      res.twin_outside_3sigma_window_end.push_back(twin_mask);
+      const Eigen::Matrix<double, kNavStates, 1> ets = et.head<kNavStates>().cwiseQuotient(s);
+      res.twin_nees_final = ets.dot(Pn.ldlt().solve(ets));
+    }
   };
   auto error_now = [&](std::size_t k) {
     const TruthSample& s = truth.samples[k];
@@ -148,6 +175,7 @@ TrialResult run_trial(const Trajectory& truth, const NavConfig& cfg, Case c, boo
       const Discrete d =
           discretize(error_dynamics(nav, f_i, integrate, truth.gravity), noise_input(nav, integrate), q, fc.step_s);
       filter.predict(d.Phi, d.Qd);
+      if (twin) twin->predict(d);
 
       // The virtual observation: in free flight the accelerometer must read zero, so its mean output is its bias.
       if (constraint_n == constraint_steps) {
@@ -156,7 +184,7 @@ TrialResult run_trial(const Trajectory& truth, const NavConfig& cfg, Case c, boo
         const Vec3 z = nav.b_a - constraint_dv / (static_cast<double>(constraint_n) * dt);
         const double var = std::pow(cfg.imu.vrw(), 2) / fc.constraint_interval_s +
                            std::pow(fc.constraint_extra_sigma_ug * 1e-6 * kStandardGravity, 2);
-        const auto g = filter.add(H, Mat3::Identity() * var, z, gate3);
+        const auto g = fuse(H, Mat3::Identity() * var, z, gate3);
         ++(g.accepted ? res.constraint.fused : res.constraint.rejected);
         constraint_dv.setZero();
         constraint_n = 0;
@@ -176,7 +204,7 @@ TrialResult run_trial(const Trajectory& truth, const NavConfig& cfg, Case c, boo
             Eigen::MatrixXd H = Eigen::MatrixXd::Zero(3, kStates);
             H.block<3, 3>(0, ix::th).setIdentity();
             const Mat3 R = C_i_s * ep->cov_s * C_i_s.transpose();
-            const auto g = filter.add(H, R, z, gate3);
+            const auto g = fuse(H, R, z, gate3);
             ++(g.accepted ? res.attitude.fused : res.attitude.rejected);
           }
           if (c == Case::rcns) {
@@ -184,7 +212,7 @@ TrialResult run_trial(const Trajectory& truth, const NavConfig& cfg, Case c, boo
             // (this frame's attitude) first, so they are linearised about an attitude known to ~0.3" rather than the
             // ~10" of a window's start (R itself is 5-300"). Sequential updates of independent measurements equal
             // the joint one.
-            if (filter.pending()) apply_feedback(nav, filter.update_and_reset());
+            if (filter.pending()) update(nav);
             const Mat3 C_e = truth.C_e_i(truth.samples[k].t);
             const Mat3 C_i_s_hat = nav.C_i_b * truth.C_b_s;
             for (const auto& given : ep->refraction) {
@@ -212,14 +240,14 @@ TrialResult run_trial(const Trajectory& truth, const NavConfig& cfg, Case c, boo
                 }
               }
               const double var = sigma_R * sigma_R + std::pow(fc.refraction_model_sigma_m / pred.df_dR_m, 2);
-              const auto g = filter.add(H, Eigen::MatrixXd::Constant(1, 1, var),
-                                        Eigen::VectorXd::Constant(1, R_meas - pred.R_rad), gate1);
+              const auto g = fuse(H, Eigen::MatrixXd::Constant(1, 1, var),
+                                  Eigen::VectorXd::Constant(1, R_meas - pred.R_rad), gate1);
               ++(g.accepted ? res.refraction.fused : res.refraction.rejected);
             }
           }
         }
       }
-      if (filter.pending()) apply_feedback(nav, filter.update_and_reset());
+      if (filter.pending()) update(nav);
     }
 
     for (std::size_t w = 0; w < win_end.size(); ++w)
@@ -248,7 +276,8 @@ MonteCarloResult run_monte_carlo(const Trajectory& truth, const NavConfig& cfg, 
   std::vector<double> pos2, vel2, att2, pos3, vel3, att3;
   std::mutex mutex;
   std::atomic<int> next{0}, done{0};
-  int consistent = 0;
+  int consistent = 0, twin_consistent = 0, twin_trials = 0;
+  double twin_nees_sum = 0.0;
   long outside_total = 0;
   std::exception_ptr failure;
 
@@ -280,7 +309,19 @@ MonteCarloResult run_monte_carlo(const Trajectory& truth, const NavConfig& cfg, 
       }
       mc.nees_final[i] = r.nees_final;
       int outside = 0;
-      for (int o : r.outside_3sigma_window_end) outside += o;
+      std::uint32_t any = 0;
+      for (std::uint32_t m : r.outside_3sigma_window_end) {
+        outside += std::popcount(m);
+        any |= m;
+      }
+      for (int j = 0; j < kNavStates; ++j) mc.trials_outside_by_component[j] += (any >> j) & 1u;
+      if (!r.twin_outside_3sigma_window_end.empty()) {
+        bool twin_any = false;
+        for (std::uint32_t m : r.twin_outside_3sigma_window_end) twin_any |= m != 0;
+        twin_consistent += twin_any ? 0 : 1;
+        twin_nees_sum += r.twin_nees_final;
+        ++twin_trials;
+      }
       consistent += outside == 0 ? 1 : 0;
       outside_total += outside;
       mc.checks_per_trial = static_cast<int>(r.outside_3sigma_window_end.size()) * kNavStates;
@@ -311,6 +352,10 @@ MonteCarloResult run_monte_carlo(const Trajectory& truth, const NavConfig& cfg, 
     mc.att_sigma3_rad.push_back(att3[j] / N);
   }
   mc.consistent_fraction = consistent / N;
+  if (twin_trials > 0) {
+    mc.twin_consistent_fraction = static_cast<double>(twin_consistent) / twin_trials;
+    mc.twin_nees_mean = twin_nees_sum / twin_trials;
+  }
   mc.component_within_fraction = 1.0 - static_cast<double>(outside_total) / (N * std::max(1, mc.checks_per_trial));
   mc.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return mc;

@@ -21,7 +21,7 @@ struct Fixture {
       stars->push_back(ap.astrometric(catalog::star_motion(s)));
     score = grazing_star_count(CameraModel(CameraConfig{}), stars);
     truth = generate_trajectory(TrajectorySpec::paper(), CameraModel(CameraConfig{}), score);
-    cfg.initial = {78.3, 0.02, 18.2};
+    cfg.initial = {53.7, 0.02, 18.7};
     cfg.filter.refraction_min_km = 25.0;
     cfg.filter.refraction_max_km = 45.0;
     cfg.filter.refraction_model_sigma_m = 80.0;

@@ -20,7 +20,7 @@ const Trajectory& truth() {
 
 NavConfig config() {
   NavConfig c;
-  c.initial = {78.3, 0.02, 18.2};
+  c.initial = {53.7, 0.02, 18.7};  // assets/scenarios/default.yaml
   return c;
 }
 

@@ -68,11 +68,14 @@ void write_truth_csv(const std::string& path, const nav::Trajectory& truth, doub
 // Runs scripts/plot_nav.py on the folder; returns a note for the terminal.
 std::string plot_nav(const std::string& dir);
 
-// Calibration of the initial errors against the paper's stand-alone SINS row, from the filter's own covariance
-// (the stand-alone RMSE^2 at the end time is linear in the three initial variances).
+// Calibration of the initial position and attitude errors against the paper's two inertial-only rows (stand-alone
+// SINS without and with the constraint), from the filters' own covariance: their RMSE^2 at the end time is linear
+// in the initial variances. The initial velocity error is kept as configured: it excites the same mode as the
+// position error (docs/nav.md), and the vehicle starts at rest on the pad.
 struct Calibration {
   nav::InitialErrors initial;
   double pos_m = 0.0, vel_mps = 0.0, att_arcsec = 0.0;  // predicted stand-alone RMSE with it
+  double constrained_pos_m = 0.0, constrained_vel_mps = 0.0;
 };
 Calibration calibrate_initial_errors(const nav::Trajectory& truth, const nav::NavConfig& cfg);
 

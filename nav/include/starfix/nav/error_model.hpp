@@ -31,6 +31,8 @@ NoiseInput noise_input(const NavSolution& nav, bool integrate_accel);
 struct Discrete {
   StateMat Phi;
   StateMat Qd;
+  NoiseInput Gamma;                      // noise input of one step
+  Eigen::Matrix<double, 6, 1> w_sigma;  // sigma of the per-step noise w: Qd = Gamma diag(w_sigma^2) Gamma^T
 };
 // The paper's discretisation: Phi = I + F dt, Gamma = 1/2 (I + Phi) B dt with the per-step noise covariance
 // q / dt (q: the white-noise densities), so Qd = Gamma (q/dt) Gamma^T.

@@ -2,7 +2,10 @@
 // One navigation trial: SINS from a perturbed initial state on simulated IMU data, the 15-state information filter
 // fed by the virtual accelerometer constraint (free flight), star-sensor attitude and refraction apparent heights,
 // error-state feedback; and the Monte Carlo over trials in parallel threads.
+#include <array>
+#include <cstdint>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -58,6 +61,7 @@ struct NavConfig {
   InitialErrors initial;
   FilterConfig filter;
   double star_rate_hz = 5.0;  // star-sensor epochs inside the windows
+  bool linear_twin = false;   // run the consistent-by-construction reference beside each trial (linear_twin.hpp)
 };
 
 struct SourceCounts {
@@ -69,7 +73,9 @@ struct TrialResult {
   std::vector<StateVec> error;          // estimate - truth at the output epochs
   std::vector<StateVec> sigma;          // filter 1 sigma
   std::vector<double> nees_window_end;  // NEES (the 15 states with a truth) at each window's end, then at the end
-  std::vector<int> outside_3sigma_window_end;  // how many of those components exceed 3 sigma there
+  std::vector<std::uint32_t> outside_3sigma_window_end;  // there, bit j set: component j exceeds 3 sigma
+  std::vector<std::uint32_t> twin_outside_3sigma_window_end;  // the same for the linear twin (if run)
+  double twin_nees_final = 0.0;
   SourceCounts constraint, attitude, refraction;
   int frames_failed = 0;
   double nees_final = 0.0;
@@ -94,6 +100,10 @@ struct MonteCarloResult {
   double consistent_fraction = 0.0;        // trials with every component within 3 sigma at every window end
   double component_within_fraction = 0.0;  // of all (trial, window end, component) checks
   int checks_per_trial = 0;
+  std::array<int, kNavStates> trials_outside_by_component{};  // trials with component j outside 3 sigma at least once
+  // The linear twin's (NaN when not run): its share of trials with every check within 3 sigma, and its mean NEES.
+  double twin_consistent_fraction = std::numeric_limits<double>::quiet_NaN();
+  double twin_nees_mean = std::numeric_limits<double>::quiet_NaN();
   SourceCounts constraint_counts, attitude_counts, refraction_counts;
   int frames_failed = 0;
   double seconds = 0.0;
