@@ -216,6 +216,7 @@ void score_refraction(const ScoreCliOptions& o, const std::set<std::string>& sol
       }
     }
   }
+  const auto within_1arcsec = std::count_if(sigma_bright.begin(), sigma_bright.end(), [](double s) { return s <= 1.0; });
   std::cout << std::fixed << std::setprecision(3) << "refraction stars measured:    " << n << "\n"
             << "  normalised error mean / RMS: " << sum_z / std::max(1, n) << " / "
             << std::sqrt(sum_z2 / std::max(1, n)) << "\n"
@@ -229,7 +230,10 @@ void score_refraction(const ScoreCliOptions& o, const std::set<std::string>& sol
             << "  V <= 5: median sigma " << median(sigma_bright) << " arcsec, median Cramer-Rao bound of the centroid "
             << median(crlb_bright) << " arcsec (dimmed flux on the local background; sigma also holds the attitude)"
             << "; h_g >= 40 km: median sigma " << median(sigma_bright_high) << " arcsec (" << sigma_bright_high.size()
-            << " stars)\n";
+            << " stars)\n"
+            << "  V <= 5: sigma <= 1 arcsec for " << within_1arcsec << " of " << sigma_bright.size() << " ("
+            << 100.0 * static_cast<double>(within_1arcsec) / static_cast<double>(std::max<std::size_t>(1, sigma_bright.size()))
+            << " %)\n";
 }
 
 int run_score(const ScoreCliOptions& o) {

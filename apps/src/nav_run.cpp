@@ -100,7 +100,15 @@ std::string window_summary(const nav::Trajectory& truth) {
 nav::SourceFactory simulated_sensor_factory(const nav::Trajectory& truth, const CatalogueDirections& stars,
                                             const Scenario& sc, const SensorConfig& sensor) {
   nav::SimulatedSensorConfig cfg = sc.simulated;
-  if (sc.refraction_noise_crlb) cfg.refraction_sigma = refraction_centroid_sigma(sensor);
+  if (sc.refraction_noise_crlb) {
+    cfg.refraction_sigma = refraction_centroid_sigma(sensor);
+    // The images' window-common refraction error, so that simulated and image rows see the same error structure.
+    cfg.correlated_refraction_fraction = sc.correlated_refraction_fraction;
+    if (!truth.spec.windows.empty()) {
+      const auto& w = truth.spec.windows.front();
+      cfg.frames_per_window = std::floor((w.end_s - w.start_s) * sc.nav.star_rate_hz + 1e-9) + 1.0;
+    }
+  }
   auto atmosphere = std::make_shared<const RefractionTable>();
   const nav::Trajectory* tr = &truth;
   return [tr, stars, atmosphere, cfg](std::uint64_t seed) -> nav::StarSensorSource {

@@ -20,7 +20,7 @@ detector:
   exposure_s: 0.1
   quantum_efficiency: 0.5
   full_well_e: 13500
-  read_noise_e: 13
+  read_noise_e: 5            # models.md has 13 (CMV4000): 5 e- is what the 1" refraction target needs (docs/refraction.md)
   dark_current_e_s: 125
   dsnu_e: 3
   prnu: 0.01

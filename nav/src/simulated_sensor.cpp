@@ -8,7 +8,23 @@
 namespace starfix::nav {
 namespace {
 constexpr double kArcsec = std::numbers::pi / 180.0 / 3600.0;
+
+std::uint64_t mix(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
 }
+
+// A standard normal deviate that depends only on (seed, star, window): the same in every frame of the window, and
+// drawn without touching the per-frame stream.
+double common_normal(std::uint64_t seed, std::size_t star, std::size_t window) {
+  const std::uint64_t h = mix(mix(seed ^ 0xc0ffee) ^ mix(star + 1) ^ (static_cast<std::uint64_t>(window) << 56));
+  const double u1 = (static_cast<double>(h >> 11) + 0.5) * 0x1.0p-53;
+  const double u2 = (static_cast<double>(mix(h) >> 11) + 0.5) * 0x1.0p-53;
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+}
+}  // namespace
 
 SimulatedStarSensor::SimulatedStarSensor(const Trajectory& truth, std::shared_ptr<const std::vector<Vec3>> stars_i,
                                          std::shared_ptr<const RefractionTable> atmosphere,
@@ -19,6 +35,7 @@ SimulatedStarSensor::SimulatedStarSensor(const Trajectory& truth, std::shared_pt
       vmag_(std::move(vmag)),
       atmosphere_(std::move(atmosphere)),
       cfg_(cfg),
+      seed_(seed),
       rng_(seed) {
   if (cfg_.refraction_sigma && (!vmag_ || vmag_->size() != stars_->size()))
     throw std::invalid_argument("SimulatedStarSensor: a per-star refraction sigma needs the stars' magnitudes");
@@ -45,7 +62,7 @@ std::vector<GrazingStar> grazing_stars_in_view(const Vec3& r_i, const Mat3& C_e_
     if (rs.tangent_height_m < min_km * 1e3 || rs.tangent_height_m > max_km * 1e3) continue;
     const Vec3 u_s = C_i_s.transpose() * rs.u_obs_i;
     if (u_s.z() <= 0.0 || std::abs(u_s.x() / u_s.z()) > tan_half || std::abs(u_s.y() / u_s.z()) > tan_half) continue;
-    out.push_back({u, rs, vmag ? (*vmag)[i] : 0.0});
+    out.push_back({u, rs, vmag ? (*vmag)[i] : 0.0, i});
   }
   return out;
 }
@@ -55,7 +72,8 @@ std::vector<GrazingStar> SimulatedStarSensor::grazing_stars(const TruthSample& s
                                *stars_, vmag_.get(), *atmosphere_, cfg_.min_tangent_km, cfg_.max_tangent_km);
 }
 
-std::optional<StarEpoch> SimulatedStarSensor::operator()(const TruthSample& s, const NavSolution&, std::size_t) {
+std::optional<StarEpoch> SimulatedStarSensor::operator()(const TruthSample& s, const NavSolution&,
+                                                         std::size_t window) {
   StarEpoch ep;
   const Mat3 C_i_s = s.q_i_b.toRotationMatrix() * truth_->C_b_s;
   const Vec3 sd(cfg_.sigma_cross_arcsec * kArcsec, cfg_.sigma_cross_arcsec * kArcsec, cfg_.sigma_roll_arcsec * kArcsec);
@@ -68,11 +86,14 @@ std::optional<StarEpoch> SimulatedStarSensor::operator()(const TruthSample& s, c
   for (const GrazingStar& g : grazing_stars(s)) {
     const double sigma = cfg_.refraction_sigma ? cfg_.refraction_sigma(g.vmag, g.refracted.attenuation)
                                                : cfg_.refraction_sigma_arcsec * kArcsec;
-    const double R = g.refracted.bending_rad + sigma * normal_(rng_);
-    RefractionObservation o{g.u_star_i, R, std::hypot(sigma, sd.x())};
+    const double c = cfg_.correlated_refraction_fraction;
+    const double common = c > 0.0 ? c * sigma * common_normal(seed_, g.index, window) : 0.0;
+    const double R = g.refracted.bending_rad + sigma * normal_(rng_) + common;
+    const double weighed = sigma * std::sqrt(1.0 + cfg_.frames_per_window * c * c);
+    RefractionObservation o{g.u_star_i, R, std::hypot(weighed, sd.x())};
     o.has_sensor_direction = true;
     o.u_obs_s = C_i_s.transpose() * raised_direction(s.r_i, g.u_star_i, R);
-    o.sigma_centroid_rad = sigma;
+    o.sigma_centroid_rad = weighed;
     ep.refraction.push_back(o);
   }
   return ep;

@@ -145,8 +145,12 @@ class IwcCentroider final : public Centroider {
       if (std::hypot(dx, dy) < 1e-7) break;
       if (std::abs(r.x - cx) > size_ / 2 || std::abs(r.y - cy) > size_ / 2) return CentroidResult{};
     }
-    // Error as SExtractor's ERRX2WIN: 4 sum w^2 var (x - xbar)^2 / (sum w I)^2.
-    double vxx = 0, vyy = 0, vxy = 0;
+    // Linearised error of the fixed point sum w I (x_i - x) = 0: dx = sum w dI (x_i - x) / D_x with
+    // D_x = sum w I (1 - (x_i - x)^2 / s^2). SExtractor's ERRX2WIN takes D_x = sum w I / 2, exact only when the
+    // star's image is as wide as the window; the pixel-integrated PSF is wider (sigma^2 + 1/12), which made the
+    // reported variance ~13 % too small.
+    double vxx = 0, vyy = 0, vxy = 0, dxx = 0, dyy = 0;
+    const double inv_s2 = 2.0 * inv2s2;
     for (int y = w.y0; y <= w.y1; ++y)
       for (int x = w.x0; x <= w.x1; ++x) {
         const double v = img.at<float>(y, x) - w.b;
@@ -155,9 +159,13 @@ class IwcCentroider final : public Centroider {
         vxx += wt * wt * var * (x - r.x) * (x - r.x);
         vyy += wt * wt * var * (y - r.y) * (y - r.y);
         vxy += wt * wt * var * (x - r.x) * (y - r.y);
+        dxx += wt * v * (1.0 - (x - r.x) * (x - r.x) * inv_s2);
+        dyy += wt * v * (1.0 - (y - r.y) * (y - r.y) * inv_s2);
       }
-    r.cov << vxx, vxy, vxy, vyy;
-    r.cov *= 4.0 / (swi * swi);
+    // A noisy, faint star can leave D near zero: fall back to the ERRX2WIN form there.
+    if (!(dxx > 0.25 * swi)) dxx = 0.5 * swi;
+    if (!(dyy > 0.25 * swi)) dyy = 0.5 * swi;
+    r.cov << vxx / (dxx * dxx), vxy / (dxx * dyy), vxy / (dxx * dyy), vyy / (dyy * dyy);
     return r;
   }
   std::string name() const override { return "iwc"; }

@@ -54,13 +54,14 @@ class SensorConfigFile : public ::testing::Test {
   }
 };
 
-TEST_F(SensorConfigFile, DefaultAssetIsTheModelsDesignPoint) {
+TEST_F(SensorConfigFile, DefaultAssetIsTheDesignPoint) {
+  // models.md section 6, except the read noise (13 e- there; docs/refraction.md says why 5).
   const SensorConfig c = load_sensor_config("");
   const SensorConfig d;
   EXPECT_EQ(c.camera.width_px, 1024);
   EXPECT_DOUBLE_EQ(c.camera.fov_x_deg, 12.0);
   EXPECT_DOUBLE_EQ(c.optics.psf_sigma_px, 0.8);
-  EXPECT_DOUBLE_EQ(c.detector.read_noise_e, 13.0);
+  EXPECT_DOUBLE_EQ(c.detector.read_noise_e, 5.0);
   EXPECT_DOUBLE_EQ(c.detector.adc_gain_dn_per_e, 0.30);
   // The asset and the struct defaults agree, so a partial file means "the design point, except ...".
   EXPECT_EQ(to_yaml(c), to_yaml(d));

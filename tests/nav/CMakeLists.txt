@@ -6,3 +6,4 @@ starfix_add_test(nav_refraction_height_test refraction_height_test.cpp LINKS sta
 starfix_add_test(nav_navigator_test navigator_test.cpp LINKS starfix::nav)
 starfix_add_bench(nav_bench nav_bench.cpp LINKS starfix::nav starfix::catalog)
 starfix_add_test(nav_linear_twin_test linear_twin_test.cpp LINKS starfix::nav)
+starfix_add_test(nav_simulated_sensor_test simulated_sensor_test.cpp LINKS starfix::nav)

@@ -74,8 +74,10 @@ TEST(SensorNoise, PhotonTransferMatchesTheLinearModel) {
 }
 
 TEST(SensorNoise, ReadNoiseIsGaussianIntoTheTails) {
-  // Only read noise: DN - offset = round(N(0, K sigma_r)). Tail fractions test the normal sampler.
-  const SensorConfig c;
+  // Only read noise: DN - offset = round(N(0, K sigma_r)). Tail fractions test the normal sampler, at a sigma of
+  // several DN so that the rounding does not blur the tails.
+  SensorConfig c;
+  c.detector.read_noise_e = 13.0;
   const SensorNoise noise(c);
   NoiseOptions o;
   o.shot_noise = o.dark = o.fixed_patterns = o.cosmic_rays = false;

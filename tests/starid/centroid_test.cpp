@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
+
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -173,8 +175,9 @@ TEST(Centroiders, ReportedCovarianceMatchesScatter) {
       z2 += std::pow(r.x - s.x_px, 2) / r.cov(0, 0) + std::pow(r.y - s.y_px, 2) / r.cov(1, 1);
       n += 2;
     }
-    // Mean normalised squared error ~1 (+-0.07 for 800 samples; the CoG S-curve adds a little for cog5).
-    EXPECT_NEAR(z2 / n, 1.0, 0.25) << name;
+    // Mean normalised squared error ~1 (+-0.07 for 800 samples). The CoG S-curve adds to cog5, and IWC keeps a
+    // little of its own: measured 0.97 / 1.14 / 1.12 (gauss / cog5 / iwc; iwc was 1.26 with ERRX2WIN's D = sum w I / 2).
+    EXPECT_NEAR(z2 / n, 1.0, std::string(name) == "cog5" ? 0.25 : 0.15) << name;
   }
 }
 

@@ -26,9 +26,11 @@ TEST(Crlb, ExactFisherSumAgreesWithMortensenClosedForm) {
 }
 
 TEST(Crlb, DesignPointV6) {
-  // models.md section 7: a V = 6 star (1164 e-) on the default sensor has SNR ~22 and CRLB ~0.053 px.
+  // models.md section 7: a V = 6 star (1164 e-) on its design point (13 e- read noise) has SNR ~22 and CRLB
+  // ~0.053 px.
   CrlbInput in;
   in.flux_e = 1164.0;
+  in.read_noise_e = 13.0;
   EXPECT_NEAR(star_snr(in), 22.7, 0.3);
   EXPECT_NEAR(crlb_x_phase_averaged(in), 0.053, 0.003);
 }

@@ -71,13 +71,14 @@ star_sensor:
     # attitude error common to a window's frames (docs/e2e.md), added N times to each frame's covariance
     correlated_cross_arcsec: 0.02
     correlated_roll_arcsec: 0.3
-    # each refraction star's centroid error common to its frames in a window, in its sigmas (docs/e2e.md: 0.091
-    # measured on 5714 star-windows), added N times to each frame's variance
-    correlated_refraction_fraction: 0.09
+    # each refraction star's centroid error common to its frames in a window, in its sigmas (docs/e2e.md: 0.152
+    # measured on 8580 star-windows; 0.091 with the 13 e- detector), added N times to each frame's variance; the
+    # simulated sensor (refraction_noise: crlb) draws it too
+    correlated_refraction_fraction: 0.15
   simulated:          # the measurement model without images (from limb frames of the default sensor)
     fov_deg: 12.0
-    sigma_cross_arcsec: 0.30
-    sigma_roll_arcsec: 3.9
+    sigma_cross_arcsec: 0.23
+    sigma_roll_arcsec: 2.8
     # crlb: each refraction star's centroid sigma from the sensor's photometry and the Cramer-Rao bound of its
     # dimmed image (what the image pipeline achieves, docs/e2e.md); constant: refraction_sigma_arcsec for every
     # star (the paper's setting, sigma_R ~ 0.45")

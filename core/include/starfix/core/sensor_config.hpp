@@ -30,7 +30,7 @@ struct DetectorConfig {
   double exposure_s = 0.1;
   double quantum_efficiency = 0.5;
   double full_well_e = 13500.0;
-  double read_noise_e = 13.0;
+  double read_noise_e = 5.0;  // models.md section 6 has 13; docs/refraction.md says why 5
   double dark_current_e_s = 125.0;
   double dsnu_e = 3.0;  // dark signal non-uniformity, rms e- per exposure
   double prnu = 0.01;   // photo-response non-uniformity, rms fraction

@@ -15,13 +15,18 @@ namespace starfix::nav {
 
 struct SimulatedSensorConfig {
   double fov_deg = 12.0;             // square field
-  double sigma_cross_arcsec = 0.30;  // per axis, per frame (limb frames of the default sensor, docs/nav.md)
-  double sigma_roll_arcsec = 3.9;
+  double sigma_cross_arcsec = 0.23;  // per axis, per frame (limb frames of the default sensor, docs/nav.md)
+  double sigma_roll_arcsec = 2.8;
   double refraction_sigma_arcsec = 0.6;  // per star, when refraction_sigma is not given
   // The centroid sigma (rad) of a refracted star of V magnitude dimmed by `attenuation` (dilution x transmission):
   // the sensor's photometry and CRLB, given by apps (nav does not know the detector).
   std::function<double(double vmag, double attenuation)> refraction_sigma;
   double min_tangent_km = 20.0, max_tangent_km = 50.0;
+  // A part c sigma of each refraction star's error is common to its frames in a window (measured on images: the
+  // scene is static there, docs/e2e.md), drawn once per star and window; the reported sigma is weighed by
+  // sqrt(1 + N c^2) with N frames per window, as the image replay does.
+  double correlated_refraction_fraction = 0.0;
+  double frames_per_window = 101.0;
 };
 
 // A catalogue star whose refracted image is in the field, at a true pose (no noise).
@@ -29,6 +34,7 @@ struct GrazingStar {
   Vec3 u_star_i;
   RefractedStar refracted;
   double vmag = 0.0;
+  std::size_t index = 0;  // in stars_i
 };
 // The stars of stars_i (magnitudes vmag, may be null) whose rays from r_i graze [min_km, max_km] (ray-traced) and
 // whose refracted images fall in the square field fov_deg of C_i_s.
@@ -53,6 +59,7 @@ class SimulatedStarSensor {
   std::shared_ptr<const std::vector<double>> vmag_;
   std::shared_ptr<const RefractionTable> atmosphere_;
   SimulatedSensorConfig cfg_;
+  std::uint64_t seed_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_;
 };
