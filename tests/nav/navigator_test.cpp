@@ -7,16 +7,14 @@
 #include <numbers>
 
 #include "starfix/nav/information_filter.hpp"
+#include "support/paper_trajectory.hpp"
 
 namespace starfix::nav {
 namespace {
 
 constexpr double kArcsec = std::numbers::pi / 180.0 / 3600.0;
 
-const Trajectory& truth() {
-  static const Trajectory tr = generate_trajectory(TrajectorySpec::paper(), CameraModel(CameraConfig{}));
-  return tr;
-}
+const Trajectory& truth() { return test_support::paper_trajectory(); }
 
 NavConfig config() {
   NavConfig c;

@@ -12,15 +12,14 @@
 #include <numbers>
 #include <random>
 
+#include "support/paper_trajectory.hpp"
+
 namespace starfix::nav {
 namespace {
 
 constexpr double kArcsec = std::numbers::pi / 180.0 / 3600.0;
 
-const Trajectory& truth() {
-  static const Trajectory tr = generate_trajectory(TrajectorySpec::paper(), CameraModel(CameraConfig{}));
-  return tr;
-}
+const Trajectory& truth() { return test_support::paper_trajectory(); }
 
 std::shared_ptr<const std::vector<Vec3>> random_sky(int n) {
   auto stars = std::make_shared<std::vector<Vec3>>();
