@@ -227,7 +227,7 @@ nav::StarSensorSource ImageLoop::replay(std::shared_ptr<const TrialImages> image
   std::vector<Mat3> extra;
   std::vector<double> refraction_scale;
   for (const auto& w : truth.spec.windows) {
-    const double n = std::floor((w.end_s - w.start_s) * sc.nav.star_rate_hz + 1e-9) + 1.0;
+    const double n = frames_per_window(w, sc.nav.star_rate_hz);
     extra.push_back(n * Mat3(common.array().square().matrix().asDiagonal()));
     refraction_scale.push_back(std::sqrt(1.0 + n * std::pow(sc.correlated_refraction_fraction, 2)));
   }

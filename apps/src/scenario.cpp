@@ -1,5 +1,6 @@
 #include "starfix/apps/scenario.hpp"
 
+#include <cmath>
 #include <limits>
 #include <numbers>
 
@@ -13,6 +14,10 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::string default_scenario_path() {
   return asset_path("scenarios/default.yaml");
+}
+
+double frames_per_window(const nav::ObservationWindow& w, double star_rate_hz) {
+  return std::floor((w.end_s - w.start_s) * star_rate_hz + 1e-9) + 1.0;
 }
 
 Scenario load_scenario(const std::string& path_in, const std::vector<std::string>& overrides) {

@@ -129,16 +129,16 @@ TrialResult run_trial(const Trajectory& truth, const NavConfig& cfg, Case c, boo
     const Eigen::Matrix<double, kNavStates, 1> es = en.cwiseQuotient(s);
     res.nees_window_end.push_back(es.dot(Pn.ldlt().solve(es)));
     const auto sd = P.diagonal().head<kNavStates>().cwiseSqrt();
-    std::uint32_t mask = 0;
-    for (int j = 0; j < kNavStates; ++j)
-      if (std::abs(en(j)) > 3.0 * sd(j)) mask |= 1u << j;
-    res.outside_3sigma_window_end.push_back(mask);
+    auto outside_3sigma = [&sd](const StateVec& err) {
+      std::uint32_t mask = 0;
+      for (int j = 0; j < kNavStates; ++j)
+        if (std::abs(err(j)) > 3.0 * sd(j)) mask |= 1u << j;
+      return mask;
+    };
+    res.outside_3sigma_window_end.push_back(outside_3sigma(e));
     if (twin) {
       const StateVec et = twin->error();
-      std::uint32_t twin_mask = 0;
-      for (int j = 0; j < kNavStates; ++j)
-        if (std::abs(et(j)) > 3.0 * sd(j)) twin_mask |= 1u << j;
-      res.twin_outside_3sigma_window_end.push_back(twin_mask);
+      res.twin_outside_3sigma_window_end.push_back(outside_3sigma(et));
       const Eigen::Matrix<double, kNavStates, 1> ets = et.head<kNavStates>().cwiseQuotient(s);
       res.twin_nees_final = ets.dot(Pn.ldlt().solve(ets));
     }

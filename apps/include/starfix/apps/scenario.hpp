@@ -36,4 +36,7 @@ std::string default_scenario_path();
 // of range are errors naming the file, line and key.
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides = {});
 
+// Star-sensor frames in a window at star_rate_hz, both ends included (10 s at 10 Hz: 101).
+double frames_per_window(const nav::ObservationWindow& w, double star_rate_hz);
+
 }  // namespace starfix::apps
