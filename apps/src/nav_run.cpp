@@ -141,7 +141,7 @@ std::string summary_csv(const std::vector<SummaryRow>& rows) {
         "att_3sigma_arcsec,nees_mean,nees_lo95,nees_hi95,consistent_fraction,component_within_fraction,constraint_"
         "fused,constraint_rejected,"
         "attitude_fused,attitude_rejected,refraction_fused,refraction_rejected,frames_failed,paper_pos_m,"
-        "paper_vel_mps,paper_att_arcsec,twin_consistent_fraction,twin_nees_mean,seconds\n";
+        "paper_vel_mps,paper_att_arcsec,twin_consistent_fraction,twin_nees_mean,expected_consistent_fraction,seconds\n";
   os << std::setprecision(6);
   for (const auto& r : rows) {
     const auto& m = r.mc;
@@ -154,7 +154,8 @@ std::string summary_csv(const std::vector<SummaryRow>& rows) {
        << m.component_within_fraction << ',' << m.constraint_counts.fused << ',' << m.constraint_counts.rejected << ','
        << m.attitude_counts.fused << ',' << m.attitude_counts.rejected << ',' << m.refraction_counts.fused << ','
        << m.refraction_counts.rejected << ',' << m.frames_failed << ',' << p->pos_m << ',' << p->vel_mps << ','
-       << p->att_arcsec << ',' << m.twin_consistent_fraction << ',' << m.twin_nees_mean << ',' << m.seconds << '\n';
+       << p->att_arcsec << ',' << m.twin_consistent_fraction << ',' << m.twin_nees_mean << ','
+       << m.expected_consistent_fraction << ',' << m.seconds << '\n';
   }
   return os.str();
 }
@@ -165,8 +166,9 @@ std::string summary_table(const std::vector<SummaryRow>& rows) {
   std::ostringstream os;
   os << "| mode | case | trials | position (m) | paper | velocity (m/s) | paper | attitude (\") | paper | "
         "mean NEES (95 % interval) | trials within 3 sigma | checks within 3 sigma |"
-     << (twin ? " linear twin: trials within 3 sigma | linear twin: mean NEES |" : "")
-     << "\n|---|---|---|---|---|---|---|---|---|---|---|---|" << (twin ? "---|---|" : "") << "\n";
+     << (twin ? " linear twin: trials within 3 sigma | exactly consistent filter: expected share | linear twin: mean NEES |"
+              : "")
+     << "\n|---|---|---|---|---|---|---|---|---|---|---|---|" << (twin ? "---|---|---|" : "") << "\n";
   for (const auto& r : rows) {
     const auto& m = r.mc;
     const auto p = paper_row(m.c, m.constraint);
@@ -179,8 +181,8 @@ std::string summary_table(const std::vector<SummaryRow>& rows) {
        << 100.0 * m.consistent_fraction << " % | " << std::setprecision(2) << 100.0 * m.component_within_fraction
        << " % |";
     if (twin)
-      os << ' ' << std::setprecision(0) << 100.0 * m.twin_consistent_fraction << " % | " << std::setprecision(2)
-         << m.twin_nees_mean << " |";
+      os << ' ' << std::setprecision(0) << 100.0 * m.twin_consistent_fraction << " % | " << std::setprecision(1)
+         << 100.0 * m.expected_consistent_fraction << " % | " << std::setprecision(2) << m.twin_nees_mean << " |";
     os << "\n";
   }
   return os.str();

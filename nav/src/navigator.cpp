@@ -120,7 +120,8 @@ TrialResult run_trial(const Trajectory& truth, const NavConfig& cfg, Case c, boo
   }
 
   TrialResult res;
-  auto record_consistency = [&](const StateVec& e) {
+  // NEES at each window end and at the end; the 3-sigma checks (the consistency test) at the window ends.
+  auto record_consistency = [&](const StateVec& e, bool window_end) {
     // The marginal covariance of the states with a truth (the refraction bias has none).
     const StateMat P = filter.covariance();
     const Eigen::Matrix<double, kNavStates, 1> en = e.head<kNavStates>(), s = sigma0.head<kNavStates>();
@@ -135,10 +136,13 @@ TrialResult run_trial(const Trajectory& truth, const NavConfig& cfg, Case c, boo
         if (std::abs(err(j)) > 3.0 * sd(j)) mask |= 1u << j;
       return mask;
     };
-    res.outside_3sigma_window_end.push_back(outside_3sigma(e));
+    if (window_end) res.outside_3sigma_window_end.push_back(outside_3sigma(e));
     if (twin) {
       const StateVec et = twin->error();
-      res.twin_outside_3sigma_window_end.push_back(outside_3sigma(et));
+      if (window_end) {
+        res.twin_outside_3sigma_window_end.push_back(outside_3sigma(et));
+        twin->mark_check();
+      }
       const Eigen::Matrix<double, kNavStates, 1> ets = et.head<kNavStates>().cwiseQuotient(s);
       res.twin_nees_final = ets.dot(Pn.ldlt().solve(ets));
     }
@@ -251,7 +255,7 @@ TrialResult run_trial(const Trajectory& truth, const NavConfig& cfg, Case c, boo
     }
 
     for (std::size_t w = 0; w < win_end.size(); ++w)
-      if (k == win_end[w]) record_consistency(error_now(k));
+      if (k == win_end[w]) record_consistency(error_now(k), true);
     if (k % output_steps == 0 || k == n) {
       res.t.push_back(truth.samples[k].t);
       res.error.push_back(error_now(k));
@@ -259,8 +263,9 @@ TrialResult run_trial(const Trajectory& truth, const NavConfig& cfg, Case c, boo
     }
   }
   res.error_final = error_now(n);
-  record_consistency(res.error_final);
+  record_consistency(res.error_final, false);
   res.nees_final = res.nees_window_end.back();
+  if (twin) res.expected_consistent = twin->all_within_probability(3.0, kNavStates, 10000, splitmix64(seed ^ 0x8888));
   return res;
 }
 
@@ -277,7 +282,7 @@ MonteCarloResult run_monte_carlo(const Trajectory& truth, const NavConfig& cfg, 
   std::mutex mutex;
   std::atomic<int> next{0}, done{0};
   int consistent = 0, twin_consistent = 0, twin_trials = 0;
-  double twin_nees_sum = 0.0;
+  double twin_nees_sum = 0.0, expected_sum = 0.0;
   long outside_total = 0;
   std::exception_ptr failure;
 
@@ -320,6 +325,7 @@ MonteCarloResult run_monte_carlo(const Trajectory& truth, const NavConfig& cfg, 
         for (std::uint32_t m : r.twin_outside_3sigma_window_end) twin_any |= m != 0;
         twin_consistent += twin_any ? 0 : 1;
         twin_nees_sum += r.twin_nees_final;
+        expected_sum += r.expected_consistent;
         ++twin_trials;
       }
       consistent += outside == 0 ? 1 : 0;
@@ -355,6 +361,7 @@ MonteCarloResult run_monte_carlo(const Trajectory& truth, const NavConfig& cfg, 
   if (twin_trials > 0) {
     mc.twin_consistent_fraction = static_cast<double>(twin_consistent) / twin_trials;
     mc.twin_nees_mean = twin_nees_sum / twin_trials;
+    mc.expected_consistent_fraction = expected_sum / twin_trials;
   }
   mc.component_within_fraction = 1.0 - static_cast<double>(outside_total) / (N * std::max(1, mc.checks_per_trial));
   mc.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -51,7 +51,7 @@ starfix_add_test(apps_limb_test limb_test.cpp LINKS starfix::apps)
 # The navigator from the command line: a small Monte Carlo, and configuration errors that name the key or window.
 starfix_add_cli_test(nav_small RC 0 REGEX "constrained SINS/RCNS \\| 2 \\|" ARGS nav --case rcns --constraint on --trials 2 --seed 1 --out ${CMAKE_BINARY_DIR}/cli_test_nav)
 starfix_add_cli_test(nav_calibrate RC 0 REGEX "predicted constrained RMSE at the end: 1[5-7][0-9][0-9]" ARGS nav --calibrate)
-starfix_add_cli_test(nav_linear_twin RC 0 REGEX "constrained SINS \\| 4 \\|.* % \\| [0-9]+ % \\| [0-9]+\\.[0-9]+ \\|$" ARGS nav --case sins --constraint on --trials 4 --linear-twin --out ${CMAKE_BINARY_DIR}/cli_test_nav_twin)
+starfix_add_cli_test(nav_linear_twin RC 0 REGEX "constrained SINS \\| 4 \\|.* % \\| [0-9]+ % \\| [0-9]+\\.[0-9] % \\| [0-9]+\\.[0-9]+ \\|$" ARGS nav --case sins --constraint on --trials 4 --linear-twin --out ${CMAKE_BINARY_DIR}/cli_test_nav_twin)
 starfix_add_cli_test(nav_bad_case RC 2 REGEX "--case" ARGS nav --case ins)
 starfix_add_cli_test(nav_unknown_key RC 1 REGEX "scenario_unknown_key.yaml:[0-9]+: .*filter.stepp_s" ARGS nav --scenario ${CMAKE_CURRENT_SOURCE_DIR}/data/scenario_unknown_key.yaml --out ${CMAKE_BINARY_DIR}/cli_test_none)
 starfix_add_cli_test(nav_bad_value RC 1 REGEX "default.yaml.*filter.step_s.*out of range" ARGS nav --set filter.step_s=-1 --out ${CMAKE_BINARY_DIR}/cli_test_none)

@@ -37,6 +37,8 @@ class InformationFilter {
 
   StateMat covariance() const;  // physical units
   const StateMat& information_scaled() const { return Y_; }
+  // The covariance new measurements are gated against, scaled: the predicted one until an update, then the updated.
+  const StateMat& prior_covariance_scaled() const { return P_pred_; }
 
  private:
   StateVec s_;                     // scale

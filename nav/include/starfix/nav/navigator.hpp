@@ -73,9 +73,12 @@ struct TrialResult {
   std::vector<StateVec> error;          // estimate - truth at the output epochs
   std::vector<StateVec> sigma;          // filter 1 sigma
   std::vector<double> nees_window_end;  // NEES (the 15 states with a truth) at each window's end, then at the end
-  std::vector<std::uint32_t> outside_3sigma_window_end;  // there, bit j set: component j exceeds 3 sigma
+  std::vector<std::uint32_t> outside_3sigma_window_end;  // at the window ends, bit j set: component j exceeds 3 sigma
   std::vector<std::uint32_t> twin_outside_3sigma_window_end;  // the same for the linear twin (if run)
   double twin_nees_final = 0.0;
+  // With the twin: the probability that an exactly consistent filter passes every window-end check on this trial's
+  // measurements (linear_twin.hpp), NaN without it.
+  double expected_consistent = std::numeric_limits<double>::quiet_NaN();
   SourceCounts constraint, attitude, refraction;
   int frames_failed = 0;
   double nees_final = 0.0;
@@ -104,6 +107,7 @@ struct MonteCarloResult {
   // The linear twin's (NaN when not run): its share of trials with every check within 3 sigma, and its mean NEES.
   double twin_consistent_fraction = std::numeric_limits<double>::quiet_NaN();
   double twin_nees_mean = std::numeric_limits<double>::quiet_NaN();
+  double expected_consistent_fraction = std::numeric_limits<double>::quiet_NaN();  // mean of the trials' expected_consistent
   SourceCounts constraint_counts, attitude_counts, refraction_counts;
   int frames_failed = 0;
   double seconds = 0.0;
