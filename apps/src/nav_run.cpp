@@ -109,8 +109,10 @@ nav::SourceFactory simulated_sensor_factory(const nav::Trajectory& truth, const 
   }
   auto atmosphere = std::make_shared<const RefractionTable>();
   const nav::Trajectory* tr = &truth;
-  return [tr, stars, atmosphere, cfg](std::uint64_t seed) -> nav::StarSensorSource {
-    auto sim = std::make_shared<nav::SimulatedStarSensor>(*tr, stars.u_i, atmosphere, cfg, seed ^ 0x5eed, stars.vmag);
+  auto cache = std::make_shared<nav::GrazingStarCache>();
+  return [tr, stars, atmosphere, cfg, cache](std::uint64_t seed) -> nav::StarSensorSource {
+    auto sim =
+        std::make_shared<nav::SimulatedStarSensor>(*tr, stars.u_i, atmosphere, cfg, seed ^ 0x5eed, stars.vmag, cache);
     return [sim](const nav::TruthSample& t, const nav::NavSolution& n, std::size_t w) { return (*sim)(t, n, w); };
   };
 }

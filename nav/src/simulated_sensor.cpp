@@ -29,12 +29,14 @@ double common_normal(std::uint64_t seed, std::size_t star, std::size_t window) {
 SimulatedStarSensor::SimulatedStarSensor(const Trajectory& truth, std::shared_ptr<const std::vector<Vec3>> stars_i,
                                          std::shared_ptr<const RefractionTable> atmosphere,
                                          const SimulatedSensorConfig& cfg, std::uint64_t seed,
-                                         std::shared_ptr<const std::vector<double>> vmag)
+                                         std::shared_ptr<const std::vector<double>> vmag,
+                                         std::shared_ptr<GrazingStarCache> cache)
     : truth_(&truth),
       stars_(std::move(stars_i)),
       vmag_(std::move(vmag)),
       atmosphere_(std::move(atmosphere)),
       cfg_(cfg),
+      cache_(std::move(cache)),
       seed_(seed),
       rng_(seed) {
   if (cfg_.refraction_sigma && (!vmag_ || vmag_->size() != stars_->size()))
@@ -67,6 +69,18 @@ std::vector<GrazingStar> grazing_stars_in_view(const Vec3& r_i, const Mat3& C_e_
   return out;
 }
 
+const std::vector<GrazingStar>& GrazingStarCache::at(std::size_t sample,
+                                                     const std::function<std::vector<GrazingStar>()>& compute) {
+  {
+    std::lock_guard lock(mutex_);
+    if (const auto it = entries_.find(sample); it != entries_.end()) return it->second;
+  }
+  // Traced outside the lock; two trials that race to the same epoch compute the same stars, and the first one stays.
+  std::vector<GrazingStar> stars = compute();
+  std::lock_guard lock(mutex_);
+  return entries_.try_emplace(sample, std::move(stars)).first->second;
+}
+
 std::vector<GrazingStar> SimulatedStarSensor::grazing_stars(const TruthSample& s) const {
   return grazing_stars_in_view(s.r_i, truth_->C_e_i(s.t), s.q_i_b.toRotationMatrix() * truth_->C_b_s, cfg_.fov_deg,
                                *stars_, vmag_.get(), *atmosphere_, cfg_.min_tangent_km, cfg_.max_tangent_km);
@@ -83,7 +97,11 @@ std::optional<StarEpoch> SimulatedStarSensor::operator()(const TruthSample& s, c
   ep.cov_s = sd.array().square().matrix().asDiagonal();
   // The refracted star's centroid, displaced along the vertical by its noise, seen in the true sensor frame: the
   // filter forms R with its own attitude (as from images), so this noise is independent of the attitude's.
-  for (const GrazingStar& g : grazing_stars(s)) {
+  std::vector<GrazingStar> traced;
+  const std::vector<GrazingStar>& in_view =
+      cache_ ? cache_->at(static_cast<std::size_t>(std::llround(s.t / truth_->dt)), [&] { return grazing_stars(s); })
+             : (traced = grazing_stars(s));
+  for (const GrazingStar& g : in_view) {
     const double sigma = cfg_.refraction_sigma ? cfg_.refraction_sigma(g.vmag, g.refracted.attenuation)
                                                : cfg_.refraction_sigma_arcsec * kArcsec;
     const double c = cfg_.correlated_refraction_fraction;

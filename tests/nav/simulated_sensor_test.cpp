@@ -1,7 +1,7 @@
 // The simulated star sensor's refraction errors: white per frame, plus (when asked) a part c sigma common to a star's
 // frames in a window, as measured on images. Checked on the paper's trajectory with a dense random sky: the RMS of a
 // star's window mean over its sigma is sqrt(c^2 + 1/N), the scatter about that mean is the white sigma, and the
-// reported sigma is weighed by sqrt(1 + N c^2).
+// reported sigma is weighed by sqrt(1 + N c^2). Sharing the ray-traced stars between trials changes nothing.
 #include "starfix/nav/simulated_sensor.hpp"
 
 #include <gtest/gtest.h>
@@ -97,6 +97,35 @@ TEST(SimulatedStarSensor, WithoutTheCommonPartWindowMeansAverageDown) {
   EXPECT_NEAR(st.mean_rms, 1.0 / std::sqrt(101.0), 0.035);  // 0.0995
   EXPECT_NEAR(st.scatter_rms, 1.0, 0.05);
   EXPECT_NEAR(st.reported_over_sigma, 1.0, 1e-12);
+}
+
+TEST(SimulatedStarSensor, SharedCacheChangesNothing) {
+  // Sensors that share the ray-traced stars of each epoch give, seed for seed, the epochs of one that traces its own.
+  const Trajectory& tr = truth();
+  auto atmosphere = std::make_shared<const RefractionTable>();
+  auto sky = random_sky(80000);
+  SimulatedSensorConfig cfg;
+  cfg.correlated_refraction_fraction = 0.15;
+  auto cache = std::make_shared<GrazingStarCache>();
+  SimulatedStarSensor warm(tr, sky, atmosphere, cfg, 1, nullptr, cache);
+  SimulatedStarSensor cached(tr, sky, atmosphere, cfg, 2, nullptr, cache);
+  SimulatedStarSensor own(tr, sky, atmosphere, cfg, 2);
+  const std::size_t w = 2;
+  int refraction_stars = 0;
+  for (std::size_t k = tr.index(tr.spec.windows[w].start_s); k <= tr.index(tr.spec.windows[w].end_s); k += 100) {
+    const TruthSample& s = tr.samples[k];
+    warm(s, NavSolution{}, w);  // fills the cache
+    const std::optional<StarEpoch> a = cached(s, NavSolution{}, w), b = own(s, NavSolution{}, w);
+    ASSERT_TRUE(a && b);
+    EXPECT_EQ(a->q_i_s.coeffs(), b->q_i_s.coeffs());
+    ASSERT_EQ(a->refraction.size(), b->refraction.size());
+    for (std::size_t j = 0; j < a->refraction.size(); ++j) {
+      EXPECT_EQ(a->refraction[j].refraction_rad, b->refraction[j].refraction_rad);
+      EXPECT_EQ(a->refraction[j].u_star_i, b->refraction[j].u_star_i);
+    }
+    refraction_stars += static_cast<int>(a->refraction.size());
+  }
+  EXPECT_GT(refraction_stars, 10);  // the comparison had something to compare
 }
 
 }  // namespace

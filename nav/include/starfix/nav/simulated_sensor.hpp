@@ -5,7 +5,9 @@
 // fitted atmosphere, so the difference between the two atmospheres is a real model error.
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <random>
+#include <unordered_map>
 #include <vector>
 
 #include "starfix/core/limb.hpp"
@@ -42,12 +44,27 @@ std::vector<GrazingStar> grazing_stars_in_view(const Vec3& r_i, const Mat3& C_e_
                                                const std::vector<Vec3>& stars_i, const std::vector<double>* vmag,
                                                const RefractionTable& atmosphere, double min_km, double max_km);
 
+// The grazing stars at a truth epoch depend on the true pose only, so they are the same in every trial of a Monte
+// Carlo: ray-traced once per epoch and shared by the trials' sensors (thread-safe). Most of a CNS or RCNS trial's
+// time was this ray tracing.
+class GrazingStarCache {
+ public:
+  // The entry of truth sample `sample`, computed with `compute` the first time.
+  const std::vector<GrazingStar>& at(std::size_t sample, const std::function<std::vector<GrazingStar>()>& compute);
+
+ private:
+  std::mutex mutex_;
+  std::unordered_map<std::size_t, std::vector<GrazingStar>> entries_;  // node-based: references stay valid
+};
+
 class SimulatedStarSensor {
  public:
-  // vmag: the stars' magnitudes (parallel to stars_i; may be null when cfg.refraction_sigma is not set).
+  // vmag: the stars' magnitudes (parallel to stars_i; may be null when cfg.refraction_sigma is not set). cache: shared
+  // by sensors of the same truth, stars and configuration (may be null).
   SimulatedStarSensor(const Trajectory& truth, std::shared_ptr<const std::vector<Vec3>> stars_i,
                       std::shared_ptr<const RefractionTable> atmosphere, const SimulatedSensorConfig& cfg,
-                      std::uint64_t seed, std::shared_ptr<const std::vector<double>> vmag = nullptr);
+                      std::uint64_t seed, std::shared_ptr<const std::vector<double>> vmag = nullptr,
+                      std::shared_ptr<GrazingStarCache> cache = nullptr);
   std::optional<StarEpoch> operator()(const TruthSample& truth, const NavSolution& predicted, std::size_t window);
 
   // The refraction stars in the field at a true pose (no noise): for tests and reports.
@@ -59,6 +76,7 @@ class SimulatedStarSensor {
   std::shared_ptr<const std::vector<double>> vmag_;
   std::shared_ptr<const RefractionTable> atmosphere_;
   SimulatedSensorConfig cfg_;
+  std::shared_ptr<GrazingStarCache> cache_;
   std::uint64_t seed_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_;
