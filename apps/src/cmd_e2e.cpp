@@ -81,7 +81,9 @@ std::string frame_report(const std::vector<std::shared_ptr<const TrialImages>>& 
      << " star-frames, normalised error RMS " << refraction.rms_normalised << "; over " << refraction.star_windows
      << " star-windows of " << std::setprecision(1) << refraction.mean_frames << " frames on average, RMS of sum(e) / "
      << "sqrt(N) " << std::setprecision(3) << refraction.rms_window_z << " (1 if independent): a common part of "
-     << refraction.common_sigma << " sigma per star and window.\n";
+     << refraction.common_sigma << " sigma per star and window. Mean error " << refraction.mean_normalised
+     << " sigma; between two stars of a window, mean product of their window means " << std::setprecision(4)
+     << refraction.cross_star << " sigma^2 (0 if each star's common part is its own).\n";
   return os.str();
 }
 

@@ -169,9 +169,14 @@ TrialImages ImageLoop::run(int trial, std::uint64_t trial_seed, const std::strin
 void RefractionErrorStats::add(const RefractionErrorStats& o) {
   stars += o.stars;
   star_windows += o.star_windows;
+  sum_e += o.sum_e;
   sum_e2 += o.sum_e2;
   sum_z2 += o.sum_z2;
   sum_n += o.sum_n;
+  sum_pairs += o.sum_pairs;
+  pairs += o.pairs;
+  mean_normalised = stars > 0 ? sum_e / stars : 0.0;
+  cross_star = pairs > 0.0 ? sum_pairs / pairs : 0.0;
   rms_normalised = stars > 0 ? std::sqrt(sum_e2 / stars) : 0.0;
   rms_window_z = star_windows > 0 ? std::sqrt(sum_z2 / star_windows) : 0.0;
   mean_frames = star_windows > 0 ? sum_n / star_windows : 0.0;
@@ -201,6 +206,7 @@ RefractionErrorStats refraction_error_stats(const TrialImages& images, const nav
       const double R = nav::refraction_angle(s.r_i, r.u_star_i, C_i_s * r.u_obs_s);
       const double e = (R - rs.bending_rad) / r.sigma_centroid_rad;
       ++out.stars;
+      out.sum_e += e;
       out.sum_e2 += e * e;
       auto& g = groups[{window, std::lround(r.u_star_i.x() * 1e4), std::lround(r.u_star_i.y() * 1e4),
                         std::lround(r.u_star_i.z() * 1e4)}];
@@ -208,11 +214,25 @@ RefractionErrorStats refraction_error_stats(const TrialImages& images, const nav
       ++g.second;
     }
   }
+  struct WindowSums {
+    double sum = 0.0, sum2 = 0.0;  // of its stars' mean errors
+    int stars = 0;
+  };
+  std::map<int, WindowSums> windows;
   for (const auto& [key, g] : groups) {
     if (g.second < 10) continue;
     ++out.star_windows;
     out.sum_z2 += g.first * g.first / g.second;
     out.sum_n += g.second;
+    const double m = g.first / g.second;
+    WindowSums& w = windows[std::get<0>(key)];
+    w.sum += m;
+    w.sum2 += m * m;
+    ++w.stars;
+  }
+  for (const auto& [index, w] : windows) {  // over ordered pairs a != b: sum m_a m_b = (sum m)^2 - sum m^2
+    out.sum_pairs += w.sum * w.sum - w.sum2;
+    out.pairs += static_cast<double>(w.stars) * (w.stars - 1);
   }
   out.add({});  // fills the derived figures
   return out;
@@ -223,7 +243,11 @@ nav::StarSensorSource ImageLoop::replay(std::shared_ptr<const TrialImages> image
   // The window-common attitude error: N times its variance on each of a window's N frames, so that they weigh as
   // their mean with the common error (docs/e2e.md).
   const Vec3 common = Vec3(sc.correlated_cross_arcsec, sc.correlated_cross_arcsec, sc.correlated_roll_arcsec) * kArcsec;
-  // Likewise each refraction star's: its sigma grows by sqrt(1 + N c^2), c its common part in sigmas.
+  // Each refraction star's common part: its sigma grows by sqrt(1 + N c^2), as if every star were seen in all N
+  // frames. The filter could weigh it by the frames it fuses of the star (as for the simulated sensor), but the
+  // images also carry an error shared by all their stars (a mean of -0.1 sigma: R too small, the centroids pulled
+  // towards the Earth, the side of the limb glow; docs/e2e.md) that such weighing leaves uncovered: NEES 16.2 against
+  // 15.2 this way.
   std::vector<Mat3> extra;
   std::vector<double> refraction_scale;
   for (const auto& w : truth.spec.windows) {

@@ -104,8 +104,6 @@ nav::SourceFactory simulated_sensor_factory(const nav::Trajectory& truth, const 
     cfg.refraction_sigma = refraction_centroid_sigma(sensor);
     // The images' window-common refraction error, so that simulated and image rows see the same error structure.
     cfg.correlated_refraction_fraction = sc.correlated_refraction_fraction;
-    if (!truth.spec.windows.empty())
-      cfg.frames_per_window = frames_per_window(truth.spec.windows.front(), sc.nav.star_rate_hz);
   }
   auto atmosphere = std::make_shared<const RefractionTable>();
   const nav::Trajectory* tr = &truth;

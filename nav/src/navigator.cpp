@@ -1,5 +1,6 @@
 #include "starfix/nav/navigator.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <bit>
 #include <chrono>
@@ -56,6 +57,16 @@ Case case_from_string(const std::string& s) {
 
 std::uint64_t trial_seed(std::uint64_t seed, std::uint64_t trial) {
   return splitmix64(splitmix64(seed) ^ (trial + 1) * 0xd1342543de82ef95ULL);
+}
+
+int frames_in_band(double h_m, double h_rate_mps, double t_s, double t0_s, double rate_hz, int n, double lo_m,
+                   double hi_m) {
+  int frames = 0;
+  for (int j = 0; j < n; ++j) {
+    const double h = h_m + h_rate_mps * (t0_s + j / rate_hz - t_s);
+    frames += h >= lo_m && h <= hi_m ? 1 : 0;
+  }
+  return std::max(frames, 1);
 }
 
 TrialResult run_trial(const Trajectory& truth, const NavConfig& cfg, Case c, bool constraint, std::uint64_t seed,
@@ -243,7 +254,19 @@ TrialResult run_trial(const Trajectory& truth, const NavConfig& cfg, Case c, boo
                       (refraction_angle(nav.r_i, given.u_star_i, C_turned * given.u_obs_s) - R_meas) / step;
                 }
               }
-              const double var = sigma_R * sigma_R + std::pow(fc.refraction_model_sigma_m / pred.df_dR_m, 2);
+              double var = sigma_R * sigma_R + std::pow(fc.refraction_model_sigma_m / pred.df_dR_m, 2);
+              if (given.common_fraction > 0.0) {
+                // The common part, weighed by the frames of this star the window will fuse: predicted from the rate
+                // of its straight-line tangent height, d|rho|/dt = rho^ . v with rho = r - (r . u) u.
+                const Vec3& u = given.u_star_i;
+                const Vec3 rho = nav.r_i - nav.r_i.dot(u) * u;
+                const int frames = frames_in_band(
+                    pred.h_g_model_m, rho.normalized().dot(nav.v_i), truth.samples[k].t, truth.samples[win_start[window]].t,
+                    cfg.star_rate_hz, static_cast<int>((win_end[window] - win_start[window]) / star_steps) + 1,
+                    fc.refraction_min_km * 1e3, fc.refraction_max_km * 1e3);
+                const double sigma_c = given.sigma_centroid_rad > 0.0 ? given.sigma_centroid_rad : sigma_R;
+                var += frames * std::pow(given.common_fraction * sigma_c, 2);
+              }
               const auto g = fuse(H, Eigen::MatrixXd::Constant(1, 1, var),
                                   Eigen::VectorXd::Constant(1, R_meas - pred.R_rad), gate1);
               ++(g.accepted ? res.refraction.fused : res.refraction.rejected);

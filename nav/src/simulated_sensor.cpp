@@ -107,11 +107,11 @@ std::optional<StarEpoch> SimulatedStarSensor::operator()(const TruthSample& s, c
     const double c = cfg_.correlated_refraction_fraction;
     const double common = c > 0.0 ? c * sigma * common_normal(seed_, g.index, window) : 0.0;
     const double R = g.refracted.bending_rad + sigma * normal_(rng_) + common;
-    const double weighed = sigma * std::sqrt(1.0 + cfg_.frames_per_window * c * c);
-    RefractionObservation o{g.u_star_i, R, std::hypot(weighed, sd.x())};
+    RefractionObservation o{g.u_star_i, R, std::hypot(sigma, sd.x())};
     o.has_sensor_direction = true;
     o.u_obs_s = C_i_s.transpose() * raised_direction(s.r_i, g.u_star_i, R);
-    o.sigma_centroid_rad = weighed;
+    o.sigma_centroid_rad = sigma;
+    o.common_fraction = c;
     ep.refraction.push_back(o);
   }
   return ep;

@@ -6,12 +6,14 @@
 
 #include <fstream>
 #include <numbers>
+#include <random>
 
 #include "starfix/apps/config.hpp"
 #include "starfix/apps/nav_run.hpp"
 #include "starfix/apps/paths.hpp"
 #include "starfix/nav/information_filter.hpp"
 #include "starfix/nav/simulated_sensor.hpp"
+#include "support/paper_trajectory.hpp"
 
 namespace starfix::apps {
 namespace {
@@ -87,6 +89,48 @@ TEST(EndToEnd, RefractionStarErrorsMatchTheirReportedSigma) {
   // Normalised by the centroid sigma, against the ray-traced truth at the true pose (chi-square bounds for ~40).
   EXPECT_GT(st.rms_normalised, 0.6);
   EXPECT_LT(st.rms_normalised, 1.5);
+}
+
+// Simulated refraction stars on the paper's trajectory (a dense random sky, 10 Hz in the six windows) with a part
+// 0.3 sigma common to each star's frames in a window and a bias of `bias` sigma shared by all stars.
+RefractionErrorStats synthetic_stats(double bias) {
+  const nav::Trajectory& tr = test_support::paper_trajectory();
+  auto sky = std::make_shared<std::vector<Vec3>>();
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> normal;
+  for (int i = 0; i < 80000; ++i) sky->push_back(Vec3(normal(rng), normal(rng), normal(rng)).normalized());
+  auto atmosphere = std::make_shared<const RefractionTable>();
+  nav::SimulatedSensorConfig cfg;
+  cfg.refraction_sigma_arcsec = 1.0;
+  cfg.correlated_refraction_fraction = 0.3;
+  nav::SimulatedStarSensor sensor(tr, sky, atmosphere, cfg, 21);
+  TrialImages images;
+  for (std::size_t w = 0; w < tr.spec.windows.size(); ++w)
+    for (std::size_t k = tr.index(tr.spec.windows[w].start_s); k <= tr.index(tr.spec.windows[w].end_s); k += 20) {
+      const nav::TruthSample& s = tr.samples[k];
+      std::optional<nav::StarEpoch> ep = sensor(s, nav::NavSolution{}, w);
+      const Mat3 C_i_s = s.q_i_b.toRotationMatrix() * tr.C_b_s;
+      for (auto& o : ep->refraction) {
+        const double R = nav::refraction_angle(s.r_i, o.u_star_i, C_i_s * o.u_obs_s);
+        o.u_obs_s = C_i_s.transpose() * nav::raised_direction(s.r_i, o.u_star_i, R + bias * o.sigma_centroid_rad);
+      }
+      images.epochs[k] = ep;
+    }
+  return refraction_error_stats(images, tr, *atmosphere);
+}
+
+TEST(EndToEnd, RefractionStatsSeparateEachStarsCommonPartFromOneSharedByAll) {
+  // Per star and window m = bias + 0.3 n_star + white / sqrt(N): the mean error is the bias, and two stars of a
+  // window share only it, E[m_a m_b] = bias^2. ~120 star-windows: the bounds are ~4 sigma.
+  const RefractionErrorStats shared = synthetic_stats(0.5);
+  ASSERT_GE(shared.star_windows, 30);
+  EXPECT_NEAR(shared.mean_normalised, 0.5, 0.2);
+  EXPECT_NEAR(shared.cross_star, 0.25, 0.15);
+  const RefractionErrorStats own = synthetic_stats(0.0);
+  EXPECT_NEAR(own.mean_normalised, 0.0, 0.2);
+  EXPECT_NEAR(own.cross_star, 0.0, 0.1);
+  // Each star's own common part: c from the window RMS, sqrt(0.3^2) without the bias.
+  EXPECT_NEAR(own.common_sigma, 0.3, 0.1);
 }
 
 TEST(EndToEnd, ReplayWeighsTheWindowCommonRefractionError) {

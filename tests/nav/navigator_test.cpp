@@ -85,5 +85,16 @@ TEST(Navigator, ShortMonteCarloIsConsistent) {
   EXPECT_LT(on.pos_rmse_m.back(), 0.6 * off.pos_rmse_m.back());
 }
 
+TEST(Navigator, FramesInBandFollowTheTangentHeight) {
+  // A window of 101 epochs at 10 Hz from t0 = 0; the star is at 30 km at t = 5 s, sinking at 2 km/s: inside 25-45 km
+  // while t - 5 is in [-7.5, 2.5] s, i.e. t_j in [0, 7.5] s, j = 0..75.
+  EXPECT_EQ(frames_in_band(30e3, -2e3, 5.0, 0.0, 10.0, 101, 25e3, 45e3), 76);
+  // Rising at 2 km/s: t - 5 in [-2.5, 7.5] s, t_j in [2.5, 10] s, j = 25..100.
+  EXPECT_EQ(frames_in_band(30e3, 2e3, 5.0, 0.0, 10.0, 101, 25e3, 45e3), 76);
+  // A steady star is in every frame; one outside the band counts as the present frame only.
+  EXPECT_EQ(frames_in_band(30e3, 0.0, 5.0, 0.0, 10.0, 101, 25e3, 45e3), 101);
+  EXPECT_EQ(frames_in_band(50e3, 0.0, 5.0, 0.0, 10.0, 101, 25e3, 45e3), 1);
+}
+
 }  // namespace
 }  // namespace starfix::nav

@@ -1,7 +1,7 @@
 // The simulated star sensor's refraction errors: white per frame, plus (when asked) a part c sigma common to a star's
 // frames in a window, as measured on images. Checked on the paper's trajectory with a dense random sky: the RMS of a
 // star's window mean over its sigma is sqrt(c^2 + 1/N), the scatter about that mean is the white sigma, and the
-// reported sigma is weighed by sqrt(1 + N c^2). Sharing the ray-traced stars between trials changes nothing.
+// reported sigma is the white one, with c beside it. Sharing the ray-traced stars between trials changes nothing.
 #include "starfix/nav/simulated_sensor.hpp"
 
 #include <gtest/gtest.h>
@@ -33,6 +33,7 @@ struct WindowStats {
   double mean_rms = 0.0;     // RMS over star-windows of (window mean error) / sigma
   double scatter_rms = 0.0;  // RMS of (error - its window mean) / sigma
   double reported_over_sigma = 0.0;
+  double reported_common = -1.0;
   int star_windows = 0;
 };
 
@@ -42,7 +43,6 @@ WindowStats run(double c) {
   SimulatedSensorConfig cfg;
   cfg.refraction_sigma_arcsec = 1.0;
   cfg.correlated_refraction_fraction = c;
-  cfg.frames_per_window = 101.0;
   SimulatedStarSensor sensor(tr, random_sky(80000), atmosphere, cfg, 77);
   const double sigma = cfg.refraction_sigma_arcsec * kArcsec;
   WindowStats st;
@@ -61,6 +61,7 @@ WindowStats run(double c) {
       for (std::size_t j = 0; j < stars.size() && j < ep->refraction.size(); ++j) {
         errors[stars[j].index].push_back((ep->refraction[j].refraction_rad - stars[j].refracted.bending_rad) / sigma);
         st.reported_over_sigma = ep->refraction[j].sigma_centroid_rad / sigma;
+        st.reported_common = ep->refraction[j].common_fraction;
       }
     }
     for (const auto& [star, e] : errors) {
@@ -88,7 +89,9 @@ TEST(SimulatedStarSensor, RefractionErrorsShareAPartWithinAWindow) {
   // throughout. With >= 40 star-windows the RMS is known to ~+-0.035 (1 sigma); the bounds are +-3 sigma.
   EXPECT_NEAR(st.mean_rms, 0.316, 0.11);
   EXPECT_NEAR(st.scatter_rms, 1.0, 0.05);
-  EXPECT_NEAR(st.reported_over_sigma, std::sqrt(1.0 + 101.0 * 0.09), 1e-9);
+  // The sigma is the white one; the common part is reported beside it, for the filter to weigh.
+  EXPECT_NEAR(st.reported_over_sigma, 1.0, 1e-12);
+  EXPECT_EQ(st.reported_common, 0.3);
 }
 
 TEST(SimulatedStarSensor, WithoutTheCommonPartWindowMeansAverageDown) {
@@ -97,6 +100,7 @@ TEST(SimulatedStarSensor, WithoutTheCommonPartWindowMeansAverageDown) {
   EXPECT_NEAR(st.mean_rms, 1.0 / std::sqrt(101.0), 0.035);  // 0.0995
   EXPECT_NEAR(st.scatter_rms, 1.0, 0.05);
   EXPECT_NEAR(st.reported_over_sigma, 1.0, 1e-12);
+  EXPECT_EQ(st.reported_common, 0.0);
 }
 
 TEST(SimulatedStarSensor, SharedCacheChangesNothing) {

@@ -68,9 +68,13 @@ struct RefractionErrorStats {
   double rms_window_z = 0.0;                // over the star-windows
   double mean_frames = 0.0;                 // N per star-window
   double common_sigma = 0.0;                // c implied by the two
+  double mean_normalised = 0.0;             // per frame: a bias shared by all stars
+  // Between two stars of the same window, the mean product of their window-mean errors (in sigma^2): 0 when each
+  // star's common part is its own, c'^2 when a part c' is common to all the window's stars.
+  double cross_star = 0.0;
   void add(const RefractionErrorStats& o);  // pools another trial's
   // sums for pooling
-  double sum_e2 = 0.0, sum_z2 = 0.0, sum_n = 0.0;
+  double sum_e = 0.0, sum_e2 = 0.0, sum_z2 = 0.0, sum_n = 0.0, sum_pairs = 0.0, pairs = 0.0;
 };
 RefractionErrorStats refraction_error_stats(const TrialImages& images, const nav::Trajectory& truth,
                                             const RefractionTable& atmosphere);

@@ -85,6 +85,12 @@ struct TrialResult {
   StateVec error_final = StateVec::Zero();
 };
 
+// How many of a window's n epochs t_j = t0 + j / rate_hz see a star whose tangent height is h_m now (t_s) and moves
+// at h_rate_mps inside [lo_m, hi_m]: the frames of it the filter will fuse. At least 1 (the present one). A star with
+// an error part c sigma common to M frames weighs as their mean when each frame's variance is (1 + M c^2) sigma^2.
+int frames_in_band(double h_m, double h_rate_mps, double t_s, double t0_s, double rate_hz, int n, double lo_m,
+                   double hi_m);
+
 TrialResult run_trial(const Trajectory& truth, const NavConfig& cfg, Case c, bool constraint, std::uint64_t seed,
                       const StarSensorSource& source);
 

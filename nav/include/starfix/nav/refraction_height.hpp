@@ -24,6 +24,9 @@ struct RefractionObservation {
   bool has_sensor_direction = false;
   Vec3 u_obs_s = Vec3::UnitZ();
   double sigma_centroid_rad = 0.0;
+  // A part common_fraction x the centroid sigma of the error is common to the star's frames in a window (the scene is
+  // static there: measured on images, docs/e2e.md). The filter weighs it by the frames it will fuse (navigator.hpp).
+  double common_fraction = 0.0;
 };
 
 struct HeightMeasurement {

@@ -25,10 +25,9 @@ struct SimulatedSensorConfig {
   std::function<double(double vmag, double attenuation)> refraction_sigma;
   double min_tangent_km = 20.0, max_tangent_km = 50.0;
   // A part c sigma of each refraction star's error is common to its frames in a window (measured on images: the
-  // scene is static there, docs/e2e.md), drawn once per star and window; the reported sigma is weighed by
-  // sqrt(1 + N c^2) with N frames per window, as the image replay does.
+  // scene is static there, docs/e2e.md), drawn once per star and window and reported with the observation, which the
+  // filter weighs (RefractionObservation::common_fraction).
   double correlated_refraction_fraction = 0.0;
-  double frames_per_window = 101.0;
 };
 
 // A catalogue star whose refracted image is in the field, at a true pose (no noise).
