@@ -166,7 +166,8 @@ std::string summary_table(const std::vector<SummaryRow>& rows) {
   std::ostringstream os;
   os << "| mode | case | trials | position (m) | paper | velocity (m/s) | paper | attitude (\") | paper | "
         "mean NEES (95 % interval) | trials within 3 sigma | checks within 3 sigma |"
-     << (twin ? " linear twin: trials within 3 sigma | exactly consistent filter: expected share | linear twin: mean NEES |"
+     << (twin ? " linear twin: trials within 3 sigma | exactly consistent filter: expected share | linear twin: mean "
+                "NEES |"
               : "")
      << "\n|---|---|---|---|---|---|---|---|---|---|---|---|" << (twin ? "---|---|---|" : "") << "\n";
   for (const auto& r : rows) {

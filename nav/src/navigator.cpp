@@ -260,10 +260,11 @@ TrialResult run_trial(const Trajectory& truth, const NavConfig& cfg, Case c, boo
                 // of its straight-line tangent height, d|rho|/dt = rho^ . v with rho = r - (r . u) u.
                 const Vec3& u = given.u_star_i;
                 const Vec3 rho = nav.r_i - nav.r_i.dot(u) * u;
-                const int frames = frames_in_band(
-                    pred.h_g_model_m, rho.normalized().dot(nav.v_i), truth.samples[k].t, truth.samples[win_start[window]].t,
-                    cfg.star_rate_hz, static_cast<int>((win_end[window] - win_start[window]) / star_steps) + 1,
-                    fc.refraction_min_km * 1e3, fc.refraction_max_km * 1e3);
+                const int frames =
+                    frames_in_band(pred.h_g_model_m, rho.normalized().dot(nav.v_i), truth.samples[k].t,
+                                   truth.samples[win_start[window]].t, cfg.star_rate_hz,
+                                   static_cast<int>((win_end[window] - win_start[window]) / star_steps) + 1,
+                                   fc.refraction_min_km * 1e3, fc.refraction_max_km * 1e3);
                 const double sigma_c = given.sigma_centroid_rad > 0.0 ? given.sigma_centroid_rad : sigma_R;
                 var += frames * std::pow(given.common_fraction * sigma_c, 2);
               }

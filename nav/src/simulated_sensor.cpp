@@ -86,8 +86,7 @@ std::vector<GrazingStar> SimulatedStarSensor::grazing_stars(const TruthSample& s
                                *stars_, vmag_.get(), *atmosphere_, cfg_.min_tangent_km, cfg_.max_tangent_km);
 }
 
-std::optional<StarEpoch> SimulatedStarSensor::operator()(const TruthSample& s, const NavSolution&,
-                                                         std::size_t window) {
+std::optional<StarEpoch> SimulatedStarSensor::operator()(const TruthSample& s, const NavSolution&, std::size_t window) {
   StarEpoch ep;
   const Mat3 C_i_s = s.q_i_b.toRotationMatrix() * truth_->C_b_s;
   const Vec3 sd(cfg_.sigma_cross_arcsec * kArcsec, cfg_.sigma_cross_arcsec * kArcsec, cfg_.sigma_roll_arcsec * kArcsec);

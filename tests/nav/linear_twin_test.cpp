@@ -13,8 +13,8 @@
 namespace starfix::nav {
 namespace {
 
-// Position-velocity pairs with a spring (a gravity gradient), driven by biases; noise on velocity and angle. Position of
-// axis x and all three biases of the accelerometer are measured every 10 steps.
+// Position-velocity pairs with a spring (a gravity gradient), driven by biases; noise on velocity and angle. Position
+// of axis x and all three biases of the accelerometer are measured every 10 steps.
 struct SpringModel {
   Discrete d;
   StateVec sigma0;

@@ -51,9 +51,8 @@ void BM_Trial(benchmark::State& state) {
   std::uint64_t seed = 1;
   if (cache) {  // warmed by one trial, as the first trials of a run do
     SimulatedStarSensor warm(f.truth, f.stars, f.atmosphere, SimulatedSensorConfig{}, 0, nullptr, cache);
-    run_trial(f.truth, f.cfg, c, constraint, 0, [&warm](const TruthSample& t, const NavSolution& n, std::size_t w) {
-      return warm(t, n, w);
-    });
+    run_trial(f.truth, f.cfg, c, constraint, 0,
+              [&warm](const TruthSample& t, const NavSolution& n, std::size_t w) { return warm(t, n, w); });
   }
   for (auto _ : state) {
     auto sim = std::make_shared<SimulatedStarSensor>(f.truth, f.stars, f.atmosphere, SimulatedSensorConfig{}, seed,

@@ -14,7 +14,9 @@ namespace {
 
 constexpr double kArcsec = std::numbers::pi / 180.0 / 3600.0;
 
-const Trajectory& truth() { return test_support::paper_trajectory(); }
+const Trajectory& truth() {
+  return test_support::paper_trajectory();
+}
 
 NavConfig config() {
   NavConfig c;

@@ -19,7 +19,9 @@ namespace {
 
 constexpr double kArcsec = std::numbers::pi / 180.0 / 3600.0;
 
-const Trajectory& truth() { return test_support::paper_trajectory(); }
+const Trajectory& truth() {
+  return test_support::paper_trajectory();
+}
 
 std::shared_ptr<const std::vector<Vec3>> random_sky(int n) {
   auto stars = std::make_shared<std::vector<Vec3>>();

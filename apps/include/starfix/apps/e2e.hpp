@@ -62,13 +62,13 @@ class ImageLoop {
 // its reported centroid sigma, and per star and window z = sum(e) / sqrt(N) over its N frames. Independent errors
 // give RMS(z) = 1; a part c (in sigmas) common to a star's frames gives RMS(z)^2 = 1 + (N - 1) c^2.
 struct RefractionErrorStats {
-  int stars = 0;                            // star-frames measured
-  int star_windows = 0;                     // stars followed through >= 10 frames of a window
-  double rms_normalised = 0.0;              // per frame
-  double rms_window_z = 0.0;                // over the star-windows
-  double mean_frames = 0.0;                 // N per star-window
-  double common_sigma = 0.0;                // c implied by the two
-  double mean_normalised = 0.0;             // per frame: a bias shared by all stars
+  int stars = 0;                 // star-frames measured
+  int star_windows = 0;          // stars followed through >= 10 frames of a window
+  double rms_normalised = 0.0;   // per frame
+  double rms_window_z = 0.0;     // over the star-windows
+  double mean_frames = 0.0;      // N per star-window
+  double common_sigma = 0.0;     // c implied by the two
+  double mean_normalised = 0.0;  // per frame: a bias shared by all stars
   // Between two stars of the same window, the mean product of their window-mean errors (in sigma^2): 0 when each
   // star's common part is its own, c'^2 when a part c' is common to all the window's stars.
   double cross_star = 0.0;

@@ -6,10 +6,10 @@
 // achieves on this trajectory with these measurements: the reference for the navigator's own share.
 //
 // The same share has an exact value, which the twin also computes. Between two check epochs the estimation error
-// moves as e <- Phi e + Gamma w (prediction) and e <- (I - K H) e - K v = P+ (P-)^-1 e - K v (update), so with Psi(j, i)
-// the product of those factors from check i to check j, the errors at the checks are jointly Gaussian with
-// E[e_i e_i^T] = P_i and E[e_j e_i^T] = Psi(j, i) P_i (the later noises are independent of e_i). The probability
-// that every component is within k sigma at every check is that of a box under this Gaussian, found by sampling it.
+// moves as e <- Phi e + Gamma w (prediction) and e <- (I - K H) e - K v = P+ (P-)^-1 e - K v (update). With Psi(j,i)
+// the product of those factors from check i to check j, the errors at the checks are jointly Gaussian:
+// E[e_i e_i^T] = P_i and E[e_j e_i^T] = Psi(j,i) P_i (the later noises are independent of e_i). The probability that
+// every component is within k sigma at every check is that of a box under this Gaussian, found by sampling it.
 #include <cstdint>
 #include <random>
 #include <vector>

@@ -113,7 +113,8 @@ struct MonteCarloResult {
   // The linear twin's (NaN when not run): its share of trials with every check within 3 sigma, and its mean NEES.
   double twin_consistent_fraction = std::numeric_limits<double>::quiet_NaN();
   double twin_nees_mean = std::numeric_limits<double>::quiet_NaN();
-  double expected_consistent_fraction = std::numeric_limits<double>::quiet_NaN();  // mean of the trials' expected_consistent
+  // The mean of the trials' expected_consistent (NaN when not run).
+  double expected_consistent_fraction = std::numeric_limits<double>::quiet_NaN();
   SourceCounts constraint_counts, attitude_counts, refraction_counts;
   int frames_failed = 0;
   double seconds = 0.0;
