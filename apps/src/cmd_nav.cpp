@@ -111,8 +111,9 @@ void add_nav_command(CLI::App& parent, CommandList& out) {
   cmd->add_option("--catalog", o->catalog, "Catalogue FITS (default: the built one)");
   cmd->add_option("--set", o->overrides, "Override a scenario key, e.g. --set filter.step_s=0.05");
   cmd->add_flag("--linear-twin", o->linear_twin,
-                "Run beside each trial a linear world with the filter's own model, consistent by construction: the "
-                "reference share of trials within 3 sigma (slower)");
+                "Run beside each trial a linear world with the filter's own model, consistent by construction, and "
+                "compute the share of trials an exactly consistent filter keeps within 3 sigma at every window end: "
+                "the references for the filter's share (slower)");
   cmd->add_flag("--calibrate", o->calibrate,
                 "Print the initial position and attitude errors that make stand-alone SINS (without and with the constraint) reproduce the paper's first two rows, and stop");
   out.push_back({cmd, [o] { return run_nav(*o); }});
