@@ -6,7 +6,6 @@
 
 #include <fstream>
 #include <numbers>
-#include <random>
 
 #include "starfix/apps/config.hpp"
 #include "starfix/apps/nav_run.hpp"
@@ -14,6 +13,7 @@
 #include "starfix/nav/information_filter.hpp"
 #include "starfix/nav/simulated_sensor.hpp"
 #include "support/paper_trajectory.hpp"
+#include "support/random_sky.hpp"
 
 namespace starfix::apps {
 namespace {
@@ -95,10 +95,7 @@ TEST(EndToEnd, RefractionStarErrorsMatchTheirReportedSigma) {
 // 0.3 sigma common to each star's frames in a window and a bias of `bias` sigma shared by all stars.
 RefractionErrorStats synthetic_stats(double bias) {
   const nav::Trajectory& tr = test_support::paper_trajectory();
-  auto sky = std::make_shared<std::vector<Vec3>>();
-  std::mt19937_64 rng(5);
-  std::normal_distribution<double> normal;
-  for (int i = 0; i < 80000; ++i) sky->push_back(Vec3(normal(rng), normal(rng), normal(rng)).normalized());
+  const auto sky = test_support::random_sky(80000);
   auto atmosphere = std::make_shared<const RefractionTable>();
   nav::SimulatedSensorConfig cfg;
   cfg.refraction_sigma_arcsec = 1.0;

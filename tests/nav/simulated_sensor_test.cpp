@@ -10,9 +10,9 @@
 #include <iostream>
 #include <map>
 #include <numbers>
-#include <random>
 
 #include "support/paper_trajectory.hpp"
+#include "support/random_sky.hpp"
 
 namespace starfix::nav {
 namespace {
@@ -23,13 +23,7 @@ const Trajectory& truth() {
   return test_support::paper_trajectory();
 }
 
-std::shared_ptr<const std::vector<Vec3>> random_sky(int n) {
-  auto stars = std::make_shared<std::vector<Vec3>>();
-  std::mt19937_64 rng(5);
-  std::normal_distribution<double> normal;
-  for (int i = 0; i < n; ++i) stars->push_back(Vec3(normal(rng), normal(rng), normal(rng)).normalized());
-  return stars;
-}
+using test_support::random_sky;
 
 struct WindowStats {
   double mean_rms = 0.0;     // RMS over star-windows of (window mean error) / sigma
