@@ -10,22 +10,24 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# The static libraries also go into shared objects (a Python module): position-independent code throughout.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
+option(STARFIX_BUILD_TESTS "Build the tests and benchmarks" ON)
+
+include(GNUInstallDirs)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(StarfixHelpers)
+include(StarfixDependencies)  # the libraries' own dependencies; starfixConfig.cmake finds the same ones
 
-find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(GTest REQUIRED)
-find_package(benchmark REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(ERFA REQUIRED IMPORTED_TARGET erfa)
-pkg_check_modules(CFITSIO REQUIRED IMPORTED_TARGET cfitsio)
+if(STARFIX_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  find_package(benchmark REQUIRED)
+endif()
 
-# Where the build keeps the imported catalogue (see Makefile: `make catalog`).
+# Where the build keeps the imported catalogue (see Makefile: `make catalog`). The tests read it from here.
 set(STARFIX_DATA_DIR ${CMAKE_BINARY_DIR}/data)
 set(STARFIX_KSTARS_DAT ${CMAKE_BINARY_DIR}/third_party/kstars/stars.dat)
 
@@ -34,7 +36,20 @@ add_subdirectory(catalog)
 add_subdirectory(render)
 add_subdirectory(starid)
 add_subdirectory(nav)
+add_subdirectory(pipeline)
+add_subdirectory(config)
+add_subdirectory(sim)
 add_subdirectory(apps)
 
-enable_testing()
-add_subdirectory(tests)
+# The command finds its files relative to itself: <prefix>/share/starfix when installed, and the same layout in the
+# build tree (links to the source tree's assets and scripts), so build/bin/starfix and an installed one search alike.
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/share/starfix)
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/assets ${CMAKE_BINARY_DIR}/share/starfix/assets SYMBOLIC)
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/scripts ${CMAKE_BINARY_DIR}/share/starfix/scripts SYMBOLIC)
+
+include(StarfixInstall)
+
+if(STARFIX_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

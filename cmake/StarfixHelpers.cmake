@@ -3,17 +3,24 @@ function(starfix_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Werror)
 endfunction()
 
-# starfix_add_library(<module> SOURCES ... LINKS ...): target starfix_<module>, alias starfix::<module>,
-# public headers in <module>/include/starfix/<module>/.
+# starfix_add_library(<module> SOURCES ... PUBLIC_LINKS ... PRIVATE_LINKS ... [NO_INSTALL]): target starfix_<module>,
+# alias starfix::<module> (the name it is exported under too), public headers in <module>/include/starfix/<module>/,
+# installed with the headers into the starfix package unless NO_INSTALL.
 function(starfix_add_library module)
-  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_LINKS;PRIVATE_LINKS" ${ARGN})
+  cmake_parse_arguments(ARG "NO_INSTALL" "" "SOURCES;PUBLIC_LINKS;PRIVATE_LINKS" ${ARGN})
   add_library(starfix_${module} STATIC ${ARG_SOURCES})
   add_library(starfix::${module} ALIAS starfix_${module})
-  target_include_directories(starfix_${module} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  set_target_properties(starfix_${module} PROPERTIES EXPORT_NAME ${module} OUTPUT_NAME starfix_${module})
+  target_include_directories(starfix_${module} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                                      $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(starfix_${module} PUBLIC ${ARG_PUBLIC_LINKS} PRIVATE ${ARG_PRIVATE_LINKS})
   starfix_warnings(starfix_${module})
+  if(NOT ARG_NO_INSTALL)
+    install(TARGETS starfix_${module} EXPORT starfixTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+    install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+    set_property(GLOBAL APPEND PROPERTY STARFIX_LIBRARIES starfix_${module})
+  endif()
 endfunction()
-
 # starfix_add_test(<name> <source> LINKS ...): one GoogleTest executable, registered with ctest test by test.
 function(starfix_add_test name source)
   cmake_parse_arguments(ARG "" "" "LINKS;LABELS" ${ARGN})

@@ -1,6 +1,7 @@
 # core: frames, rotations, time, Earth, camera model, sensor configuration and the frame file format.
-# Depends on nothing of the project's own.
+# Depends on nothing of the project's own. cfitsio is public: core/fits.hpp, the FITS adapters' shared helpers,
+# includes <fitsio.h>.
 starfix_add_library(core
-  SOURCES src/rotation.cpp src/time.cpp src/earth.cpp src/sensor_config.cpp src/camera.cpp src/frame_file.cpp src/psf.cpp src/atmosphere.cpp src/limb.cpp
-  PUBLIC_LINKS Eigen3::Eigen
-  PRIVATE_LINKS PkgConfig::ERFA PkgConfig::CFITSIO)
+  SOURCES src/rotation.cpp src/time.cpp src/earth.cpp src/sensor_config.cpp src/camera.cpp src/frame_file.cpp src/psf.cpp src/atmosphere.cpp src/limb.cpp src/text_file.cpp src/parallel.cpp src/csv.cpp
+  PUBLIC_LINKS Eigen3::Eigen PkgConfig::CFITSIO Threads::Threads
+  PRIVATE_LINKS PkgConfig::ERFA)

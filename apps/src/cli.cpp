@@ -15,7 +15,8 @@ int run_cli(int argc, char** argv) {
   add_render_command(app, commands);
   add_detect_command(app, commands);
   add_tune_command(app, commands);
-  add_process_commands(app, commands);
+  add_process_command(app, commands);
+  add_score_command(app, commands);
   add_calibrate_command(app, commands);
   add_nav_command(app, commands);
   add_e2e_command(app, commands);

@@ -3,9 +3,11 @@
 #include <iostream>
 #include <memory>
 
-#include "starfix/apps/calibration.hpp"
 #include "starfix/apps/commands.hpp"
-#include "starfix/apps/config.hpp"
+#include "starfix/apps/study_cli.hpp"
+#include "starfix/config/sensor_yaml.hpp"
+#include "starfix/pipeline/calibration_file.hpp"
+#include "starfix/sim/calibration_frames.hpp"
 
 namespace starfix::apps {
 
@@ -14,14 +16,14 @@ namespace {
 struct CalibrateCliOptions {
   std::string sensor, out;
   std::vector<std::string> sets;
-  CalibrationPlan plan;
+  sim::CalibrationPlan plan;
 };
 
 int run_calibrate(const CalibrateCliOptions& o) {
-  const SensorConfig sensor = load_sensor_config(o.sensor, o.sets);
+  const SensorConfig sensor = load_command_sensor(o.sensor, o.sets);
   const auto t0 = std::chrono::steady_clock::now();
-  const starid::DetectorCalibration c = take_calibration_frames(sensor, o.plan);
-  write_calibration_fits(o.out, c, sensor.sensor_seed);
+  const starid::DetectorCalibration c = sim::take_calibration_frames(sensor, o.plan);
+  pipeline::write_calibration_fits(o.out, c, sensor.sensor_seed);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::cout << std::fixed << std::setprecision(3) << "calibration of sensor seed " << sensor.sensor_seed << ": "
             << c.dark_frames << " darks, " << c.flat_frames << " flats at " << o.plan.flat_level

@@ -10,12 +10,11 @@
 #include "starfix/apps/paths.hpp"
 #include "starfix/catalog/io.hpp"
 #include "starfix/catalog/sky_index.hpp"
+#include "starfix/core/units.hpp"
 
 namespace starfix::apps {
 
 namespace {
-
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 Vec3 parse_vec3(const std::string& text, const std::string& option) {
   std::stringstream ss(text);

@@ -4,10 +4,11 @@
 #include <sstream>
 
 #include "starfix/apps/commands.hpp"
-#include "starfix/apps/config.hpp"
-#include "starfix/apps/image_list.hpp"
 #include "starfix/apps/io_util.hpp"
-#include "starfix/apps/sensor_bridge.hpp"
+#include "starfix/apps/study_cli.hpp"
+#include "starfix/config/sensor_yaml.hpp"
+#include "starfix/pipeline/image_list.hpp"
+#include "starfix/pipeline/sensor_options.hpp"
 #include "starfix/starid/extract.hpp"
 
 namespace starfix::apps {
@@ -22,11 +23,11 @@ struct DetectCliOptions {
 };
 
 int run_detect(const DetectCliOptions& o) {
-  const SensorConfig sensor = load_sensor_config(o.sensor, o.sets);
-  starid::ExtractOptions eo = extract_options_for(sensor, o.algorithm);
+  const SensorConfig sensor = load_command_sensor(o.sensor, o.sets);
+  starid::ExtractOptions eo = pipeline::extract_options_for(sensor, o.algorithm);
   eo.detection.threshold_sigma = o.threshold;
   starid::StarExtractor extractor(eo);
-  const std::vector<std::string> images = expand_image_list(o.inputs);
+  const std::vector<std::string> images = pipeline::expand_image_list(o.inputs);
   std::ostringstream csv;
   csv << "frame,x,y,flux,sigma_x,sigma_y,snr,flags\n" << std::fixed;
   Progress progress("detect", images.size());

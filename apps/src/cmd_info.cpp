@@ -4,15 +4,16 @@
 #include <numbers>
 
 #include "starfix/apps/commands.hpp"
-#include "starfix/apps/config.hpp"
+#include "starfix/apps/paths.hpp"
+#include "starfix/apps/study_cli.hpp"
+#include "starfix/config/sensor_yaml.hpp"
 #include "starfix/core/earth.hpp"
 #include "starfix/core/time.hpp"
+#include "starfix/core/units.hpp"
 
 namespace starfix::apps {
 
-namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
-}
+namespace {}
 
 void print_core_selfcheck(std::ostream& os) {
   const Epoch t0 = Epoch::parse_utc("2015-01-01T00:00:00Z");
@@ -55,9 +56,9 @@ void add_config_command(CLI::App& parent, CommandList& out) {
   cmd->add_option("--sensor", *sensor, "Sensor YAML file (default: assets/sensors/default.yaml)");
   cmd->add_option("--set", *sets, "Override a key, e.g. --set detector.read_noise_e=10");
   out.push_back({cmd, [sensor, sets] {
-                   const SensorConfig c = load_sensor_config(*sensor, *sets);
+                   const SensorConfig c = load_command_sensor(*sensor, *sets);
                    std::cout << "# loaded from " << (sensor->empty() ? default_sensor_path() : *sensor) << "\n"
-                             << to_yaml(c);
+                             << config::to_yaml(c);
                    return 0;
                  }});
 }

@@ -4,12 +4,13 @@
 #include <sstream>
 
 #include "starfix/apps/commands.hpp"
-#include "starfix/apps/config.hpp"
 #include "starfix/apps/io_util.hpp"
 #include "starfix/apps/paths.hpp"
-#include "starfix/apps/pose_csv.hpp"
+#include "starfix/apps/study_cli.hpp"
 #include "starfix/catalog/io.hpp"
+#include "starfix/config/sensor_yaml.hpp"
 #include "starfix/render/frame_renderer.hpp"
+#include "starfix/sim/poses.hpp"
 
 namespace starfix::apps {
 
@@ -44,21 +45,21 @@ std::string frame_name(std::size_t k) {
 
 int run_render(const RenderCliOptions& o) {
   if (o.poses.empty() == (o.random == 0)) throw std::invalid_argument("give exactly one of --poses FILE or --random N");
-  const SensorConfig sensor = load_sensor_config(o.sensor, o.sets);
-  const std::string catalog_path = o.catalog.empty() ? default_catalog_path() : o.catalog;
+  const SensorConfig sensor = load_command_sensor(o.sensor, o.sets);
+  const std::string catalog_path = resolve_catalog(o.catalog);
   const catalog::Catalog cat = catalog::read_catalog_fits(catalog_path);
   const catalog::SkyIndex index(cat);
 
   std::vector<Job> jobs;
   if (!o.poses.empty()) {
-    for (auto& row : read_pose_csv(o.poses)) jobs.push_back({row.line, row.pose, row.error});
+    for (auto& row : sim::read_pose_csv(o.poses)) jobs.push_back({row.line, row.pose, row.error});
   } else if (o.limb) {
-    for (const auto& p : limb_poses(o.random, o.seed, Epoch::parse_utc(o.epoch), o.altitude_km * 1e3,
-                                    o.limb_height_km * 1e3, o.limb_offset_px, CameraModel(sensor.camera))) {
+    for (const auto& p : sim::limb_poses(o.random, o.seed, Epoch::parse_utc(o.epoch), o.altitude_km * 1e3,
+                                         o.limb_height_km * 1e3, o.limb_offset_px, CameraModel(sensor.camera))) {
       jobs.push_back({0, p, ""});
     }
   } else {
-    for (const auto& p : random_poses(o.random, o.seed, Epoch::parse_utc(o.epoch))) jobs.push_back({0, p, ""});
+    for (const auto& p : sim::random_poses(o.random, o.seed, Epoch::parse_utc(o.epoch))) jobs.push_back({0, p, ""});
   }
 
   const int w = sensor.camera.width_px, h = sensor.camera.height_px;

@@ -4,15 +4,12 @@
 #include <iostream>
 #include <sstream>
 
-#include "starfix/apps/centroid_tune.hpp"
 #include "starfix/apps/commands.hpp"
-#include "starfix/apps/config.hpp"
 #include "starfix/apps/io_util.hpp"
+#include "starfix/apps/study_cli.hpp"
+#include "starfix/config/sensor_yaml.hpp"
+#include "starfix/sim/centroid_tune.hpp"
 #include "starfix/starid/centroid.hpp"
-
-#ifndef STARFIX_SCRIPTS_DIR
-#error "STARFIX_SCRIPTS_DIR must be defined by the build"
-#endif
 
 namespace starfix::apps {
 
@@ -27,8 +24,8 @@ struct TuneCliOptions {
 };
 
 int run_tune(const TuneCliOptions& o) {
-  TuneSettings st;
-  st.sensor = load_sensor_config(o.sensor, o.sets);
+  sim::TuneSettings st;
+  st.sensor = load_command_sensor(o.sensor, o.sets);
   st.stars = o.stars;
   st.seed = o.seed;
   st.fixed_patterns = o.fixed_patterns;
@@ -39,10 +36,10 @@ int run_tune(const TuneCliOptions& o) {
     starid::make_centroider(a, starid::CentroidOptions{});  // validates the name
     st.algorithms.push_back(a);
   }
-  std::vector<Sweep> sweeps;
-  for (const auto& s : o.sweeps) sweeps.push_back(parse_sweep(s));
-  if (sweeps.empty()) sweeps = {parse_sweep("snr=10,20,50,100,200")};
-  const std::vector<TunePoint> points = sweep_points(sweeps);
+  std::vector<sim::Sweep> sweeps;
+  for (const auto& s : o.sweeps) sweeps.push_back(sim::parse_sweep(s));
+  if (sweeps.empty()) sweeps = {sim::parse_sweep("snr=10,20,50,100,200")};
+  const std::vector<sim::TunePoint> points = sim::sweep_points(sweeps);
 
   std::ostringstream tune, scurve;
   tune << "algorithm,psf_sigma_px,snr,flux_e,background_e,read_noise_e,window_px,threshold_sigma,n_stars,failures,"
@@ -50,7 +47,7 @@ int run_tune(const TuneCliOptions& o) {
   scurve << "algorithm,psf_sigma_px,snr,phase_px,bias_px,n\n";
   Progress progress("centroid-tune", points.size());
   for (std::size_t k = 0; k < points.size(); ++k) {
-    for (const TuneRow& r : run_tune_point(st, points[k], k)) {
+    for (const sim::TuneRow& r : sim::run_tune_point(st, points[k], k)) {
       tune << r.algorithm << "," << std::setprecision(6) << r.psf_sigma_px << "," << r.snr << "," << r.flux_e << ","
            << r.background_e << "," << r.read_noise_e << "," << r.window_px << "," << r.threshold_sigma << ","
            << r.n_stars << "," << r.failures << "," << r.rms_error_px << "," << r.crlb_px << "," << r.ratio << ","
@@ -70,9 +67,7 @@ int run_tune(const TuneCliOptions& o) {
   write_text_atomic((fs::path(o.out) / "scurve.csv").string(), scurve.str());
   std::string plots = "plots skipped";
   if (!o.no_plots) {
-    // Debian's matplotlib lives with /usr/bin/python3 (another python3 may come first on PATH).
-    const std::string cmd = "/usr/bin/python3 " + std::string(STARFIX_SCRIPTS_DIR) + "/plot_tune.py '" + o.out + "'";
-    plots = std::system(cmd.c_str()) == 0 ? "plots tune.png, scurve.png" : "plotting failed (needs python3-matplotlib)";
+    plots = run_plot_script("plot_tune.py", o.out, "plots tune.png, scurve.png");
   }
   progress.finish(std::to_string(points.size()) + " points x " + std::to_string(st.algorithms.size()) +
                   " algorithms -> " + o.out + "/tune.csv, scurve.csv; " + plots);

@@ -19,18 +19,6 @@ void keep_freed_memory() {
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
 }
 
-void write_text_atomic(const std::string& path, const std::string& text) {
-  const std::filesystem::path p(path);
-  if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path());
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out) throw std::runtime_error(path + ": cannot write");
-  }
-  std::filesystem::rename(tmp, path);
-}
-
 Progress::Progress(std::string what, std::size_t total)
     : what_(std::move(what)),
       total_(total),
@@ -55,6 +43,21 @@ void Progress::step(std::size_t done, const std::string& note) {
 void Progress::finish(const std::string& summary) {
   if (tty_) std::cerr << "\r\033[K";
   std::cerr << what_ << ": " << summary << "\n";
+}
+
+sim::RunObserver terminal_observer() {
+  struct Sink : sim::ProgressSink {
+    Progress p;
+    Sink(const std::string& what, std::size_t total) : p(what, total) {}
+    void step(std::size_t done) override { p.step(done); }
+    void finish(const std::string& summary) override { p.finish(summary); }
+  };
+  sim::RunObserver o;
+  o.log = [](const std::string& line) { std::cerr << line << "\n"; };
+  o.progress = [](const std::string& what, std::size_t total) -> std::unique_ptr<sim::ProgressSink> {
+    return std::make_unique<Sink>(what, total);
+  };
+  return o;
 }
 
 void write_png_preview(const std::string& path, int width, int height, const std::vector<std::uint16_t>& dn) {

@@ -6,12 +6,12 @@
 #include <numbers>
 
 #include "starfix/core/earth.hpp"
+#include "starfix/core/units.hpp"
 
 namespace starfix::catalog {
 
 namespace {
 constexpr double kMasToRad = std::numbers::pi / (180.0 * 3600.0 * 1000.0);
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 }  // namespace
 
 Vec3 unit_vector(double ra_rad, double dec_rad) {
@@ -20,8 +20,8 @@ Vec3 unit_vector(double ra_rad, double dec_rad) {
 }
 
 StarMotion star_motion(const CatalogStar& s) {
-  const double a = s.ra_deg * kDegToRad;
-  const double d = s.dec_deg * kDegToRad;
+  const double a = s.ra_deg * kDeg;
+  const double d = s.dec_deg * kDeg;
   const Vec3 e_ra(-std::sin(a), std::cos(a), 0.0);                                        // towards increasing RA
   const Vec3 e_dec(-std::sin(d) * std::cos(a), -std::sin(d) * std::sin(a), std::cos(d));  // towards north
   StarMotion m;

@@ -4,6 +4,12 @@
 
 namespace starfix {
 
+double electrons_from_vmag(const SensorConfig& c, double vmag) {
+  const double photons_s_cm2 = c.photometry.v0_photon_flux_s_cm2 * std::pow(10.0, -0.4 * vmag);
+  return photons_s_cm2 * c.optics.aperture_cm2 * c.optics.transmission * c.detector.quantum_efficiency *
+         c.detector.exposure_s;
+}
+
 std::string SensorConfig::validate() const {
   if (detector.hot_pixel_min_factor > detector.hot_pixel_max_factor) {
     return "detector.hot_pixel_min_factor must not exceed detector.hot_pixel_max_factor";

@@ -3,10 +3,10 @@
 #include <cmath>
 #include <numbers>
 
+#include "starfix/core/units.hpp"
+
 namespace starfix::nav {
-namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
-}
+namespace {}
 
 double ImuErrorModel::gyro_bias() const {
   return gyro_bias_deg_h * kDeg / 3600.0;

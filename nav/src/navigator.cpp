@@ -1,24 +1,23 @@
 #include "starfix/nav/navigator.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <bit>
 #include <chrono>
 #include <cmath>
 #include <memory>
 #include <mutex>
 #include <numbers>
+#include <optional>
 #include <random>
 #include <stdexcept>
-#include <thread>
 
+#include "starfix/core/parallel.hpp"
+#include "starfix/core/units.hpp"
 #include "starfix/nav/information_filter.hpp"
 #include "starfix/nav/linear_twin.hpp"
 
 namespace starfix::nav {
 namespace {
-
-constexpr double kArcsec = std::numbers::pi / 180.0 / 3600.0;
 
 std::uint64_t splitmix64(std::uint64_t x) {
   x += 0x9e3779b97f4a7c15ULL;
@@ -303,74 +302,70 @@ MonteCarloResult run_monte_carlo(const Trajectory& truth, const NavConfig& cfg, 
   mc.trials = trials;
   mc.nees_final.assign(trials, 0.0);
   std::vector<double> pos2, vel2, att2, pos3, vel3, att3;
-  std::mutex mutex;
-  std::atomic<int> next{0}, done{0};
   int consistent = 0, twin_consistent = 0, twin_trials = 0;
   double twin_nees_sum = 0.0, expected_sum = 0.0;
   long outside_total = 0;
-  std::exception_ptr failure;
 
-  auto worker = [&] {
-    for (int i = next++; i < trials; i = next++) {
-      TrialResult r;
-      try {
-        const std::uint64_t s = trial_seed(seed, static_cast<std::uint64_t>(i));
-        r = run_trial(truth, cfg, c, constraint, s, factory(s));
-      } catch (...) {
-        std::lock_guard lock(mutex);
-        if (!failure) failure = std::current_exception();
-        return;
-      }
-      std::lock_guard lock(mutex);
-      if (pos2.empty()) {
-        mc.t = r.t;
-        for (auto* v : {&pos2, &vel2, &att2, &pos3, &vel3, &att3}) v->assign(r.t.size(), 0.0);
-      }
-      for (std::size_t j = 0; j < r.t.size(); ++j) {
-        const StateVec& e = r.error[j];
-        const StateVec& s = r.sigma[j];
-        pos2[j] += e.segment<3>(ix::r).squaredNorm();
-        vel2[j] += e.segment<3>(ix::v).squaredNorm();
-        att2[j] += e.segment<3>(ix::th).squaredNorm();
-        pos3[j] += 3.0 * s.segment<3>(ix::r).norm();
-        vel3[j] += 3.0 * s.segment<3>(ix::v).norm();
-        att3[j] += 3.0 * s.segment<3>(ix::th).norm();
-      }
-      mc.nees_final[i] = r.nees_final;
-      int outside = 0;
-      std::uint32_t any = 0;
-      for (std::uint32_t m : r.outside_3sigma_window_end) {
-        outside += std::popcount(m);
-        any |= m;
-      }
-      for (int j = 0; j < kNavStates; ++j) mc.trials_outside_by_component[j] += (any >> j) & 1u;
-      if (!r.twin_outside_3sigma_window_end.empty()) {
-        bool twin_any = false;
-        for (std::uint32_t m : r.twin_outside_3sigma_window_end) twin_any |= m != 0;
-        twin_consistent += twin_any ? 0 : 1;
-        twin_nees_sum += r.twin_nees_final;
-        expected_sum += r.expected_consistent;
-        ++twin_trials;
-      }
-      consistent += outside == 0 ? 1 : 0;
-      outside_total += outside;
-      mc.checks_per_trial = static_cast<int>(r.outside_3sigma_window_end.size()) * kNavStates;
-      for (auto [sum, one] :
-           {std::pair{&mc.constraint_counts, &r.constraint}, std::pair{&mc.attitude_counts, &r.attitude},
-            std::pair{&mc.refraction_counts, &r.refraction}}) {
-        sum->fused += one->fused;
-        sum->rejected += one->rejected;
-      }
-      mc.frames_failed += r.frames_failed;
-      if (i == 0) mc.examples.push_back(std::move(r));
-      const int d = ++done;
-      if (progress) progress(d);
+  // Trials run in any order on the pool; each is folded into the sums in trial order, so the result depends on
+  // the seed and the trial count only, never on the thread count or which trial finished first.
+  auto fold = [&](int i, TrialResult& r) {
+    if (pos2.empty()) {
+      mc.t = r.t;
+      for (auto* v : {&pos2, &vel2, &att2, &pos3, &vel3, &att3}) v->assign(r.t.size(), 0.0);
     }
+    for (std::size_t j = 0; j < r.t.size(); ++j) {
+      const StateVec& e = r.error[j];
+      const StateVec& s = r.sigma[j];
+      pos2[j] += e.segment<3>(ix::r).squaredNorm();
+      vel2[j] += e.segment<3>(ix::v).squaredNorm();
+      att2[j] += e.segment<3>(ix::th).squaredNorm();
+      pos3[j] += 3.0 * s.segment<3>(ix::r).norm();
+      vel3[j] += 3.0 * s.segment<3>(ix::v).norm();
+      att3[j] += 3.0 * s.segment<3>(ix::th).norm();
+    }
+    mc.nees_final[i] = r.nees_final;
+    int outside = 0;
+    std::uint32_t any = 0;
+    for (std::uint32_t m : r.outside_3sigma_window_end) {
+      outside += std::popcount(m);
+      any |= m;
+    }
+    for (int j = 0; j < kNavStates; ++j) mc.trials_outside_by_component[j] += (any >> j) & 1u;
+    if (!r.twin_outside_3sigma_window_end.empty()) {
+      bool twin_any = false;
+      for (std::uint32_t m : r.twin_outside_3sigma_window_end) twin_any |= m != 0;
+      twin_consistent += twin_any ? 0 : 1;
+      twin_nees_sum += r.twin_nees_final;
+      expected_sum += r.expected_consistent;
+      ++twin_trials;
+    }
+    consistent += outside == 0 ? 1 : 0;
+    outside_total += outside;
+    mc.checks_per_trial = static_cast<int>(r.outside_3sigma_window_end.size()) * kNavStates;
+    for (auto [sum, one] :
+         {std::pair{&mc.constraint_counts, &r.constraint}, std::pair{&mc.attitude_counts, &r.attitude},
+          std::pair{&mc.refraction_counts, &r.refraction}}) {
+      sum->fused += one->fused;
+      sum->rejected += one->rejected;
+    }
+    mc.frames_failed += r.frames_failed;
+    if (i == 0) mc.examples.push_back(std::move(r));
   };
-  std::vector<std::thread> pool;
-  for (int i = 0; i < std::max(1, threads); ++i) pool.emplace_back(worker);
-  for (auto& th : pool) th.join();
-  if (failure) std::rethrow_exception(failure);
+  std::mutex mutex;
+  std::vector<std::optional<TrialResult>> finished(static_cast<std::size_t>(trials));
+  int folded = 0, done = 0;
+  parallel_for(trials, threads, [&](int, int i) {
+    const std::uint64_t s = trial_seed(seed, static_cast<std::uint64_t>(i));
+    TrialResult r = run_trial(truth, cfg, c, constraint, s, factory(s));
+    std::lock_guard lock(mutex);
+    finished[static_cast<std::size_t>(i)] = std::move(r);
+    while (folded < trials && finished[static_cast<std::size_t>(folded)]) {
+      fold(folded, *finished[static_cast<std::size_t>(folded)]);
+      finished[static_cast<std::size_t>(folded)].reset();
+      ++folded;
+    }
+    if (progress) progress(++done);
+  });
 
   const double N = trials;
   for (std::size_t j = 0; j < mc.t.size(); ++j) {

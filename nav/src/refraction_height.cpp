@@ -5,6 +5,7 @@
 
 #include "starfix/core/earth.hpp"
 #include "starfix/core/limb.hpp"
+#include "starfix/core/units.hpp"
 
 namespace starfix::nav {
 
@@ -76,7 +77,6 @@ RefractionPrediction predict_refraction(const Vec3& r_s_i, const Mat3& C_e_i, co
     return tp.height_m - model.apparent_height_m(R, tp.local_radius_m) - h_bias_m;
   };
   // Safeguarded Newton on f, increasing in R: f -> -inf as R -> 0 (the model's h_g grows as -ln R).
-  constexpr double kArcsec = std::numbers::pi / 180.0 / 3600.0;
   double lo = 1e-3 * kArcsec, hi = 3600.0 * kArcsec;
   if (!(f_of(lo, nullptr) < 0.0) || !(f_of(hi, nullptr) > 0.0)) return p;
   double R = R_guess_rad > lo && R_guess_rad < hi ? R_guess_rad : std::sqrt(lo * hi), f = f_of(R, nullptr), df = 0.0;

@@ -5,9 +5,10 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "starfix/core/units.hpp"
+
 namespace starfix::nav {
 namespace {
-constexpr double kArcsec = std::numbers::pi / 180.0 / 3600.0;
 
 std::uint64_t mix(std::uint64_t x) {
   x += 0x9e3779b97f4a7c15ULL;

@@ -9,11 +9,10 @@
 
 #include "starfix/core/atmosphere.hpp"
 #include "starfix/core/limb.hpp"
+#include "starfix/core/units.hpp"
 
 namespace starfix::nav {
 namespace {
-
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 double smoothstep(double x) {
   x = std::clamp(x, 0.0, 1.0);

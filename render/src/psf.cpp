@@ -5,12 +5,6 @@
 
 namespace starfix::render {
 
-double electrons_from_vmag(const SensorConfig& c, double vmag) {
-  const double photons_s_cm2 = c.photometry.v0_photon_flux_s_cm2 * std::pow(10.0, -0.4 * vmag);
-  return photons_s_cm2 * c.optics.aperture_cm2 * c.optics.transmission * c.detector.quantum_efficiency *
-         c.detector.exposure_s;
-}
-
 int stamp_radius_px(double sigma_px) {
   return static_cast<int>(std::ceil(7.0 * sigma_px)) + 1;
 }

@@ -9,13 +9,13 @@
 #include <stdexcept>
 
 #include "starfix/catalog/apparent.hpp"
+#include "starfix/core/units.hpp"
 
 namespace starfix::starid {
 
 namespace {
 
 constexpr char kMagic[8] = {'S', 'F', 'X', 'P', 'D', 'B', '0', '1'};
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 double angle(const Vec3& a, const Vec3& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b));

@@ -1,4 +1,3 @@
-starfix_add_test(apps_config_test config_test.cpp LINKS starfix::apps)
 
 # The command line: help everywhere, usage errors exit 2, runtime errors exit 1 naming what is at fault.
 starfix_add_cli_test(help RC 0 REGEX "catalog +Build, inspect" ARGS --help)
@@ -19,7 +18,6 @@ starfix_add_cli_test(catalog_missing RC 1 REGEX "/nonexistent.fits: no such cata
 starfix_add_cli_test(catalog_cone_sirius RC 0 REGEX "^1,101.28" ARGS catalog cone --ra 101.287 --dec -16.716 --radius 1)
 starfix_add_cli_test(catalog_cone_json RC 0 REGEX "id.: 1, .ra_deg.: 101.29" ARGS catalog cone --ra 101.287 --dec -16.716 --radius 1 --epoch 2015.0 --observer-velocity 0,7000,0 --format json)
 starfix_add_cli_test(catalog_bad_velocity RC 1 REGEX "observer-velocity: expected three" ARGS catalog cone --ra 1 --dec 1 --radius 1 --epoch 2015 --observer-velocity 1,2)
-starfix_add_test(apps_pose_csv_test pose_csv_test.cpp LINKS starfix::apps)
 
 # Rendering from the command line: random frames, a pose file whose bad rows are reported and skipped.
 starfix_add_cli_test(render_random RC 0 REGEX "3 rendered, 0 already complete, 0 failed" SETUP rendered_frames ARGS render --random 3 --seed 1 --out ${CMAKE_BINARY_DIR}/cli_test_render_random --png)
@@ -32,7 +30,6 @@ starfix_add_cli_test(render_needs_one_source RC 1 REGEX "exactly one of --poses 
 
 # Detection and centroid tuning from the command line.
 # Detector calibration: a small one (the default is 256 darks and 64 flats), applied by process.
-starfix_add_test(apps_calibration_test calibration_test.cpp LINKS starfix::apps)
 starfix_add_cli_test(calibrate RC 0 REGEX "8 darks, 4 flats at 0.500 of the full well" SETUP calibration ARGS calibrate --darks 8 --flats 4 --out ${CMAKE_BINARY_DIR}/cli_test_calibration.fits)
 starfix_add_cli_test(calibrate_one_flat RC 2 REGEX "--flats" ARGS calibrate --flats 1 --out ${CMAKE_BINARY_DIR}/cli_test_calibration_bad.fits)
 starfix_add_cli_test(process_calibrated RC 0 REGEX "3 of 3 frames solved" REQUIRES "rendered_frames;calibration" ARGS process ${CMAKE_BINARY_DIR}/cli_test_render_random --calibration ${CMAKE_BINARY_DIR}/cli_test_calibration.fits --out ${CMAKE_BINARY_DIR}/cli_test_process_calibrated.csv)
@@ -44,7 +41,6 @@ starfix_add_cli_test(detect_corrupt RC 1 REGEX "0 images, 0 stars, 1 failed" ARG
 starfix_add_cli_test(tune_small RC 0 REGEX "2 points x 2 algorithms" ARGS centroid-tune --sweep snr=20,100 --algorithms cog5,gauss --stars 300 --seed 1 --no-plots --out ${CMAKE_BINARY_DIR}/cli_test_tune)
 starfix_add_cli_test(tune_bad_sweep RC 1 REGEX "unknown parameter 'sigma'" ARGS centroid-tune --sweep sigma=1 --out ${CMAKE_BINARY_DIR}/cli_test_none)
 starfix_add_cli_test(tune_bad_algorithm RC 1 REGEX "unknown centroid algorithm 'magic'" ARGS centroid-tune --algorithms gauss,magic --out ${CMAKE_BINARY_DIR}/cli_test_none)
-starfix_add_test(apps_centroid_tune_test centroid_tune_test.cpp LINKS starfix::apps)
 starfix_add_test(apps_process_test process_test.cpp LINKS starfix::apps)
 starfix_add_test(apps_limb_test limb_test.cpp LINKS starfix::apps)
 
@@ -56,9 +52,6 @@ starfix_add_cli_test(nav_bad_case RC 2 REGEX "--case" ARGS nav --case ins)
 starfix_add_cli_test(nav_unknown_key RC 1 REGEX "scenario_unknown_key.yaml:[0-9]+: .*filter.stepp_s" ARGS nav --scenario ${CMAKE_CURRENT_SOURCE_DIR}/data/scenario_unknown_key.yaml --out ${CMAKE_BINARY_DIR}/cli_test_none)
 starfix_add_cli_test(nav_bad_value RC 1 REGEX "default.yaml.*filter.step_s.*out of range" ARGS nav --set filter.step_s=-1 --out ${CMAKE_BINARY_DIR}/cli_test_none)
 starfix_add_cli_test(nav_window_in_boost RC 1 REGEX "window 1 .100.*free flight" ARGS nav --scenario ${CMAKE_CURRENT_SOURCE_DIR}/data/scenario_window_in_boost.yaml --out ${CMAKE_BINARY_DIR}/cli_test_none)
-starfix_add_test(apps_scenario_test scenario_test.cpp LINKS starfix::apps)
-starfix_add_bench(e2e_bench e2e_bench.cpp LINKS starfix::apps)
-starfix_add_test(apps_e2e_test e2e_test.cpp LINKS starfix::apps)
 # The e2e command on one short window: the table, then a resumed run that reuses the trial.
 starfix_add_cli_test(e2e_short RC 0 REGEX "images \\| constrained SINS/RCNS \\| 1 \\|" SETUP e2e_short ARGS e2e --trials 1 --case rcns --constraint on --set "windows=[{start_s: 1000.0, end_s: 1002.0, azimuth_deg: 90.0, azimuth_search_deg: 90.0, tangent_height_km: 35.0, limb_offset_px: 350.0}]" --out ${CMAKE_BINARY_DIR}/cli_test_e2e)
 starfix_add_cli_test(e2e_resume RC 0 REGEX "1 resumed" SETUP e2e_resumed REQUIRES e2e_short ARGS e2e --trials 1 --case rcns --constraint on --resume --set "windows=[{start_s: 1000.0, end_s: 1002.0, azimuth_deg: 90.0, azimuth_search_deg: 90.0, tangent_height_km: 35.0, limb_offset_px: 350.0}]" --out ${CMAKE_BINARY_DIR}/cli_test_e2e)

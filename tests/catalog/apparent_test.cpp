@@ -7,12 +7,11 @@
 #include <numbers>
 
 #include "starfix/core/earth.hpp"
+#include "starfix/core/units.hpp"
 
 namespace starfix::catalog {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
-constexpr double kArcsec = kDeg / 3600.0;
 constexpr double kMas = kArcsec / 1000.0;
 
 double angle(const Vec3& a, const Vec3& b) {

@@ -7,11 +7,10 @@
 
 #include "starfix/catalog/io.hpp"
 #include "starfix/catalog/sky_index.hpp"
+#include "starfix/core/units.hpp"
 
 namespace starfix::catalog {
 namespace {
-
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 const Catalog& real_catalog() {
   static const Catalog c = read_catalog_fits(std::string(STARFIX_DATA_DIR) + "/catalog_v8.fits");

@@ -7,10 +7,10 @@
 #include <numbers>
 #include <random>
 
+#include "starfix/core/units.hpp"
+
 namespace starfix::catalog {
 namespace {
-
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 // A synthetic sky: uniform on the sphere, with stars placed exactly at the poles and on RA = 0.
 Catalog random_sky(std::size_t n, std::uint64_t seed) {

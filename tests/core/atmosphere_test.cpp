@@ -5,10 +5,11 @@
 #include <cmath>
 #include <numbers>
 
+#include "starfix/core/units.hpp"
+
 namespace starfix {
 namespace {
 
-constexpr double kArcsec = std::numbers::pi / 180.0 / 3600.0;
 constexpr double kR0 = 6371000.0;
 
 TEST(Atmosphere, Us76DensityTable) {

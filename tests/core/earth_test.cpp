@@ -5,11 +5,10 @@
 #include <cmath>
 #include <numbers>
 
+#include "starfix/core/units.hpp"
+
 namespace starfix {
 namespace {
-
-constexpr double kDeg = std::numbers::pi / 180.0;
-constexpr double kArcsec = kDeg / 3600.0;
 
 // Passive rotation of coordinate axes by angle a about axis k (the astronomers' R_k(a)).
 Mat3 R1(double a) {

@@ -7,11 +7,10 @@
 #include <random>
 
 #include "starfix/core/earth.hpp"
+#include "starfix/core/units.hpp"
 
 namespace starfix {
 namespace {
-
-constexpr double kArcsec = std::numbers::pi / 180.0 / 3600.0;
 
 const Epoch kT = Epoch::parse_utc("2015-01-01T00:00:00");
 

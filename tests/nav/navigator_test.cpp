@@ -6,13 +6,12 @@
 
 #include <numbers>
 
+#include "starfix/core/units.hpp"
 #include "starfix/nav/information_filter.hpp"
 #include "support/paper_trajectory.hpp"
 
 namespace starfix::nav {
 namespace {
-
-constexpr double kArcsec = std::numbers::pi / 180.0 / 3600.0;
 
 const Trajectory& truth() {
   return test_support::paper_trajectory();

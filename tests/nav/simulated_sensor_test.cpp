@@ -11,13 +11,12 @@
 #include <map>
 #include <numbers>
 
+#include "starfix/core/units.hpp"
 #include "support/paper_trajectory.hpp"
 #include "support/random_sky.hpp"
 
 namespace starfix::nav {
 namespace {
-
-constexpr double kArcsec = std::numbers::pi / 180.0 / 3600.0;
 
 const Trajectory& truth() {
   return test_support::paper_trajectory();

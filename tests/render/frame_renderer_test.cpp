@@ -10,12 +10,11 @@
 #include <numbers>
 
 #include "starfix/catalog/io.hpp"
+#include "starfix/core/units.hpp"
 #include "support/built_catalog.hpp"
 
 namespace starfix::render {
 namespace {
-
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 class FrameRendererTest : public ::testing::Test {
  protected:

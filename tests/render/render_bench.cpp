@@ -8,12 +8,11 @@
 #include <random>
 
 #include "starfix/catalog/io.hpp"
+#include "starfix/core/units.hpp"
 #include "starfix/render/frame_renderer.hpp"
 
 namespace starfix::render {
 namespace {
-
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 struct Fixture {
   SensorConfig sensor;

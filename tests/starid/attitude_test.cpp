@@ -5,10 +5,10 @@
 #include <cmath>
 #include <random>
 
+#include "starfix/core/units.hpp"
+
 namespace starfix::starid {
 namespace {
-
-constexpr double kArcsec = M_PI / 180.0 / 3600.0;
 
 Quat random_quat(std::mt19937_64& rng) {
   std::normal_distribution<double> n;

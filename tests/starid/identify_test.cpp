@@ -9,12 +9,11 @@
 #include <random>
 
 #include "starfix/catalog/io.hpp"
+#include "starfix/core/units.hpp"
 #include "support/built_catalog.hpp"
 
 namespace starfix::starid {
 namespace {
-
-constexpr double kArcsec = M_PI / 180.0 / 3600.0;
 
 class Identification : public ::testing::Test {
  protected:

@@ -5,10 +5,10 @@
 #include <string>
 #include <vector>
 
-namespace starfix::apps {
+#include "starfix/core/text_file.hpp"
+#include "starfix/sim/runs.hpp"
 
-// Writes text to path atomically (path.tmp, then rename), creating the parent folder.
-void write_text_atomic(const std::string& path, const std::string& text);
+namespace starfix::apps {
 
 // Progress on stderr: a redrawn line on a terminal, otherwise a line every 10 %.
 class Progress {
@@ -24,6 +24,9 @@ class Progress {
   int last_decile_ = -1;
   std::chrono::steady_clock::time_point start_;
 };
+
+// Progress on the terminal and news lines on stderr, for the library's long runs.
+sim::RunObserver terminal_observer();
 
 // Keeps large freed buffers in the process (glibc mmap/trim thresholds raised): every frame allocates ~20 MB of
 // images, and returning them to the kernel and faulting them back in cost half of a frame's time on this machine

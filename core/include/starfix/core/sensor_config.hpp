@@ -1,6 +1,6 @@
 #pragma once
 // The star sensor's configuration: geometry, optics, photometry and detector noise (models.md section 6 design
-// point as defaults). A plain struct: YAML loading lives in apps/, the models that use it in core and render.
+// point as defaults). A plain struct: YAML loading lives in config/, the models that use it in core and render.
 #include <cstdint>
 #include <string>
 
@@ -54,5 +54,8 @@ struct SensorConfig {
   // Checks relations between fields that single-field ranges cannot (empty string when valid).
   std::string validate() const;
 };
+
+// Expected photo-electrons per exposure from a star of V magnitude (colour terms neglected: docs/render.md).
+double electrons_from_vmag(const SensorConfig& c, double vmag);
 
 }  // namespace starfix

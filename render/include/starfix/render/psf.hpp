@@ -9,8 +9,8 @@
 
 namespace starfix::render {
 
-// Expected photo-electrons per exposure from a star of V magnitude (colour terms neglected: docs/render.md).
-double electrons_from_vmag(const SensorConfig& c, double vmag);
+// The sensor's photometry (core/sensor_config.hpp), where the renderer and the pipeline both find it.
+using starfix::electrons_from_vmag;
 
 // Half-width (px) of the square stamp that holds all but ~1e-12 of a star's flux.
 int stamp_radius_px(double sigma_px);

@@ -1,0 +1,17 @@
+# The third-party libraries the starfix libraries link. Included by the build and, installed, by
+# starfixConfig.cmake, so that a consumer's find_package(starfix) finds the same ones.
+include(CMakeFindDependencyMacro)
+find_dependency(Threads)
+find_dependency(Eigen3 3.4 NO_MODULE)
+find_dependency(yaml-cpp)
+find_dependency(OpenCV COMPONENTS core imgproc imgcodecs)
+find_dependency(PkgConfig)
+if(NOT TARGET PkgConfig::ERFA)
+  pkg_check_modules(ERFA REQUIRED IMPORTED_TARGET GLOBAL erfa)
+endif()
+if(NOT TARGET PkgConfig::CFITSIO)
+  pkg_check_modules(CFITSIO REQUIRED IMPORTED_TARGET GLOBAL cfitsio)
+endif()
+if(NOT TARGET PkgConfig::OSMESA)
+  pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET GLOBAL osmesa)
+endif()

@@ -1,0 +1,12 @@
+#pragma once
+#include <string>
+#include <vector>
+
+namespace starfix::pipeline {
+
+// Files given on the command line, with folders expanded to their images in name order: the FITS files
+// (*.fits, *.fit) when the folder has any, else *.png, *.tif, *.tiff. Throws std::runtime_error for a path
+// that does not exist.
+std::vector<std::string> expand_image_list(const std::vector<std::string>& inputs);
+
+}  // namespace starfix::pipeline

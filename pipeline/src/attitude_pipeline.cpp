@@ -1,0 +1,120 @@
+#include "starfix/pipeline/attitude_pipeline.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <ostream>
+#include <sstream>
+#include <stdexcept>
+
+#include "starfix/catalog/io.hpp"
+#include "starfix/core/earth.hpp"
+#include "starfix/pipeline/sensor_options.hpp"
+
+namespace starfix::pipeline {
+
+namespace {
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
+SolveMode parse_solve_mode(const std::string& s) {
+  if (s == "lis") return SolveMode::kLostInSpace;
+  if (s == "track") return SolveMode::kTrack;
+  if (s == "auto") return SolveMode::kAuto;
+  throw std::invalid_argument("mode '" + s + "': expected lis, track or auto");
+}
+
+std::string default_pattern_db_path(const std::string& catalog_path, const starid::PatternDbOptions& po) {
+  std::ostringstream name;
+  name << "patterns_edge" << po.max_edge_deg << "_v" << po.mag_max << "_n" << po.stars_per_circle << ".db";
+  return (std::filesystem::path(catalog_path).parent_path() / name.str()).string();
+}
+
+PipelineResources load_pipeline_resources(const SensorConfig& sensor, const std::string& catalog_path,
+                                          const std::string& pattern_db_path, std::ostream* log) {
+  if (catalog_path.empty()) throw std::invalid_argument("no catalogue file given");
+  PipelineResources r;
+  auto catalog = std::make_shared<const catalog::Catalog>(catalog::read_catalog_fits(catalog_path));
+  r.catalog = catalog;
+  r.index = std::make_shared<const catalog::SkyIndex>(*catalog);
+  const starid::PatternDbOptions po = pattern_db_options_for(sensor);
+  const std::string path = pattern_db_path.empty() ? default_pattern_db_path(catalog_path, po) : pattern_db_path;
+  if (std::filesystem::exists(path)) {
+    try {
+      auto db = std::make_shared<starid::PatternDatabase>(starid::PatternDatabase::load(path));
+      if (db->built_from(*catalog, po)) r.patterns = std::move(db);
+    } catch (const std::exception& e) {
+      if (log) *log << "pattern database " << path << " unusable (" << e.what() << "): rebuilding\n";
+    }
+  }
+  if (!r.patterns) {
+    const auto t0 = std::chrono::steady_clock::now();
+    auto db = std::make_shared<starid::PatternDatabase>(starid::PatternDatabase::build(*catalog, po));
+    try {
+      db->save(path);
+      if (log)
+        *log << "pattern database: " << db->size() << " patterns of " << db->pattern_star_count() << " stars built in "
+             << std::lround(ms_since(t0)) << " ms -> " << path << "\n";
+    } catch (const std::exception& e) {
+      // A read-only catalogue folder (an installed prefix) costs a rebuild per run, not the run.
+      if (log) *log << "pattern database built in memory; not saved (" << e.what() << ")\n";
+    }
+    r.patterns = std::move(db);
+  }
+  return r;
+}
+
+AttitudePipeline::AttitudePipeline(const SensorConfig& sensor, PipelineResources resources,
+                                   std::optional<starid::IdentifyOptions> identify)
+    : sensor_(sensor),
+      camera_(sensor.camera),
+      resources_(std::move(resources)),
+      extractor_(extract_options_for(sensor)) {
+  if (!resources_.catalog || !resources_.index || !resources_.patterns)
+    throw std::invalid_argument("AttitudePipeline: catalogue, sky index and pattern database are all needed");
+  identifier_ = std::make_unique<starid::StarIdentifier>(*resources_.index, *resources_.patterns, camera_,
+                                                         identify.value_or(identify_options_for(sensor)));
+}
+
+void AttitudePipeline::set_calibration(std::shared_ptr<const starid::DetectorCalibration> c) {
+  starid::ExtractOptions o = extract_options_for(sensor_);
+  if (c && !c->empty()) o.centroid.prnu = c->gain_error;
+  extractor_ = starid::StarExtractor(o);
+  calibration_ = c && !c->empty() ? std::move(c) : nullptr;
+}
+
+FrameResult AttitudePipeline::process(const cv::Mat& dn, const Epoch& t, const Vec3& v_i, const Vec3& r_i,
+                                      SolveMode mode, const std::optional<Quat>& prior_q_i_s, double prior_sigma_rad) {
+  FrameResult fr;
+  auto t0 = std::chrono::steady_clock::now();
+  if (calibration_) {
+    starid::apply_calibration(*calibration_, dn, corrected_);
+    last_ = extractor_.extract(corrected_);
+  } else {
+    last_ = extractor_.extract(dn);
+  }
+  fr.detect_ms = ms_since(t0);
+  fr.n_detected = static_cast<int>(last_.stars.size());
+  t0 = std::chrono::steady_clock::now();
+  const catalog::ApparentPlace ap(t, v_i, r_i);
+  // Away from the geocentre the Earth may be in view: grazing stars are kept out of the attitude.
+  std::optional<starid::ObserverGeometry> geo;
+  if (r_i.norm() > wgs84::kA) geo = starid::ObserverGeometry{r_i, C_e_i(t)};
+  const starid::ObserverGeometry* g = geo ? &*geo : nullptr;
+  const bool tracking = mode != SolveMode::kLostInSpace && prior_q_i_s.has_value();
+  if (tracking) fr.solution = identifier_->track(last_.stars, ap, *prior_q_i_s, prior_sigma_rad, g);
+  if (!tracking || (fr.solution.status != starid::SolveStatus::kOk && mode == SolveMode::kAuto)) {
+    fr.solution = identifier_->lost_in_space(last_.stars, ap, g);
+  }
+  fr.solve_ms = ms_since(t0);
+  if (geo && fr.solution.status == starid::SolveStatus::kOk) {
+    starid::RefractionOptions ro;
+    ro.mag_max = identifier_->options().verify_mag_max;
+    fr.refraction = starid::measure_refraction(last_.stars, fr.solution, *resources_.index, ap, *geo, camera_, ro);
+  }
+  return fr;
+}
+
+}  // namespace starfix::pipeline

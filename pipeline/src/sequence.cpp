@@ -1,0 +1,41 @@
+#include "starfix/pipeline/sequence.hpp"
+
+#include <sstream>
+#include <stdexcept>
+
+namespace starfix::pipeline {
+
+SequenceSolver::SequenceSolver(AttitudePipeline& pipeline, SolveMode mode, double track_sigma_rad,
+                               const Epoch& default_epoch)
+    : pipeline_(pipeline), mode_(mode), track_sigma_rad_(track_sigma_rad), default_epoch_(default_epoch) {}
+
+SequenceFrame SequenceSolver::solve_file(const std::string& path) {
+  SequenceFrame out;
+  out.path = path;
+  try {
+    const starid::LoadedImage img = starid::load_image(path);
+    const CameraModel& cam = pipeline_.camera();
+    if (img.dn.cols != cam.width() || img.dn.rows != cam.height()) {
+      std::ostringstream msg;
+      msg << path << ": image is " << img.dn.cols << "x" << img.dn.rows << ", the sensor " << cam.width() << "x"
+          << cam.height();
+      throw std::runtime_error(msg.str());
+    }
+    const Epoch t = img.header ? img.header->t_mid : default_epoch_;
+    const Vec3 v = img.header ? img.header->v_i : Vec3::Zero();
+    out.r_i = img.header ? img.header->r_i : Vec3::Zero();
+    out.result = pipeline_.process(img.dn, t, v, out.r_i, mode_, prior_, prior_sigma_rad_);
+  } catch (const std::exception& e) {
+    out.error = e.what();
+    return out;
+  }
+  if (out.result.solution.status == starid::SolveStatus::kOk) {
+    prior_ = out.result.solution.q_i_s;
+    prior_sigma_rad_ = track_sigma_rad_;
+  } else if (mode_ == SolveMode::kAuto) {
+    prior_.reset();
+  }
+  return out;
+}
+
+}  // namespace starfix::pipeline

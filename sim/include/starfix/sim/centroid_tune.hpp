@@ -1,0 +1,52 @@
+#pragma once
+// Centroid tuning: star fields rendered with the real renderer and noise model, measured by each centroider,
+// scored against truth and against the Cramer-Rao bound, over sweeps of the parameters users tune.
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "starfix/core/sensor_config.hpp"
+
+namespace starfix::sim {
+
+// One parameter swept: psf_sigma (px), snr, mag (V, instead of snr), background (e-/px/frame), read_noise (e-),
+// window (px), threshold (sigma, for tcog).
+struct Sweep {
+  std::string name;
+  std::vector<double> values;
+};
+// "name=a:b:step" (inclusive) or "name=v1,v2,...". Throws std::invalid_argument naming the text at fault.
+Sweep parse_sweep(const std::string& text);
+
+struct TunePoint {
+  std::map<std::string, double> params;  // the swept values of this point
+};
+std::vector<TunePoint> sweep_points(const std::vector<Sweep>& sweeps);
+
+struct TuneSettings {
+  SensorConfig sensor;
+  std::vector<std::string> algorithms{"cog5", "iwc", "gauss"};
+  int stars = 2000;  // per point
+  std::uint64_t seed = 1;
+  bool fixed_patterns = false;  // false: a calibrated sensor (no PRNU, DSNU, hot pixels)
+  std::string rasterizer = "osmesa";
+  int scurve_bins = 20;
+};
+
+struct TuneRow {
+  std::string algorithm;
+  double psf_sigma_px = 0, snr = 0, flux_e = 0, background_e = 0, read_noise_e = 0;
+  int window_px = 0;
+  double threshold_sigma = 0;
+  int n_stars = 0, failures = 0;
+  double saturated_fraction = 0;  // stars whose brightest pixel exceeds full well or the ADC range
+  double rms_error_px = 0, crlb_px = 0, ratio = 0, bias_px = 0;
+  std::vector<double> scurve_bias_px;  // mean x error per sub-pixel phase bin
+  std::vector<int> scurve_n;
+};
+
+// Evaluates every algorithm at one point (deterministic for a seed and point index).
+std::vector<TuneRow> run_tune_point(const TuneSettings& s, const TunePoint& p, std::size_t point_index);
+
+}  // namespace starfix::sim

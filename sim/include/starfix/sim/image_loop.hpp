@@ -1,0 +1,93 @@
+#pragma once
+// Images in the loop of the navigator (`starfix e2e`): for one trial, every star-sensor epoch of the scenario's
+// windows is rendered at the true pose (OSMesa, refraction, Earth limb, noise, aberration) and processed
+// (detection, centroiding, tracking with a lost-in-space fallback, attitude with covariance, refraction stars);
+// the results become the navigator's StarEpochs. The frames do not depend on the filter, so one trial's images
+// serve every case.
+#include <iosfwd>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "starfix/config/scenario.hpp"
+#include "starfix/nav/navigator.hpp"
+#include "starfix/pipeline/attitude_pipeline.hpp"
+#include "starfix/render/frame_renderer.hpp"
+
+namespace starfix::sim {
+
+struct FrameRecord {
+  int trial = 0;
+  int window = 0;
+  double t_s = 0.0;
+  std::string status;  // ok, or why the frame gave nothing to the filter
+  std::string mode;    // lis or track
+  int n_detected = 0, n_matched = 0, n_refraction = 0;
+  Vec3 error_arcsec = Vec3::Zero();  // attitude error in the sensor frame (starid convention), x, y, roll
+  Vec3 sigma_arcsec = Vec3::Zero();  // reported
+  double render_ms = 0.0, process_ms = 0.0;
+};
+
+struct TrialImages {
+  std::map<std::size_t, std::optional<nav::StarEpoch>> epochs;  // by truth sample index
+  std::vector<FrameRecord> frames;
+};
+
+// The truth sample indices of the star-sensor epochs (as nav::run_trial visits them).
+std::vector<std::pair<std::size_t, int>> star_epochs(const nav::Trajectory& truth, double star_rate_hz);
+
+// What every worker's loop reads and none writes: the pipeline's catalogue, sky index and pattern database, and the
+// detector calibration the sensor takes before the flight (scenario star_sensor.images.calibration_*; none if 0).
+struct ImageLoopResources {
+  pipeline::PipelineResources pipeline;
+  std::shared_ptr<const starid::DetectorCalibration> calibration;
+};
+ImageLoopResources load_image_loop_resources(const SensorConfig& sensor, const std::string& catalog_path,
+                                             const std::string& pattern_db_path, const config::Scenario& scenario,
+                                             std::ostream* log = nullptr);
+
+// One worker's loop: its own renderer (a GL context) and pipeline (scratch images) over the shared resources.
+class ImageLoop {
+ public:
+  ImageLoop(const SensorConfig& sensor, const ImageLoopResources& resources, const nav::Trajectory& truth,
+            const config::Scenario& scenario);
+  // png_dir non-empty: writes an annotated PNG of the first frame of every window there.
+  TrialImages run(int trial, std::uint64_t trial_seed, const std::string& png_dir = "");
+  // A source for nav::run_trial that replays a trial's epochs, each frame's attitude covariance increased by the
+  // scenario's window-common error (star_sensor.images.correlated_*).
+  static nav::StarSensorSource replay(std::shared_ptr<const TrialImages> images, const nav::Trajectory& truth,
+                                      const config::Scenario& sc);
+
+ private:
+  const nav::Trajectory& truth_;
+  const config::Scenario& scenario_;
+  SensorConfig sensor_;
+  ImageLoopResources resources_;  // held: the renderer refers to its sky index
+  std::unique_ptr<render::FrameRenderer> renderer_;
+  std::unique_ptr<pipeline::AttitudePipeline> pipeline_;
+};
+
+// The refraction stars a trial's images delivered, against the truth at the true pose: each error normalised by
+// its reported centroid sigma, and per star and window z = sum(e) / sqrt(N) over its N frames. Independent errors
+// give RMS(z) = 1; a part c (in sigmas) common to a star's frames gives RMS(z)^2 = 1 + (N - 1) c^2.
+struct RefractionErrorStats {
+  int stars = 0;                 // star-frames measured
+  int star_windows = 0;          // stars followed through >= 10 frames of a window
+  double rms_normalised = 0.0;   // per frame
+  double rms_window_z = 0.0;     // over the star-windows
+  double mean_frames = 0.0;      // N per star-window
+  double common_sigma = 0.0;     // c implied by the two
+  double mean_normalised = 0.0;  // per frame: a bias shared by all stars
+  // Between two stars of the same window, the mean product of their window-mean errors (in sigma^2): 0 when each
+  // star's common part is its own, c'^2 when a part c' is common to all the window's stars.
+  double cross_star = 0.0;
+  void add(const RefractionErrorStats& o);  // pools another trial's
+  // sums for pooling
+  double sum_e = 0.0, sum_e2 = 0.0, sum_z2 = 0.0, sum_n = 0.0, sum_pairs = 0.0, pairs = 0.0;
+};
+RefractionErrorStats refraction_error_stats(const TrialImages& images, const nav::Trajectory& truth,
+                                            const RefractionTable& atmosphere);
+
+}  // namespace starfix::sim

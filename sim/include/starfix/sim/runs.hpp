@@ -1,0 +1,81 @@
+#pragma once
+// The two Monte Carlo studies as library calls: `nav` (the filter with simulated star-sensor measurements) and
+// `e2e` (every star-sensor frame rendered and processed, then the filter on the images and, beside it, on simulated
+// measurements of the same trials). Each writes its result folder (summary.csv, time series, NEES, truth.csv,
+// report.md; e2e also trials/, frames/ and frames.csv) and returns the summary; the caller only reports.
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "starfix/config/scenario.hpp"
+#include "starfix/core/sensor_config.hpp"
+#include "starfix/sim/monte_carlo.hpp"
+
+namespace starfix::sim {
+
+// Progress of one stage of a run (the command draws it on the terminal).
+class ProgressSink {
+ public:
+  virtual ~ProgressSink() = default;
+  virtual void step(std::size_t done) = 0;
+  virtual void finish(const std::string& summary) = 0;
+};
+
+// How a run reports while it works; every member may be left empty.
+struct RunObserver {
+  std::function<void(const std::string& line)> log;  // one line of news
+  std::function<std::unique_ptr<ProgressSink>(const std::string& what, std::size_t total)> progress;
+};
+
+// What both studies share: the scenario's truth and the catalogue stars its simulated sensor sees.
+struct StudySetup {
+  config::Scenario scenario;  // scenario.sensor_file names the sensor file (the command fills in its default)
+  SensorConfig sensor;
+  std::string catalog_path;
+  CatalogueDirections stars;
+  nav::Trajectory truth;
+};
+// Reads the catalogue's stars to the scenario's depth and solves the trajectory (windows pointed by
+// refraction_information_score).
+StudySetup prepare_study(config::Scenario scenario, const SensorConfig& sensor, const std::string& catalog_path);
+
+struct StudyOptions {
+  std::string out_dir = "nav";
+  std::string case_name = "all";    // sins, cns, rcns or all
+  std::string constraint = "both";  // on, off or both
+  int trials = 100;
+  int threads = 0;  // 0: all cores
+  std::uint64_t seed = 1;
+};
+
+struct NavStudyOptions : StudyOptions {
+  bool linear_twin = false;
+};
+
+struct StudyResult {
+  std::vector<SummaryRow> summary;
+  std::string table;  // summary_table(summary)
+};
+
+// starfix nav: every row of the table with the scenario's simulated sensor.
+StudyResult run_nav_study(const StudySetup& setup, const NavStudyOptions& o, const RunObserver& observer = {});
+
+struct E2eStudyOptions : StudyOptions {
+  std::string pattern_db_path;  // empty: beside the catalogue
+  int png_trials = 1;           // trials whose first frame per window is saved annotated in OUT/frames
+  bool resume = false;          // keep the trials of this run already in OUT/trials
+  bool simulated = true;        // also the rows with simulated measurements of the same trials
+};
+
+struct E2eStudyResult : StudyResult {
+  std::string frames_report;  // what the image pipeline delivered against what the simulator assumes
+  int resumed = 0, stale = 0, failed_frames = 0;
+};
+
+// starfix e2e: images of every trial (resumable, one file per trial), then the filter on every row.
+E2eStudyResult run_e2e_study(const StudySetup& setup, const E2eStudyOptions& o, const RunObserver& observer = {});
+
+}  // namespace starfix::sim

@@ -1,0 +1,288 @@
+#include "starfix/sim/image_loop.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <numbers>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+#include <tuple>
+
+#include "starfix/catalog/io.hpp"
+#include "starfix/config/sensor_yaml.hpp"
+#include "starfix/core/text_file.hpp"
+#include "starfix/core/units.hpp"
+#include "starfix/pipeline/sensor_options.hpp"
+#include "starfix/sim/calibration_frames.hpp"
+
+namespace starfix::sim {
+namespace {
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::uint64_t frame_seed(std::uint64_t trial_seed, std::size_t k) {
+  return nav::trial_seed(trial_seed ^ 0xf7a3e5ULL, k);
+}
+
+// An 8-bit stretch of the frame with the detections (grey), identified stars (green) and refraction stars (red).
+void write_annotated_png(const std::string& path, const render::DigitalImage& img, const starid::ExtractResult& ex,
+                         const pipeline::FrameResult& fr) {
+  cv::Mat dn(img.height, img.width, CV_16U, const_cast<std::uint16_t*>(img.dn.data()));
+  std::vector<std::uint16_t> sorted(img.dn);
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 100), sorted.end());
+  const double lo = sorted[sorted.size() / 100];
+  cv::Mat grey;
+  dn.convertTo(grey, CV_8U, 255.0 / 400.0, -lo * 255.0 / 400.0);
+  cv::Mat rgb;
+  cv::cvtColor(grey, rgb, cv::COLOR_GRAY2BGR);
+  for (const auto& s : ex.stars) cv::circle(rgb, {int(std::lround(s.x)), int(std::lround(s.y))}, 7, {160, 160, 160}, 1);
+  for (int di : fr.solution.detection_index) {
+    const auto& s = ex.stars[static_cast<std::size_t>(di)];
+    cv::circle(rgb, {int(std::lround(s.x)), int(std::lround(s.y))}, 10, {60, 220, 60}, 2);
+  }
+  for (const auto& r : fr.refraction)
+    cv::rectangle(rgb, {int(r.x_px) - 12, int(r.y_px) - 12}, {int(r.x_px) + 12, int(r.y_px) + 12}, {40, 40, 255}, 2);
+  std::ostringstream label;
+  label << fr.solution.matches.size() << " identified, " << fr.refraction.size() << " refraction stars";
+  cv::putText(rgb, label.str(), {12, 28}, cv::FONT_HERSHEY_SIMPLEX, 0.8, {255, 255, 255}, 2);
+  std::vector<unsigned char> buf;
+  cv::imencode(".png", rgb, buf);
+  write_text_atomic(path, std::string(buf.begin(), buf.end()));
+}
+
+}  // namespace
+
+std::vector<std::pair<std::size_t, int>> star_epochs(const nav::Trajectory& truth, double star_rate_hz) {
+  std::vector<std::pair<std::size_t, int>> out;
+  const auto step = static_cast<std::size_t>(std::llround(1.0 / (star_rate_hz * truth.dt)));
+  for (std::size_t w = 0; w < truth.spec.windows.size(); ++w) {
+    const std::size_t k0 = truth.index(truth.spec.windows[w].start_s), k1 = truth.index(truth.spec.windows[w].end_s);
+    for (std::size_t k = k0; k <= k1; k += step) out.emplace_back(k, static_cast<int>(w));
+  }
+  return out;
+}
+
+ImageLoopResources load_image_loop_resources(const SensorConfig& sensor, const std::string& catalog_path,
+                                             const std::string& pattern_db_path, const config::Scenario& scenario,
+                                             std::ostream* log) {
+  ImageLoopResources r;
+  r.pipeline = pipeline::load_pipeline_resources(sensor, catalog_path, pattern_db_path, log);
+  if (scenario.calibration_darks > 0) {
+    // The sensor's own darks and flats before the flight (the same fixed patterns as its sky frames).
+    CalibrationPlan plan;
+    plan.dark_frames = scenario.calibration_darks;
+    plan.flat_frames = scenario.calibration_flats;
+    r.calibration = std::make_shared<const starid::DetectorCalibration>(take_calibration_frames(sensor, plan));
+  }
+  return r;
+}
+
+ImageLoop::ImageLoop(const SensorConfig& sensor, const ImageLoopResources& resources, const nav::Trajectory& truth,
+                     const config::Scenario& scenario)
+    : truth_(truth), scenario_(scenario), sensor_(sensor), resources_(resources) {
+  renderer_ = std::make_unique<render::FrameRenderer>(
+      sensor, *resources_.pipeline.index,
+      render::make_osmesa_rasterizer(sensor.camera.width_px, sensor.camera.height_px, sensor.optics.psf_sigma_px));
+  pipeline_ =
+      std::make_unique<pipeline::AttitudePipeline>(sensor, resources.pipeline, pipeline::identify_options_for(sensor));
+  if (resources.calibration) pipeline_->set_calibration(resources.calibration);
+}
+
+TrialImages ImageLoop::run(int trial, std::uint64_t trial_seed, const std::string& png_dir) {
+  TrialImages out;
+  std::optional<Quat> prior;
+  int last_window = -1;
+  for (const auto& [k, w] : star_epochs(truth_, scenario_.nav.star_rate_hz)) {
+    const nav::TruthSample& s = truth_.samples[k];
+    FrameRecord rec;
+    rec.trial = trial;
+    rec.window = w;
+    rec.t_s = s.t;
+    if (w != last_window) prior.reset();  // a new window after a slew: lost in space first
+    last_window = w;
+    render::Pose pose;
+    pose.t = truth_.launch.plus_seconds(s.t);
+    const Mat3 C_i_s = s.q_i_b.toRotationMatrix() * truth_.C_b_s;
+    pose.q_i_s = quat_from_dcm(C_i_s);
+    pose.r_i = s.r_i;
+    pose.v_i = s.v_i;
+    pose.w_is_s = truth_.C_b_s.transpose() * s.w_ib_b;
+    std::optional<nav::StarEpoch> epoch;
+    try {
+      auto t0 = std::chrono::steady_clock::now();
+      const render::RenderedFrame frame = renderer_->render(pose, frame_seed(trial_seed, k));
+      rec.render_ms = ms_since(t0);
+      t0 = std::chrono::steady_clock::now();
+      const cv::Mat dn16(frame.image.height, frame.image.width, CV_16U,
+                         const_cast<std::uint16_t*>(frame.image.dn.data()));
+      cv::Mat dn;
+      dn16.convertTo(dn, CV_32F);
+      const pipeline::FrameResult fr =
+          pipeline_->process(dn, pose.t, pose.v_i, pose.r_i, pipeline::SolveMode::kAuto, prior, 200.0 * kArcsec);
+      rec.process_ms = ms_since(t0);
+      rec.n_detected = fr.n_detected;
+      rec.mode = fr.solution.mode;
+      rec.status = starid::to_string(fr.solution.status);
+      if (!png_dir.empty() && (out.frames.empty() || out.frames.back().window != w)) {
+        std::ostringstream name;
+        name << png_dir << "/trial" << trial << "_window" << w + 1 << "_t" << std::lround(s.t) << ".png";
+        write_annotated_png(name.str(), frame.image, pipeline_->last_extraction(), fr);
+      }
+      if (fr.solution.status == starid::SolveStatus::kOk) {
+        const starid::Solution& sol = fr.solution;
+        prior = sol.q_i_s;
+        rec.n_matched = static_cast<int>(sol.matches.size());
+        rec.n_refraction = static_cast<int>(fr.refraction.size());
+        // starid: C_s_i,true = exp(-[theta x]) C_s_i,est; nav: C~_i_s = C_i_s exp([d x]) -> d = -theta, same cov.
+        const Vec3 theta = -rotvec_from_dcm(C_i_s.transpose() * sol.q_i_s.toRotationMatrix());
+        rec.error_arcsec = -theta / kArcsec;
+        rec.sigma_arcsec = sol.P.diagonal().cwiseSqrt() / kArcsec;
+        nav::StarEpoch ep;
+        ep.attitude_valid = true;
+        ep.q_i_s = sol.q_i_s;
+        ep.cov_s = sol.P;  // as reported (the window-common part is the replay's)
+        const auto& detections = pipeline_->last_extraction().stars;
+        const CameraModel& cam = pipeline_->camera();
+        for (const auto& r : fr.refraction) {
+          nav::RefractionObservation o{r.u_star_i, r.refraction_rad, r.sigma_rad};
+          // The centroid's sigma along the image direction in which refraction moves the star.
+          const auto p0 = cam.project(sol.C_s_i * r.u_star_i);
+          const auto p1 = cam.project(sol.C_s_i * nav::raised_direction(pose.r_i, r.u_star_i, r.refraction_rad + 1e-4));
+          if (r.detection >= 0 && p0 && p1) {
+            Eigen::Vector2d e(p1->x - p0->x, p1->y - p0->y);
+            e.normalize();
+            const Eigen::Matrix2d& cov = detections[static_cast<std::size_t>(r.detection)].cov;
+            o.has_sensor_direction = true;
+            o.u_obs_s = sol.C_s_i * r.u_obs_i;
+            o.sigma_centroid_rad = std::sqrt(e.dot(cov * e)) / cam.focal_px();
+          }
+          ep.refraction.push_back(o);
+        }
+        epoch = ep;
+      }
+    } catch (const std::exception& e) {
+      rec.status = std::string("error: ") + e.what();
+    }
+    out.epochs[k] = epoch;
+    out.frames.push_back(rec);
+  }
+  return out;
+}
+
+void RefractionErrorStats::add(const RefractionErrorStats& o) {
+  stars += o.stars;
+  star_windows += o.star_windows;
+  sum_e += o.sum_e;
+  sum_e2 += o.sum_e2;
+  sum_z2 += o.sum_z2;
+  sum_n += o.sum_n;
+  sum_pairs += o.sum_pairs;
+  pairs += o.pairs;
+  mean_normalised = stars > 0 ? sum_e / stars : 0.0;
+  cross_star = pairs > 0.0 ? sum_pairs / pairs : 0.0;
+  rms_normalised = stars > 0 ? std::sqrt(sum_e2 / stars) : 0.0;
+  rms_window_z = star_windows > 0 ? std::sqrt(sum_z2 / star_windows) : 0.0;
+  mean_frames = star_windows > 0 ? sum_n / star_windows : 0.0;
+  const double excess = rms_window_z * rms_window_z - 1.0;
+  common_sigma = mean_frames > 1.0 && excess > 0.0 ? std::sqrt(excess / (mean_frames - 1.0)) : 0.0;
+}
+
+RefractionErrorStats refraction_error_stats(const TrialImages& images, const nav::Trajectory& truth,
+                                            const RefractionTable& atmosphere) {
+  RefractionErrorStats out;
+  // A star is known across frames by its catalogue direction (to ~20"; the vehicle's aberration moves it < 0.1").
+  std::map<std::tuple<int, long, long, long>, std::pair<double, int>> groups;  // (window, direction) -> (sum e, N)
+  const double dt = truth.dt;
+  for (const auto& [k, ep] : images.epochs) {
+    if (!ep) continue;
+    const nav::TruthSample& s = truth.samples.at(k);
+    int window = -1;
+    for (std::size_t w = 0; w < truth.spec.windows.size(); ++w)
+      if (s.t >= truth.spec.windows[w].start_s - dt && s.t <= truth.spec.windows[w].end_s + dt)
+        window = static_cast<int>(w);
+    const Mat3 C_i_s = s.q_i_b.toRotationMatrix() * truth.C_b_s;
+    const Mat3 C_e = truth.C_e_i(s.t);
+    for (const auto& r : ep->refraction) {
+      if (!r.has_sensor_direction || !(r.sigma_centroid_rad > 0.0)) continue;
+      const RefractedStar rs = refract_star(s.r_i, r.u_star_i, C_e, atmosphere);
+      if (!rs.grazing || !rs.visible) continue;
+      const double R = nav::refraction_angle(s.r_i, r.u_star_i, C_i_s * r.u_obs_s);
+      const double e = (R - rs.bending_rad) / r.sigma_centroid_rad;
+      ++out.stars;
+      out.sum_e += e;
+      out.sum_e2 += e * e;
+      auto& g = groups[{window, std::lround(r.u_star_i.x() * 1e4), std::lround(r.u_star_i.y() * 1e4),
+                        std::lround(r.u_star_i.z() * 1e4)}];
+      g.first += e;
+      ++g.second;
+    }
+  }
+  struct WindowSums {
+    double sum = 0.0, sum2 = 0.0;  // of its stars' mean errors
+    int stars = 0;
+  };
+  std::map<int, WindowSums> windows;
+  for (const auto& [key, g] : groups) {
+    if (g.second < 10) continue;
+    ++out.star_windows;
+    out.sum_z2 += g.first * g.first / g.second;
+    out.sum_n += g.second;
+    const double m = g.first / g.second;
+    WindowSums& w = windows[std::get<0>(key)];
+    w.sum += m;
+    w.sum2 += m * m;
+    ++w.stars;
+  }
+  for (const auto& [index, w] : windows) {  // over ordered pairs a != b: sum m_a m_b = (sum m)^2 - sum m^2
+    out.sum_pairs += w.sum * w.sum - w.sum2;
+    out.pairs += static_cast<double>(w.stars) * (w.stars - 1);
+  }
+  out.add({});  // fills the derived figures
+  return out;
+}
+
+nav::StarSensorSource ImageLoop::replay(std::shared_ptr<const TrialImages> images, const nav::Trajectory& truth,
+                                        const config::Scenario& sc) {
+  // The window-common attitude error: N times its variance on each of a window's N frames, so that they weigh as
+  // their mean with the common error (docs/e2e.md).
+  const Vec3 common = Vec3(sc.correlated_cross_arcsec, sc.correlated_cross_arcsec, sc.correlated_roll_arcsec) * kArcsec;
+  // Each refraction star's common part: its sigma grows by sqrt(1 + N c^2), as if every star were seen in all N
+  // frames. The filter could weigh it by the frames it fuses of the star (as for the simulated sensor), but the
+  // images also carry an error shared by all their stars (a mean of -0.1 sigma: R too small, the centroids pulled
+  // towards the Earth, the side of the limb glow; docs/e2e.md) that such weighing leaves uncovered: NEES 16.2 against
+  // 15.2 this way.
+  std::vector<Mat3> extra;
+  std::vector<double> refraction_scale;
+  for (const auto& w : truth.spec.windows) {
+    const double n = config::frames_per_window(w, sc.nav.star_rate_hz);
+    extra.push_back(n * Mat3(common.array().square().matrix().asDiagonal()));
+    refraction_scale.push_back(std::sqrt(1.0 + n * std::pow(sc.correlated_refraction_fraction, 2)));
+  }
+  std::map<std::size_t, int> window_of;  // truth sample -> window
+  for (const auto& f : images->frames) window_of[static_cast<std::size_t>(std::llround(f.t_s / truth.dt))] = f.window;
+  const double dt = truth.dt;
+  return [images, dt, extra = std::move(extra), refraction_scale = std::move(refraction_scale),
+          window_of = std::move(window_of)](const nav::TruthSample& t, const nav::NavSolution&,
+                                            std::size_t) -> std::optional<nav::StarEpoch> {
+    const std::size_t k = static_cast<std::size_t>(std::llround(t.t / dt));
+    const auto it = images->epochs.find(k);
+    if (it == images->epochs.end() || !it->second) return std::nullopt;
+    nav::StarEpoch ep = *it->second;
+    if (const auto w = window_of.find(k); w != window_of.end()) {
+      const auto iw = static_cast<std::size_t>(w->second);
+      ep.cov_s += extra[iw];
+      for (auto& r : ep.refraction) {
+        r.sigma_rad *= refraction_scale[iw];
+        r.sigma_centroid_rad *= refraction_scale[iw];
+      }
+    }
+    return ep;
+  };
+}
+
+}  // namespace starfix::sim

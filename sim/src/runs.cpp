@@ -1,0 +1,245 @@
+#include "starfix/sim/runs.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <map>
+#include <mutex>
+#include <sstream>
+
+#include "starfix/core/camera.hpp"
+#include "starfix/core/parallel.hpp"
+#include "starfix/core/text_file.hpp"
+#include "starfix/sim/image_loop.hpp"
+#include "starfix/sim/trial_store.hpp"
+
+namespace starfix::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+void say(const RunObserver& o, const std::string& line) {
+  if (o.log) o.log(line);
+}
+
+std::unique_ptr<ProgressSink> progress_of(const RunObserver& o, const std::string& what, std::size_t total) {
+  struct Silent : ProgressSink {
+    void step(std::size_t) override {}
+    void finish(const std::string&) override {}
+  };
+  if (o.progress)
+    if (auto p = o.progress(what, total)) return p;
+  return std::make_unique<Silent>();
+}
+
+std::string row_stem(nav::Case c, bool constraint) {
+  return nav::to_string(c) + "_" + (constraint ? "on" : "off");
+}
+
+std::string frames_csv(const std::vector<std::shared_ptr<const TrialImages>>& trials) {
+  std::ostringstream os;
+  os << "trial,window,t_s,status,mode,n_detected,n_matched,n_refraction,err_x_arcsec,err_y_arcsec,err_roll_arcsec,"
+        "sigma_x_arcsec,sigma_y_arcsec,sigma_roll_arcsec,render_ms,process_ms\n"
+     << std::setprecision(6);
+  for (const auto& t : trials)
+    for (const auto& f : t->frames)
+      os << f.trial << ',' << f.window + 1 << ',' << f.t_s << ',' << f.status << ',' << f.mode << ',' << f.n_detected
+         << ',' << f.n_matched << ',' << f.n_refraction << ',' << f.error_arcsec.x() << ',' << f.error_arcsec.y() << ','
+         << f.error_arcsec.z() << ',' << f.sigma_arcsec.x() << ',' << f.sigma_arcsec.y() << ',' << f.sigma_arcsec.z()
+         << ',' << f.render_ms << ',' << f.process_ms << '\n';
+  return os.str();
+}
+
+// Frame statistics for the report: what the image pipeline delivered against what the simulator assumes.
+std::string frame_report(const std::vector<std::shared_ptr<const TrialImages>>& trials, const config::Scenario& sc,
+                         const nav::Trajectory& truth) {
+  double n = 0, ok = 0, e_cross2 = 0, e_roll2 = 0, s_cross2 = 0, s_roll2 = 0, refr = 0, render = 0, process = 0,
+         nees = 0;
+  for (const auto& t : trials)
+    for (const auto& f : t->frames) {
+      ++n;
+      render += f.render_ms;
+      process += f.process_ms;
+      if (f.status != "ok") continue;
+      ++ok;
+      e_cross2 += 0.5 * (f.error_arcsec.x() * f.error_arcsec.x() + f.error_arcsec.y() * f.error_arcsec.y());
+      e_roll2 += f.error_arcsec.z() * f.error_arcsec.z();
+      s_cross2 += 0.5 * (f.sigma_arcsec.x() * f.sigma_arcsec.x() + f.sigma_arcsec.y() * f.sigma_arcsec.y());
+      s_roll2 += f.sigma_arcsec.z() * f.sigma_arcsec.z();
+      refr += f.n_refraction;
+      nees += f.error_arcsec.cwiseQuotient(f.sigma_arcsec).squaredNorm();  // diagonal approximation
+    }
+  std::ostringstream os;
+  os << std::fixed << std::setprecision(3)
+     << "| frames | solved | attitude error cross / roll (\") | reported sigma cross / roll (\") "
+     << "| simulator assumes | refraction stars per frame | render / process (ms per frame) "
+        "|\n|---|---|---|---|---|---|---|\n"
+     << "| " << static_cast<long long>(n) << " | " << static_cast<long long>(ok) << " | "
+     << std::sqrt(e_cross2 / std::max(1.0, ok)) << " / " << std::sqrt(e_roll2 / std::max(1.0, ok)) << " | "
+     << std::sqrt(s_cross2 / std::max(1.0, ok)) << " / " << std::sqrt(s_roll2 / std::max(1.0, ok)) << " | "
+     << sc.simulated.sigma_cross_arcsec << " / " << sc.simulated.sigma_roll_arcsec << " | " << refr / std::max(1.0, ok)
+     << " | " << render / std::max(1.0, n) << " / " << process / std::max(1.0, n)
+     << " |\n\nAttitude NEES per frame (diagonal): " << nees / std::max(1.0, ok) << " (3 expected).\n";
+  const RefractionTable atmosphere;
+  RefractionErrorStats refraction;
+  for (const auto& t : trials) refraction.add(refraction_error_stats(*t, truth, atmosphere));
+  os << "\nRefraction stars against the truth at the true pose: " << refraction.stars
+     << " star-frames, normalised error RMS " << refraction.rms_normalised << "; over " << refraction.star_windows
+     << " star-windows of " << std::setprecision(1) << refraction.mean_frames << " frames on average, RMS of sum(e) / "
+     << "sqrt(N) " << std::setprecision(3) << refraction.rms_window_z << " (1 if independent): a common part of "
+     << refraction.common_sigma << " sigma per star and window. Mean error " << refraction.mean_normalised
+     << " sigma; between two stars of a window, mean product of their window means " << std::setprecision(4)
+     << refraction.cross_star << " sigma^2 (0 if each star's common part is its own).\n";
+  return os.str();
+}
+
+}  // namespace
+
+StudySetup prepare_study(config::Scenario scenario, const SensorConfig& sensor, const std::string& catalog_path) {
+  StudySetup s{std::move(scenario), sensor, catalog_path, {}, {}};
+  const CameraModel camera(sensor.camera);
+  s.stars =
+      catalogue_directions(catalog_path, Epoch::parse_utc(s.scenario.trajectory.launch_utc), s.scenario.star_mag_limit);
+  s.truth = nav::generate_trajectory(s.scenario.trajectory, camera,
+                                     refraction_information_score(s.stars, s.scenario, sensor));
+  return s;
+}
+
+StudyResult run_nav_study(const StudySetup& setup, const NavStudyOptions& o, const RunObserver& observer) {
+  const config::Scenario& sc = setup.scenario;
+  fs::create_directories(o.out_dir);
+  const nav::SourceFactory factory = simulated_sensor_factory(setup.truth, setup.stars, sc, setup.sensor);
+  const int threads = worker_count(o.threads, o.trials);
+  StudyResult out;
+  for (const auto& [c, con] : table_rows(o.case_name, o.constraint)) {
+    const std::string stem = row_stem(c, con);
+    auto progress = progress_of(observer, "nav " + stem, static_cast<std::size_t>(o.trials));
+    nav::NavConfig cfg = sc.nav;
+    cfg.linear_twin = o.linear_twin;
+    nav::MonteCarloResult mc = nav::run_monte_carlo(setup.truth, cfg, c, con, o.trials, o.seed, factory, threads,
+                                                    [&](int done) { progress->step(static_cast<std::size_t>(done)); });
+    std::ostringstream note;
+    note << std::setprecision(3) << mc.seconds << " s";
+    progress->finish(note.str());
+    write_series(o.out_dir, stem, mc);
+    out.summary.push_back({"simulated", std::move(mc)});
+    // Rewritten after every row, so an interrupted run keeps what it finished.
+    write_text_atomic(o.out_dir + "/summary.csv", summary_csv(out.summary));
+  }
+  write_truth_csv(o.out_dir + "/truth.csv", setup.truth, 10.0);
+  out.table = summary_table(out.summary);
+  std::ostringstream report;
+  report << "# starfix nav\n\nScenario `" << sc.path << "`, " << o.trials << " trials per row, seed " << o.seed
+         << ". RMSE over trials of the error norm at " << sc.trajectory.end_s << " s.\n\n"
+         << out.table;
+  write_text_atomic(o.out_dir + "/report.md", report.str());
+  return out;
+}
+
+E2eStudyResult run_e2e_study(const StudySetup& setup, const E2eStudyOptions& o, const RunObserver& observer) {
+  const config::Scenario& sc = setup.scenario;
+  const nav::Trajectory& truth = setup.truth;
+  const auto epochs = star_epochs(truth, sc.nav.star_rate_hz);
+  const std::string trial_dir = o.out_dir + "/trials", png_dir = o.out_dir + "/frames";
+  fs::create_directories(trial_dir);
+  fs::create_directories(png_dir);
+  const auto n_trials = static_cast<std::size_t>(o.trials);
+  E2eStudyResult out;
+
+  // 1. Images: render and process every epoch of every trial (resumable, one file per trial).
+  std::vector<std::shared_ptr<const TrialImages>> images(n_trials);
+  std::vector<std::uint64_t> seeds(n_trials);
+  std::vector<std::string> run_keys(n_trials), files(n_trials);
+  for (std::size_t i = 0; i < n_trials; ++i) {
+    seeds[i] = nav::trial_seed(o.seed, i);
+    run_keys[i] = trial_run_key(sc, setup.catalog_path, truth, seeds[i]);
+    std::ostringstream name;
+    name << trial_dir << "/trial_" << std::setw(4) << std::setfill('0') << i << ".csv";
+    files[i] = name.str();
+  }
+  if (o.resume)
+    for (std::size_t i = 0; i < n_trials; ++i) {
+      bool other_run = false;
+      if (auto t = load_trial_images(files[i], run_keys[i], &other_run)) {
+        images[i] = std::make_shared<const TrialImages>(std::move(*t));
+        ++out.resumed;
+      }
+      out.stale += other_run ? 1 : 0;
+    }
+  if (out.stale > 0)
+    say(observer, "e2e: " + std::to_string(out.stale) +
+                      " trial files of another run (sensor, poses, calibration or seed differ) are rendered again");
+  std::vector<int> todo;
+  for (std::size_t i = 0; i < n_trials; ++i)
+    if (!images[i]) todo.push_back(static_cast<int>(i));
+  auto progress =
+      progress_of(observer, "e2e images (" + std::to_string(epochs.size()) + " frames per trial)", n_trials);
+  if (!todo.empty()) {
+    // One catalogue, sky index, pattern database and calibration for the run; a renderer and pipeline per worker.
+    const ImageLoopResources shared =
+        load_image_loop_resources(setup.sensor, setup.catalog_path, o.pattern_db_path, sc);
+    std::vector<std::unique_ptr<ImageLoop>> loops(static_cast<std::size_t>(worker_count(o.threads, int(todo.size()))));
+    std::mutex mutex;
+    std::size_t done = static_cast<std::size_t>(out.resumed);
+    parallel_for(static_cast<int>(todo.size()), o.threads, [&](int worker, int item) {
+      auto& loop = loops[static_cast<std::size_t>(worker)];
+      if (!loop) loop = std::make_unique<ImageLoop>(setup.sensor, shared, truth, sc);
+      const auto i = static_cast<std::size_t>(todo[static_cast<std::size_t>(item)]);
+      auto t = std::make_shared<TrialImages>(
+          loop->run(static_cast<int>(i), seeds[i], static_cast<int>(i) < o.png_trials ? png_dir : std::string()));
+      save_trial_images(files[i], *t, run_keys[i]);
+      std::lock_guard lock(mutex);
+      images[i] = t;
+      progress->step(++done);
+    });
+  }
+  progress->finish(std::to_string(out.resumed) + " resumed");
+  write_text_atomic(o.out_dir + "/frames.csv", frames_csv(images));
+  for (const auto& t : images)
+    for (const auto& f : t->frames) out.failed_frames += f.status == "ok" ? 0 : 1;
+
+  // 2. The filter on every row, with the images and with simulated measurements of the same trials.
+  std::map<std::uint64_t, std::shared_ptr<const TrialImages>> by_seed;
+  for (std::size_t i = 0; i < n_trials; ++i) by_seed[seeds[i]] = images[i];
+  nav::SourceFactory from_images = [&](std::uint64_t s) { return ImageLoop::replay(by_seed.at(s), truth, sc); };
+  const nav::SourceFactory simulated = simulated_sensor_factory(truth, setup.stars, sc, setup.sensor);
+  const int threads = worker_count(o.threads, o.trials);
+  for (const auto& [c, con] : table_rows(o.case_name, o.constraint)) {
+    const std::string stem = row_stem(c, con);
+    for (const std::string mode : {"images", "simulated"}) {
+      if (mode == "simulated" && !o.simulated) continue;
+      nav::MonteCarloResult mc = nav::run_monte_carlo(truth, sc.nav, c, con, o.trials, o.seed,
+                                                      mode == "images" ? from_images : simulated, threads);
+      std::ostringstream note;
+      note << "e2e " << mode << " " << stem << ": " << std::setprecision(3) << mc.seconds << " s";
+      say(observer, note.str());
+      write_series(o.out_dir, mode + "_" + stem, mc);
+      out.summary.push_back({mode, std::move(mc)});
+      write_text_atomic(o.out_dir + "/summary.csv", summary_csv(out.summary));
+    }
+  }
+  write_truth_csv(o.out_dir + "/truth.csv", truth, 10.0);
+
+  // 3. Report.
+  out.table = summary_table(out.summary);
+  out.frames_report = frame_report(images, sc, truth);
+  std::ostringstream report;
+  report << "# starfix e2e\n\nScenario `" << sc.path << "`, " << o.trials << " trials, seed " << o.seed << ", "
+         << epochs.size() << " frames per trial at " << sc.nav.star_rate_hz << " Hz in " << truth.spec.windows.size()
+         << " windows; " << out.failed_frames
+         << " frames gave nothing to the filter (reported in frames.csv, never fused).\n\n"
+         << "## Navigation at " << sc.trajectory.end_s << " s (RMSE over trials of the error norm)\n\n"
+         << out.table << "\n![errors](nav_rmse.png)\n\n## Frames\n\n"
+         << out.frames_report << "\nAnnotated frames (grey: detections, "
+         << "green: identified, red: refraction stars):\n\n";
+  std::vector<std::string> pngs;
+  for (const auto& entry : fs::directory_iterator(png_dir))
+    if (entry.path().extension() == ".png") pngs.push_back(entry.path().filename().string());
+  std::sort(pngs.begin(), pngs.end());
+  for (const auto& name : pngs) report << "![](frames/" << name << ")\n";
+  write_text_atomic(o.out_dir + "/report.md", report.str());
+  return out;
+}
+
+}  // namespace starfix::sim

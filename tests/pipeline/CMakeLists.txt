@@ -1,0 +1,1 @@
+starfix_add_test(pipeline_sequence_test sequence_test.cpp LINKS starfix::pipeline starfix::config)

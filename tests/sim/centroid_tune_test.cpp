@@ -1,0 +1,62 @@
+#include "starfix/sim/centroid_tune.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace starfix::sim {
+namespace {
+
+TEST(Sweep, ParsesRangesAndLists) {
+  const Sweep a = parse_sweep("psf_sigma=0.5:1.0:0.1");
+  ASSERT_EQ(a.values.size(), 6u);
+  EXPECT_NEAR(a.values.back(), 1.0, 1e-12);
+  const Sweep b = parse_sweep("snr=10,20,50");
+  EXPECT_EQ(b.values, (std::vector<double>{10, 20, 50}));
+  EXPECT_THROW(parse_sweep("snr"), std::invalid_argument);
+  EXPECT_THROW(parse_sweep("snr=1:0:1"), std::invalid_argument);
+  EXPECT_THROW(parse_sweep("snr=ten"), std::invalid_argument);
+  EXPECT_THROW(parse_sweep("colour=1"), std::invalid_argument);
+  EXPECT_EQ(sweep_points({a, b}).size(), 18u);
+}
+
+TEST(CentroidTune, GaussAtTheBoundAndCog3ShowsItsSCurveFloor) {
+  TuneSettings s;
+  s.algorithms = {"gauss", "cog3"};
+  s.stars = 1500;
+  s.rasterizer = "cpu";
+  TunePoint p;
+  p.params = {{"psf_sigma", 0.8}, {"snr", 150.0}};
+  const auto rows = run_tune_point(s, p, 0);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].n_stars, 1500);
+  EXPECT_NEAR(rows[0].snr, 150.0, 1e-6);
+  // 1500 stars: the ratio is known to ~2 %.
+  EXPECT_NEAR(rows[0].ratio, 1.0, 0.07);
+  // 3x3 CoG at sigma 0.8: the window truncates the PSF. Its bias at phase x0 (window centred on the nearest
+  // pixel) is sum_i i E(i - x0) / sum_i E(i - x0) - x0, i = -1..1; near |x0| = 0.5 noise decides which pixel is
+  // the brightest, so the comparison stops at 0.4. The RMS over phase is the 0.09 px floor of models.md section 7.
+  const auto& bias = rows[1].scurve_bias_px;
+  double rms = 0.0;
+  for (std::size_t b = 0; b < bias.size(); ++b) {
+    const double x0 = (b + 0.5) / bias.size() - 0.5;
+    double num = 0.0, den = 0.0;
+    for (int i = -1; i <= 1; ++i) {
+      const double e = 0.5 * (std::erfc((i - x0 - 0.5) / (std::sqrt(2.0) * 0.8)) -
+                              std::erfc((i - x0 + 0.5) / (std::sqrt(2.0) * 0.8)));
+      num += i * e;
+      den += e;
+    }
+    if (std::abs(x0) < 0.4) {
+      EXPECT_NEAR(bias[b], num / den - x0, 0.01) << "phase " << x0;
+    }
+    rms += bias[b] * bias[b] / bias.size();
+  }
+  EXPECT_NEAR(std::sqrt(rms), 0.09, 0.015);
+  EXPECT_GT(rows[1].ratio, 3.0);
+  EXPECT_DOUBLE_EQ(rows[0].saturated_fraction, 0.0);
+}
+
+}  // namespace
+}  // namespace starfix::sim

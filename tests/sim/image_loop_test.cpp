@@ -1,0 +1,198 @@
+// End to end on a short scenario (one window of 7 frames at 2 Hz): the frames render, solve and measure refraction
+// stars, and the filter fed with them converges as it does with simulated measurements of the same trial.
+#include "starfix/sim/image_loop.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <numbers>
+
+#include "starfix/config/sensor_yaml.hpp"
+#include "starfix/core/units.hpp"
+#include "starfix/nav/information_filter.hpp"
+#include "starfix/nav/simulated_sensor.hpp"
+#include "starfix/sim/monte_carlo.hpp"
+#include "starfix/sim/trial_store.hpp"
+#include "support/default_files.hpp"
+#include "support/paper_trajectory.hpp"
+#include "support/random_sky.hpp"
+
+namespace starfix::sim {
+namespace {
+
+struct ShortRun {
+  config::Scenario sc = config::load_scenario(
+      test::default_scenario_file(), {"windows=[{start_s: 1000.0, end_s: 1003.0, azimuth_deg: 90.0, "
+                                      "azimuth_search_deg: 90.0, tangent_height_km: 35.0, limb_offset_px: 350.0}]",
+                                      "star_sensor.rate_hz=2"});
+  SensorConfig sensor = config::load_sensor_config(test::default_sensor_file());
+  CatalogueDirections stars;
+  nav::Trajectory truth;
+  std::shared_ptr<const TrialImages> images;
+  std::uint64_t seed = nav::trial_seed(3, 0);
+  ShortRun() {
+    sc.sensor_file = test::default_sensor_file();
+    stars =
+        catalogue_directions(test::built_catalog_file(), Epoch::parse_utc(sc.trajectory.launch_utc), sc.star_mag_limit);
+    truth = nav::generate_trajectory(sc.trajectory, CameraModel(sensor.camera),
+                                     refraction_information_score(stars, sc, sensor));
+    ImageLoop loop(sensor, load_image_loop_resources(sensor, test::built_catalog_file(), "", sc), truth, sc);
+    images = std::make_shared<const TrialImages>(loop.run(0, seed));
+  }
+};
+
+const ShortRun& run() {
+  static const ShortRun r;
+  return r;
+}
+
+TEST(EndToEnd, FramesSolveWithTheirReportedAccuracy) {
+  const ShortRun& r = run();
+  ASSERT_EQ(r.images->frames.size(), 7u);
+  double nees = 0.0;
+  for (const auto& f : r.images->frames) {
+    EXPECT_EQ(f.status, "ok") << "t " << f.t_s;
+    EXPECT_GT(f.n_matched, 15);
+    nees += f.error_arcsec.cwiseQuotient(f.sigma_arcsec).squaredNorm() / 7.0;
+    EXPECT_LT(std::hypot(f.error_arcsec.x(), f.error_arcsec.y()), 2.0);
+  }
+  EXPECT_LT(nees, 8.0);  // 3 expected; chi-square(21)/7 stays below 8 with probability > 0.999
+  EXPECT_EQ(r.images->frames.front().mode, "lis");
+  EXPECT_EQ(r.images->frames.back().mode, "track");
+}
+
+TEST(EndToEnd, FilterWithImagesConvergesAsWithSimulatedMeasurements) {
+  const ShortRun& r = run();
+  const nav::StarSensorSource simulated = simulated_sensor_factory(r.truth, r.stars, r.sc, r.sensor)(11);
+  const nav::TrialResult with_images =
+      nav::run_trial(r.truth, r.sc.nav, nav::Case::rcns, true, r.seed, ImageLoop::replay(r.images, r.truth, r.sc));
+  const nav::TrialResult with_sim = nav::run_trial(r.truth, r.sc.nav, nav::Case::rcns, true, r.seed, simulated);
+  EXPECT_EQ(with_images.attitude.fused, 7);
+  EXPECT_EQ(with_images.frames_failed, 0);
+  EXPECT_GT(with_images.refraction.fused, 0);
+  // At the window's end both runs have collapsed the attitude uncertainty from ~18" to ~1-2". The images' is the
+  // larger: their frames carry the window-correlated error (docs/e2e.md), ~2x in roll for 7 frames.
+  const std::size_t j = static_cast<std::size_t>(1003.0 / r.sc.nav.filter.output_interval_s) - 1;
+  ASSERT_NEAR(with_images.t[j], 1003.0, 1e-9);
+  const double s_img = with_images.sigma[j].segment<3>(nav::ix::th).norm() / kArcsec;
+  const double s_sim = with_sim.sigma[j].segment<3>(nav::ix::th).norm() / kArcsec;
+  EXPECT_LT(s_img, 3.0);
+  EXPECT_LT(s_sim, 3.0);
+  EXPECT_LT(std::max(s_img, s_sim) / std::min(s_img, s_sim), 3.0);
+  EXPECT_LT(with_images.error[j].segment<3>(nav::ix::th).norm() / kArcsec, 3.0 * s_img);
+  // Consistent at the window's end (15 states, 99.9 % bound).
+  EXPECT_LT(with_images.nees_window_end.front(), nav::chi2_quantile(0.999, nav::kNavStates));
+  EXPECT_LT(with_sim.nees_window_end.front(), nav::chi2_quantile(0.999, nav::kNavStates));
+}
+
+TEST(EndToEnd, RefractionStarErrorsMatchTheirReportedSigma) {
+  const ShortRun& r = run();
+  const RefractionErrorStats st = refraction_error_stats(*r.images, r.truth, RefractionTable());
+  ASSERT_GE(st.stars, 15);
+  // Normalised by the centroid sigma, against the ray-traced truth at the true pose (chi-square bounds for ~40).
+  EXPECT_GT(st.rms_normalised, 0.6);
+  EXPECT_LT(st.rms_normalised, 1.5);
+}
+
+// Simulated refraction stars on the paper's trajectory (a dense random sky, 10 Hz in the six windows) with a part
+// 0.3 sigma common to each star's frames in a window and a bias of `bias` sigma shared by all stars.
+RefractionErrorStats synthetic_stats(double bias) {
+  const nav::Trajectory& tr = test_support::paper_trajectory();
+  const auto sky = test_support::random_sky(80000);
+  auto atmosphere = std::make_shared<const RefractionTable>();
+  nav::SimulatedSensorConfig cfg;
+  cfg.refraction_sigma_arcsec = 1.0;
+  cfg.correlated_refraction_fraction = 0.3;
+  nav::SimulatedStarSensor sensor(tr, sky, atmosphere, cfg, 21);
+  TrialImages images;
+  for (std::size_t w = 0; w < tr.spec.windows.size(); ++w)
+    for (std::size_t k = tr.index(tr.spec.windows[w].start_s); k <= tr.index(tr.spec.windows[w].end_s); k += 20) {
+      const nav::TruthSample& s = tr.samples[k];
+      std::optional<nav::StarEpoch> ep = sensor(s, nav::NavSolution{}, w);
+      const Mat3 C_i_s = s.q_i_b.toRotationMatrix() * tr.C_b_s;
+      for (auto& o : ep->refraction) {
+        const double R = nav::refraction_angle(s.r_i, o.u_star_i, C_i_s * o.u_obs_s);
+        o.u_obs_s = C_i_s.transpose() * nav::raised_direction(s.r_i, o.u_star_i, R + bias * o.sigma_centroid_rad);
+      }
+      images.epochs[k] = ep;
+    }
+  return refraction_error_stats(images, tr, *atmosphere);
+}
+
+TEST(EndToEnd, RefractionStatsSeparateEachStarsCommonPartFromOneSharedByAll) {
+  // Per star and window m = bias + 0.3 n_star + white / sqrt(N): the mean error is the bias, and two stars of a
+  // window share only it, E[m_a m_b] = bias^2. ~120 star-windows: the bounds are ~4 sigma.
+  const RefractionErrorStats shared = synthetic_stats(0.5);
+  ASSERT_GE(shared.star_windows, 30);
+  EXPECT_NEAR(shared.mean_normalised, 0.5, 0.2);
+  EXPECT_NEAR(shared.cross_star, 0.25, 0.15);
+  const RefractionErrorStats own = synthetic_stats(0.0);
+  EXPECT_NEAR(own.mean_normalised, 0.0, 0.2);
+  EXPECT_NEAR(own.cross_star, 0.0, 0.1);
+  // Each star's own common part: c from the window RMS, sqrt(0.3^2) without the bias.
+  EXPECT_NEAR(own.common_sigma, 0.3, 0.1);
+}
+
+TEST(EndToEnd, ReplayWeighsTheWindowCommonRefractionError) {
+  const ShortRun& r = run();
+  config::Scenario sc = r.sc;
+  sc.correlated_refraction_fraction = 0.2;
+  const auto source = ImageLoop::replay(r.images, r.truth, sc);
+  int checked = 0;
+  for (const auto& [k, ep] : r.images->epochs) {
+    if (!ep || ep->refraction.empty()) continue;
+    const auto replayed = source(r.truth.samples[k], nav::NavSolution{}, 0);
+    ASSERT_TRUE(replayed.has_value());
+    ASSERT_EQ(replayed->refraction.size(), ep->refraction.size());
+    // 7 frames in the window: sigma^2 (1 + 7 c^2).
+    EXPECT_NEAR(replayed->refraction[0].sigma_centroid_rad / ep->refraction[0].sigma_centroid_rad,
+                std::sqrt(1.0 + 7.0 * 0.04), 1e-12);
+    ++checked;
+  }
+  EXPECT_GT(checked, 0);
+}
+
+TEST(EndToEnd, RunKeyFollowsWhatTheImagesDependOn) {
+  const ShortRun& r = run();
+  const std::string key = trial_run_key(r.sc, test::built_catalog_file(), r.truth, r.seed);
+  config::Scenario filter_changed = r.sc;
+  filter_changed.nav.filter.refraction_model_sigma_m *= 2.0;
+  filter_changed.correlated_refraction_fraction = 0.5;
+  EXPECT_EQ(trial_run_key(filter_changed, test::built_catalog_file(), r.truth, r.seed), key);
+  EXPECT_NE(trial_run_key(r.sc, test::built_catalog_file(), r.truth, r.seed + 1), key);
+  config::Scenario faster = r.sc;
+  faster.nav.star_rate_hz = 4.0;
+  EXPECT_NE(trial_run_key(faster, test::built_catalog_file(), r.truth, r.seed), key);
+  config::Scenario uncalibrated = r.sc;
+  uncalibrated.calibration_darks = uncalibrated.calibration_flats = 0;
+  EXPECT_NE(trial_run_key(uncalibrated, test::built_catalog_file(), r.truth, r.seed), key);
+}
+
+TEST(EndToEnd, TrialImagesRoundTripThroughTheResumeFile) {
+  const ShortRun& r = run();
+  const std::string path = ::testing::TempDir() + "/trial_e2e_test.csv";
+  save_trial_images(path, *r.images, "run-a");
+  bool stale = true;
+  const auto back = load_trial_images(path, "run-a", &stale);
+  EXPECT_FALSE(stale);
+  ASSERT_TRUE(back.has_value());
+  ASSERT_EQ(back->epochs.size(), r.images->epochs.size());
+  for (const auto& [k, ep] : r.images->epochs) {
+    const auto& other = back->epochs.at(k);
+    ASSERT_EQ(ep.has_value(), other.has_value());
+    if (!ep) continue;
+    EXPECT_LT(rotation_angle_between(ep->q_i_s, other->q_i_s), 1e-12);
+    EXPECT_LT((ep->cov_s - other->cov_s).norm(), 1e-18);
+    EXPECT_EQ(ep->refraction.size(), other->refraction.size());
+  }
+  // The file of another run (another scenario, seed or pointing) is not resumed.
+  EXPECT_FALSE(load_trial_images(path, "run-b", &stale).has_value());
+  EXPECT_TRUE(stale);
+  // A truncated file (an interrupted write would never be renamed into place, but a hand-edited one might be) is
+  // refused, not half-read.
+  std::ofstream(path, std::ios::trunc) << "# starfix e2e trial images v3\n# run run-a\nE,1,0\n";
+  EXPECT_FALSE(load_trial_images(path, "run-a").has_value());
+}
+
+}  // namespace
+}  // namespace starfix::sim
