@@ -10,6 +10,7 @@
 #include "starfix/apps/paths.hpp"
 #include "starfix/catalog/io.hpp"
 #include "starfix/catalog/sky_index.hpp"
+#include "starfix/core/sky_direction.hpp"
 #include "starfix/core/units.hpp"
 
 namespace starfix::apps {
@@ -75,7 +76,7 @@ int run_cone(const ConeOptions& o) {
   const std::string file = o.file.empty() ? default_catalog_path() : o.file;
   const catalog::Catalog c = catalog::read_catalog_fits(file);
   const catalog::SkyIndex index(c);
-  const Vec3 centre = catalog::unit_vector(o.ra_deg * kDeg, o.dec_deg * kDeg);
+  const Vec3 centre = direction_from_radec(o.ra_deg * kDeg, o.dec_deg * kDeg);
   std::vector<catalog::FoundStar> found;
   if (std::isnan(o.epoch_year)) {
     if (!o.velocity.empty()) throw std::invalid_argument("--observer-velocity needs --epoch");
@@ -94,9 +95,8 @@ int run_cone(const ConeOptions& o) {
     std::cout << "id,ra_deg,dec_deg,vmag,sep_deg\n";
   for (std::size_t k = 0; k < found.size(); ++k) {
     const auto& f = found[k];
-    double ra = std::atan2(f.u_i.y(), f.u_i.x()) / kDeg;
-    if (ra < 0) ra += 360.0;
-    const double dec = std::asin(std::clamp(f.u_i.z(), -1.0, 1.0)) / kDeg;
+    const double ra = ra_deg_of(f.u_i);
+    const double dec = dec_deg_of(f.u_i);
     const double sep = std::acos(std::clamp(f.u_i.dot(centre), -1.0, 1.0)) / kDeg;
     if (json) {
       std::cout << "  {\"id\": " << f.id << ", \"ra_deg\": " << std::setprecision(8) << ra << ", \"dec_deg\": " << dec

@@ -8,6 +8,7 @@
 #include "starfix/apps/study_cli.hpp"
 #include "starfix/config/sensor_yaml.hpp"
 #include "starfix/core/earth.hpp"
+#include "starfix/core/sky_direction.hpp"
 #include "starfix/core/time.hpp"
 #include "starfix/core/units.hpp"
 
@@ -36,9 +37,7 @@ void print_core_selfcheck(std::ostream& os) {
   os << std::setprecision(4)
      << "  Earth pole of date vs inertial pole: " << std::acos(std::clamp(pole_i.z(), -1.0, 1.0)) / kDeg * 3600.0
      << " arcsec\n";
-  const double ra_deg = std::atan2(s.r_i.y(), s.r_i.x()) / kDeg;
-  os << "  launch site right ascension (J2000 axes): " << std::setprecision(4) << (ra_deg < 0 ? ra_deg + 360 : ra_deg)
-     << " deg\n";
+  os << "  launch site right ascension (J2000 axes): " << std::setprecision(4) << ra_deg_of(s.r_i) << " deg\n";
 }
 
 void add_info_command(CLI::App& parent, CommandList& out) {

@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "starfix/core/earth.hpp"
+#include "starfix/core/sky_direction.hpp"
 #include "starfix/core/units.hpp"
 
 namespace starfix::catalog {
@@ -15,8 +16,7 @@ constexpr double kMasToRad = std::numbers::pi / (180.0 * 3600.0 * 1000.0);
 }  // namespace
 
 Vec3 unit_vector(double ra_rad, double dec_rad) {
-  const double cd = std::cos(dec_rad);
-  return {cd * std::cos(ra_rad), cd * std::sin(ra_rad), std::sin(dec_rad)};
+  return direction_from_radec(ra_rad, dec_rad);
 }
 
 StarMotion star_motion(const CatalogStar& s) {

@@ -5,6 +5,8 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "starfix/core/sky_direction.hpp"
+
 namespace starfix::catalog {
 
 namespace {
@@ -12,11 +14,10 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
 double ra_of(const Vec3& u) {
-  const double a = std::atan2(u.y(), u.x());
-  return a < 0.0 ? a + kTwoPi : a;
+  return ra_rad_of(u);
 }
 double dec_of(const Vec3& u) {
-  return std::asin(std::clamp(u.z(), -1.0, 1.0));
+  return dec_rad_of(u);
 }
 }  // namespace
 

@@ -1,10 +1,12 @@
 #include "starfix/core/frame_file.hpp"
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <numbers>
 
 #include "starfix/core/fits.hpp"
+#include "starfix/core/sky_direction.hpp"
 
 namespace starfix {
 
@@ -20,12 +22,36 @@ void key(fitsfile* f, int type, const char* name, const void* value, const char*
   fits_write_key(f, type, name, const_cast<void*>(value), comment, &status);
 }
 
+// The TRUTH table after its ID column (TLONGLONG): one list for the writer and the reader.
+struct TruthColumn {
+  const char* name;
+  const char* form;
+  const char* unit;
+  double (*get)(const TruthStar&);
+  void (*set)(TruthStar&, double);
+};
+const std::array<TruthColumn, 10> kTruthColumns{{
+    {"X", "1D", "px", [](const TruthStar& t) { return t.x_px; }, [](TruthStar& t, double v) { t.x_px = v; }},
+    {"Y", "1D", "px", [](const TruthStar& t) { return t.y_px; }, [](TruthStar& t, double v) { t.y_px = v; }},
+    {"FLUX_E", "1D", "electron", [](const TruthStar& t) { return t.flux_e; },
+     [](TruthStar& t, double v) { t.flux_e = v; }},
+    {"VMAG", "1E", "mag", [](const TruthStar& t) { return t.vmag; }, [](TruthStar& t, double v) { t.vmag = v; }},
+    {"FLAGS", "1J", "", [](const TruthStar& t) { return static_cast<double>(t.flags); },
+     [](TruthStar& t, double v) { t.flags = static_cast<std::uint32_t>(v); }},
+    {"RA", "1D", "deg", [](const TruthStar& t) { return t.ra_deg; }, [](TruthStar& t, double v) { t.ra_deg = v; }},
+    {"DEC", "1D", "deg", [](const TruthStar& t) { return t.dec_deg; }, [](TruthStar& t, double v) { t.dec_deg = v; }},
+    {"REFRACTED", "1J", "", [](const TruthStar& t) { return t.refracted ? 1.0 : 0.0; },
+     [](TruthStar& t, double v) { t.refracted = v != 0.0; }},
+    {"H_G_KM", "1D", "km", [](const TruthStar& t) { return t.h_g_km; }, [](TruthStar& t, double v) { t.h_g_km = v; }},
+    {"REFRACTION_ARCSEC", "1D", "arcsec", [](const TruthStar& t) { return t.refraction_arcsec; },
+     [](TruthStar& t, double v) { t.refraction_arcsec = v; }},
+}};
+
 double ra_of(const Vec3& u) {
-  const double a = std::atan2(u.y(), u.x()) * kRadToDeg;
-  return a < 0.0 ? a + 360.0 : a;
+  return ra_deg_of(u);
 }
 double dec_of(const Vec3& u) {
-  return std::asin(std::clamp(u.z(), -1.0, 1.0)) * kRadToDeg;
+  return dec_deg_of(u);
 }
 
 }  // namespace
@@ -99,45 +125,31 @@ void write_frame_fits(const std::string& path, const FrameHeader& h, const Camer
     fits_write_img(ff.f, TUSHORT, 1, static_cast<LONGLONG>(dn.size()), const_cast<std::uint16_t*>(dn.data()), &status);
     check(status, tmp, "pixels");
 
-    const char* names[] = {"ID",  "X",         "Y",      "FLUX_E",           "VMAG", "FLAGS", "RA",
-                           "DEC", "REFRACTED", "H_G_KM", "REFRACTION_ARCSEC"};
-    const char* forms[] = {"1K", "1D", "1D", "1D", "1E", "1J", "1D", "1D", "1J", "1D", "1D"};
-    const char* units[] = {"", "px", "px", "electron", "mag", "", "deg", "deg", "", "km", "arcsec"};
-    fits_create_tbl(ff.f, BINARY_TBL, 0, 11, const_cast<char**>(names), const_cast<char**>(forms),
-                    const_cast<char**>(units), "TRUTH", &status);
+    std::vector<char*> names, forms, units;
+    names.push_back(const_cast<char*>("ID"));
+    forms.push_back(const_cast<char*>("1K"));
+    units.push_back(const_cast<char*>(""));
+    for (const TruthColumn& c : kTruthColumns) {
+      names.push_back(const_cast<char*>(c.name));
+      forms.push_back(const_cast<char*>(c.form));
+      units.push_back(const_cast<char*>(c.unit));
+    }
+    fits_create_tbl(ff.f, BINARY_TBL, 0, static_cast<int>(names.size()), names.data(), forms.data(), units.data(),
+                    "TRUTH", &status);
     fits_write_comment(ff.f, "X, Y: 0-based pixel convention (centre of the top-left pixel is 0,0).", &status);
     fits_write_comment(ff.f, "FLAGS: 1 false star, 2 partly outside, 4 saturated.", &status);
     const std::size_t n = truth.size();
-    std::vector<long long> id(n);
-    std::vector<double> x(n), y(n), flux(n), ra(n), dec(n), hg(n), refr(n);
-    std::vector<float> vmag(n);
-    std::vector<int> flags(n), refracted(n);
-    for (std::size_t k = 0; k < n; ++k) {
-      refracted[k] = truth[k].refracted ? 1 : 0;
-      hg[k] = truth[k].h_g_km;
-      refr[k] = truth[k].refraction_arcsec;
-      id[k] = truth[k].id;
-      x[k] = truth[k].x_px;
-      y[k] = truth[k].y_px;
-      flux[k] = truth[k].flux_e;
-      vmag[k] = static_cast<float>(truth[k].vmag);
-      flags[k] = static_cast<int>(truth[k].flags);
-      ra[k] = truth[k].ra_deg;
-      dec[k] = truth[k].dec_deg;
-    }
     if (n > 0) {
       const auto nn = static_cast<LONGLONG>(n);
+      std::vector<long long> id(n);
+      for (std::size_t k = 0; k < n; ++k) id[k] = truth[k].id;
       fits_write_col(ff.f, TLONGLONG, 1, 1, 1, nn, id.data(), &status);
-      fits_write_col(ff.f, TDOUBLE, 2, 1, 1, nn, x.data(), &status);
-      fits_write_col(ff.f, TDOUBLE, 3, 1, 1, nn, y.data(), &status);
-      fits_write_col(ff.f, TDOUBLE, 4, 1, 1, nn, flux.data(), &status);
-      fits_write_col(ff.f, TFLOAT, 5, 1, 1, nn, vmag.data(), &status);
-      fits_write_col(ff.f, TINT, 6, 1, 1, nn, flags.data(), &status);
-      fits_write_col(ff.f, TDOUBLE, 7, 1, 1, nn, ra.data(), &status);
-      fits_write_col(ff.f, TDOUBLE, 8, 1, 1, nn, dec.data(), &status);
-      fits_write_col(ff.f, TINT, 9, 1, 1, nn, refracted.data(), &status);
-      fits_write_col(ff.f, TDOUBLE, 10, 1, 1, nn, hg.data(), &status);
-      fits_write_col(ff.f, TDOUBLE, 11, 1, 1, nn, refr.data(), &status);
+      std::vector<double> v(n);
+      for (std::size_t c = 0; c < kTruthColumns.size(); ++c) {
+        for (std::size_t k = 0; k < n; ++k) v[k] = kTruthColumns[c].get(truth[k]);
+        // cfitsio converts to the column's type (1E, 1J): the values are exact there or rounded as a cast would.
+        fits_write_col(ff.f, TDOUBLE, static_cast<int>(c) + 2, 1, 1, nn, v.data(), &status);
+      }
     }
     check(status, tmp, "TRUTH table");
   }
@@ -215,9 +227,6 @@ FrameFile read_frame_fits(const std::string& path, bool with_truth, bool with_pi
       fits_get_num_rows(ff.f, &nrows, &st);
       check(st, path, "TRUTH rows");
       const auto n = static_cast<std::size_t>(nrows);
-      std::vector<long long> id(n);
-      std::vector<double> x(n), y(n), flux(n), vmag(n), ra(n), dec(n), hg(n, std::nan("")), refr(n, 0.0);
-      std::vector<int> flags(n), refracted(n, 0);
       auto col = [&](const char* name, int type, void* data) {
         int c = 0;
         fits_get_colnum(ff.f, CASEINSEN, const_cast<char*>(name), &c, &st);
@@ -225,23 +234,14 @@ FrameFile read_frame_fits(const std::string& path, bool with_truth, bool with_pi
         if (n > 0) fits_read_col(ff.f, type, c, 1, 1, static_cast<LONGLONG>(n), nullptr, data, &anynul, &st);
         check(st, path, std::string("TRUTH column ") + name);
       };
-      col("ID", TLONGLONG, id.data());
-      col("X", TDOUBLE, x.data());
-      col("Y", TDOUBLE, y.data());
-      col("FLUX_E", TDOUBLE, flux.data());
-      col("VMAG", TDOUBLE, vmag.data());
-      col("FLAGS", TINT, flags.data());
-      col("RA", TDOUBLE, ra.data());
-      col("DEC", TDOUBLE, dec.data());
-      col("REFRACTED", TINT, refracted.data());
-      col("H_G_KM", TDOUBLE, hg.data());
-      col("REFRACTION_ARCSEC", TDOUBLE, refr.data());
       out.truth.resize(n);
-      for (std::size_t k = 0; k < n; ++k) {
-        out.truth[k] = {id[k],   x[k],    y[k],
-                        flux[k], vmag[k], static_cast<std::uint32_t>(flags[k]),
-                        ra[k],   dec[k],  refracted[k] != 0,
-                        hg[k],   refr[k]};
+      std::vector<long long> id(n);
+      col("ID", TLONGLONG, id.data());
+      for (std::size_t k = 0; k < n; ++k) out.truth[k].id = id[k];
+      std::vector<double> v(n);
+      for (const TruthColumn& c : kTruthColumns) {
+        col(c.name, TDOUBLE, v.data());
+        for (std::size_t k = 0; k < n; ++k) c.set(out.truth[k], v[k]);
       }
     }
   }

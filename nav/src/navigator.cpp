@@ -15,6 +15,7 @@
 #include "starfix/core/units.hpp"
 #include "starfix/nav/information_filter.hpp"
 #include "starfix/nav/linear_twin.hpp"
+#include "starfix/nav/measurements.hpp"
 
 namespace starfix::nav {
 namespace {
@@ -121,6 +122,13 @@ TrialResult run_trial(const Trajectory& truth, const NavConfig& cfg, Case c, boo
   else
     height_model = std::make_unique<FittedHeightModel>();
 
+  const ConstraintNoise constraint_noise{cfg.imu.vrw(), fc.constraint_interval_s, fc.constraint_extra_sigma_ug};
+  RefractionSettings refraction_settings;
+  refraction_settings.min_height_m = fc.refraction_min_km * 1e3;
+  refraction_settings.max_height_m = fc.refraction_max_km * 1e3;
+  refraction_settings.model_sigma_m = fc.refraction_model_sigma_m;
+  refraction_settings.bias_state = fc.refraction_bias_state;
+
   // Window bookkeeping: star epochs and the window ends (where consistency is checked).
   const auto& windows = truth.spec.windows;
   std::vector<std::size_t> win_start, win_end;
@@ -193,12 +201,8 @@ TrialResult run_trial(const Trajectory& truth, const NavConfig& cfg, Case c, boo
 
       // The virtual observation: in free flight the accelerometer must read zero, so its mean output is its bias.
       if (constraint_n == constraint_steps) {
-        Eigen::MatrixXd H = Eigen::MatrixXd::Zero(3, kStates);
-        H.block<3, 3>(0, ix::ba).setIdentity();
-        const Vec3 z = nav.b_a - constraint_dv / (static_cast<double>(constraint_n) * dt);
-        const double var = std::pow(cfg.imu.vrw(), 2) / fc.constraint_interval_s +
-                           std::pow(fc.constraint_extra_sigma_ug * 1e-6 * kStandardGravity, 2);
-        const auto g = fuse(H, Mat3::Identity() * var, z, gate3);
+        const Measurement m = constraint_measurement(nav, constraint_dv, constraint_n, dt, constraint_noise);
+        const auto g = fuse(m.H, m.R, m.z, gate3);
         ++(g.accepted ? res.constraint.fused : res.constraint.rejected);
         constraint_dv.setZero();
         constraint_n = 0;
@@ -212,13 +216,8 @@ TrialResult run_trial(const Trajectory& truth, const NavConfig& cfg, Case c, boo
           ++res.frames_failed;
         } else {
           if (ep->attitude_valid) {
-            const Mat3 C_i_s = ep->q_i_s.normalized().toRotationMatrix();
-            const Mat3 C_i_b_meas = C_i_s * truth.C_b_s.transpose();
-            const Vec3 z = -rotvec_from_dcm(nav.C_i_b * C_i_b_meas.transpose());
-            Eigen::MatrixXd H = Eigen::MatrixXd::Zero(3, kStates);
-            H.block<3, 3>(0, ix::th).setIdentity();
-            const Mat3 R = C_i_s * ep->cov_s * C_i_s.transpose();
-            const auto g = fuse(H, R, z, gate3);
+            const Measurement m = attitude_measurement(nav, ep->q_i_s, ep->cov_s, truth.C_b_s);
+            const auto g = fuse(m.H, m.R, m.z, gate3);
             ++(g.accepted ? res.attitude.fused : res.attitude.rejected);
           }
           if (c == Case::rcns) {
@@ -228,47 +227,17 @@ TrialResult run_trial(const Trajectory& truth, const NavConfig& cfg, Case c, boo
             // the joint one.
             if (filter.pending()) update(nav);
             const Mat3 C_e = truth.C_e_i(truth.samples[k].t);
-            const Mat3 C_i_s_hat = nav.C_i_b * truth.C_b_s;
+            RefractionSettings rs = refraction_settings;
+            rs.frames_in_window = [&](double h_m, double h_rate_mps) {
+              return frames_in_band(h_m, h_rate_mps, truth.samples[k].t, truth.samples[win_start[window]].t,
+                                    cfg.star_rate_hz,
+                                    static_cast<int>((win_end[window] - win_start[window]) / star_steps) + 1,
+                                    fc.refraction_min_km * 1e3, fc.refraction_max_km * 1e3);
+            };
             for (const auto& given : ep->refraction) {
-              const bool from_sensor = given.has_sensor_direction;
-              const double R_meas = from_sensor ? refraction_angle(nav.r_i, given.u_star_i, C_i_s_hat * given.u_obs_s)
-                                                : given.refraction_rad;
-              const double sigma_R = from_sensor ? given.sigma_centroid_rad : given.sigma_rad;
-              const RefractionPrediction pred =
-                  predict_refraction(nav.r_i, C_e, given.u_star_i, *height_model, nav.h_bias_m, R_meas);
-              if (!pred.valid ||
-                  !(pred.h_g_model_m >= fc.refraction_min_km * 1e3 && pred.h_g_model_m <= fc.refraction_max_km * 1e3))
-                continue;
-              // z = R_measured - R_predicted; with the error state x^ - x, H = -dR_predicted/dx, plus the SINS
-              // attitude's share when R is formed from the sensor-frame direction.
-              Eigen::MatrixXd H = Eigen::MatrixXd::Zero(1, kStates);
-              H.block<1, 3>(0, ix::r) = -pred.dR_dr;
-              if (fc.refraction_bias_state) H(0, ix::hb) = -pred.dR_dbias;
-              if (from_sensor) {
-                // C^ <- exp(-[s x]) C^ adds s to the attitude error.
-                constexpr double step = 1e-7;
-                for (int j = 0; j < 3; ++j) {
-                  const Mat3 C_turned = dcm_from_rotvec(-step * Vec3::Unit(j)) * C_i_s_hat;
-                  H(0, ix::th + j) =
-                      (refraction_angle(nav.r_i, given.u_star_i, C_turned * given.u_obs_s) - R_meas) / step;
-                }
-              }
-              double var = sigma_R * sigma_R + std::pow(fc.refraction_model_sigma_m / pred.df_dR_m, 2);
-              if (given.common_fraction > 0.0) {
-                // The common part, weighed by the frames of this star the window will fuse: predicted from the rate
-                // of its straight-line tangent height, d|rho|/dt = rho^ . v with rho = r - (r . u) u.
-                const Vec3& u = given.u_star_i;
-                const Vec3 rho = nav.r_i - nav.r_i.dot(u) * u;
-                const int frames =
-                    frames_in_band(pred.h_g_model_m, rho.normalized().dot(nav.v_i), truth.samples[k].t,
-                                   truth.samples[win_start[window]].t, cfg.star_rate_hz,
-                                   static_cast<int>((win_end[window] - win_start[window]) / star_steps) + 1,
-                                   fc.refraction_min_km * 1e3, fc.refraction_max_km * 1e3);
-                const double sigma_c = given.sigma_centroid_rad > 0.0 ? given.sigma_centroid_rad : sigma_R;
-                var += frames * std::pow(given.common_fraction * sigma_c, 2);
-              }
-              const auto g = fuse(H, Eigen::MatrixXd::Constant(1, 1, var),
-                                  Eigen::VectorXd::Constant(1, R_meas - pred.R_rad), gate1);
+              const auto r = refraction_measurement(nav, C_e, truth.C_b_s, given, *height_model, rs);
+              if (!r) continue;
+              const auto g = fuse(r->m.H, r->m.R, r->m.z, gate1);
               ++(g.accepted ? res.refraction.fused : res.refraction.rejected);
             }
           }

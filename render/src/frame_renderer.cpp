@@ -7,6 +7,7 @@
 #include "random.hpp"
 #include "starfix/catalog/apparent.hpp"
 #include "starfix/core/earth.hpp"
+#include "starfix/core/sky_direction.hpp"
 
 namespace starfix::render {
 
@@ -93,8 +94,8 @@ std::vector<TruthStar> FrameRenderer::sources(const Pose& pose, const RenderOpti
     t.vmag = f.vmag;
     t.flux_e = electrons_from_vmag(sensor_, f.vmag) * attenuation;
     // The catalogue's apparent direction (before refraction): what the identifier predicts.
-    t.ra_deg = std::fmod(std::atan2(f.u_i.y(), f.u_i.x()) * kRadToDeg + 360.0, 360.0);
-    t.dec_deg = std::asin(f.u_i.z()) * kRadToDeg;
+    t.ra_deg = ra_deg_of(f.u_i);
+    t.dec_deg = dec_deg_of(f.u_i);
     if (!camera_.inside(*p, -radius)) t.flags |= kTruthPartlyOutside;
     StarSpot spot{p->x, p->y, t.flux_e, 0.0, 0.0};
     if (smear) {
@@ -119,8 +120,8 @@ std::vector<TruthStar> FrameRenderer::sources(const Pose& pose, const RenderOpti
     t.flags = kTruthFalseStar;
     if (!camera_.inside({t.x_px, t.y_px}, -radius)) t.flags |= kTruthPartlyOutside;
     const Vec3 u_i = C_s_i.transpose() * camera_.unproject({t.x_px, t.y_px});
-    t.ra_deg = std::fmod(std::atan2(u_i.y(), u_i.x()) * kRadToDeg + 360.0, 360.0);
-    t.dec_deg = std::asin(u_i.z()) * kRadToDeg;
+    t.ra_deg = ra_deg_of(u_i);
+    t.dec_deg = dec_deg_of(u_i);
     truth.push_back(t);
     if (spots) spots->push_back({t.x_px, t.y_px, t.flux_e, 0.0, 0.0});
   }

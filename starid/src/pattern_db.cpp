@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "starfix/catalog/apparent.hpp"
+#include "starfix/core/sky_direction.hpp"
 #include "starfix/core/units.hpp"
 
 namespace starfix::starid {
@@ -80,7 +81,7 @@ PatternDatabase PatternDatabase::build(const catalog::Catalog& cat, const Patter
   std::vector<Vec3> kept_u;
   const double cos_half = std::cos(0.5 * o.max_edge_deg * kDeg);
   for (const std::int32_t k : by_mag) {
-    const Vec3 u = catalog::unit_vector(cat.stars[k].ra_deg * kDeg, cat.stars[k].dec_deg * kDeg);
+    const Vec3 u = direction_from_radec(cat.stars[k].ra_deg * kDeg, cat.stars[k].dec_deg * kDeg);
     int near = 0;
     for (const Vec3& v : kept_u) near += u.dot(v) >= cos_half;
     if (near >= o.stars_per_circle) continue;
