@@ -11,6 +11,7 @@
 #include "starfix/config/sensor_yaml.hpp"
 #include "starfix/render/frame_renderer.hpp"
 #include "starfix/sim/poses.hpp"
+#include "starfix/sim/render_batch.hpp"
 
 namespace starfix::apps {
 
@@ -37,12 +38,6 @@ struct Job {
   std::string error;
 };
 
-std::string frame_name(std::size_t k) {
-  std::ostringstream os;
-  os << "frame_" << std::setw(6) << std::setfill('0') << k << ".fits";
-  return os.str();
-}
-
 int run_render(const RenderCliOptions& o) {
   if (o.poses.empty() == (o.random == 0)) throw std::invalid_argument("give exactly one of --poses FILE or --random N");
   const SensorConfig sensor = load_command_sensor(o.sensor, o.sets);
@@ -62,11 +57,6 @@ int run_render(const RenderCliOptions& o) {
     for (const auto& p : sim::random_poses(o.random, o.seed, Epoch::parse_utc(o.epoch))) jobs.push_back({0, p, ""});
   }
 
-  const int w = sensor.camera.width_px, h = sensor.camera.height_px;
-  std::unique_ptr<render::StarRasterizer> raster =
-      o.rasterizer == "cpu" ? render::make_cpu_rasterizer(w, h, sensor.optics.psf_sigma_px)
-                            : render::make_osmesa_rasterizer(w, h, sensor.optics.psf_sigma_px);
-  render::FrameRenderer renderer(sensor, index, std::move(raster));
   render::RenderOptions ro;
   ro.mag_max = o.mag_max;
   ro.false_stars = o.false_stars;
@@ -75,18 +65,16 @@ int run_render(const RenderCliOptions& o) {
   ro.smear = !o.no_smear;
   ro.noise = !o.no_noise;
   ro.earth = !o.no_earth;
+  sim::RenderBatch batch(sensor, index, o.rasterizer, ro, o.out, o.seed, o.png);
 
-  fs::create_directories(o.out);
   std::ostringstream index_csv;
   index_csv << "frame,file,status,time_utc,qw,qx,qy,qz,n_truth,message\n" << std::setprecision(12);
   Progress progress("render", jobs.size());
   std::size_t rendered = 0, skipped = 0, failed = 0;
   for (std::size_t k = 0; k < jobs.size(); ++k) {
     const Job& job = jobs[k];
-    const std::string name = frame_name(k);
-    const std::string path = (fs::path(o.out) / name).string();
     auto row = [&](const char* status, int n_truth, const std::string& msg) {
-      index_csv << k << "," << name << "," << status << ",";
+      index_csv << k << "," << sim::batch_frame_name(k) << "," << status << ",";
       if (job.pose) {
         const Quat& q = job.pose->q_i_s;
         index_csv << job.pose->t.iso8601_utc(3) << "," << q.w() << "," << q.x() << "," << q.y() << "," << q.z();
@@ -102,26 +90,13 @@ int run_render(const RenderCliOptions& o) {
       ++failed;
       continue;
     }
-    if (o.resume && fs::exists(path)) {
-      if (const auto n = read_frame_truth_count(path)) {
-        row("ok", *n, "resumed");
-        ++skipped;
-        progress.step(k + 1);
-        continue;
-      }
-    }
-    try {
-      const std::uint64_t frame_seed = o.seed * 1000003ULL + k;  // distinct per frame, reproducible per batch
-      const render::RenderedFrame f = renderer.render(*job.pose, frame_seed, ro);
-      write_frame_fits(path, render::frame_header(f, sensor, sensor.sensor_seed), renderer.camera(), f.image.dn,
-                       f.truth);
-      if (o.png)
-        write_png_preview((fs::path(o.out) / (name.substr(0, name.size() - 5) + ".png")).string(), w, h, f.image.dn);
-      row("ok", static_cast<int>(f.truth.size()), "");
-      ++rendered;
-    } catch (const std::exception& e) {
-      std::cerr << "\nrender: frame " << k << " failed: " << e.what() << "\n";
-      row("error", -1, std::string("\"") + e.what() + "\"");
+    const sim::BatchFrame f = batch.render(k, *job.pose, o.resume);
+    if (f.ok) {
+      row("ok", f.n_truth, f.resumed ? "resumed" : "");
+      ++(f.resumed ? skipped : rendered);
+    } else {
+      std::cerr << "\nrender: frame " << k << " failed: " << f.message << "\n";
+      row("error", -1, "\"" + f.message + "\"");
       ++failed;
     }
     progress.step(k + 1);

@@ -60,20 +60,4 @@ sim::RunObserver terminal_observer() {
   return o;
 }
 
-void write_png_preview(const std::string& path, int width, int height, const std::vector<std::uint16_t>& dn) {
-  cv::Mat img(height, width, CV_16UC1, const_cast<std::uint16_t*>(dn.data()));
-  std::vector<std::uint16_t> sorted(dn);
-  const auto q = [&](double f) {
-    auto it = sorted.begin() + static_cast<std::ptrdiff_t>(f * static_cast<double>(sorted.size() - 1));
-    std::nth_element(sorted.begin(), it, sorted.end());
-    return static_cast<double>(*it);
-  };
-  const double lo = q(0.01), hi = std::max(lo + 50.0, q(0.9995));
-  cv::Mat out;
-  img.convertTo(out, CV_8UC1, 255.0 / (hi - lo), -lo * 255.0 / (hi - lo));
-  const std::string tmp = path + ".tmp.png";
-  if (!cv::imwrite(tmp, out)) throw std::runtime_error(path + ": cannot write PNG");
-  std::filesystem::rename(tmp, path);
-}
-
 }  // namespace starfix::apps

@@ -7,6 +7,7 @@
 #include <map>
 #include <sstream>
 
+#include "starfix/core/csv.hpp"
 #include "starfix/core/fits.hpp"
 
 namespace starfix::catalog {
@@ -78,31 +79,19 @@ Catalog read_kstars_dat(const std::string& path) {
 Catalog read_catalog_csv(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw CatalogError(path + ": cannot open CSV catalogue");
-  std::string line;
-  if (!std::getline(in, line)) throw CatalogError(path + ":1: empty file (expected a header line)");
+  if (in.peek() == std::ifstream::traits_type::eof())
+    throw CatalogError(path + ":1: empty file (expected a header line)");
+  CsvReader csv(in, path);
   std::map<std::string, int> col;
-  {
-    std::stringstream ss(line);
-    int k = 0;
-    for (std::string name; std::getline(ss, name, ',');) {
-      while (!name.empty() && (name.back() == '\r' || name.back() == ' ')) name.pop_back();
-      while (!name.empty() && name.front() == ' ') name.erase(name.begin());
-      col[name] = k++;
-    }
-  }
+  for (std::size_t k = 0; k < csv.header().size(); ++k) col.emplace(csv.header()[k], static_cast<int>(k));
   for (const char* required : {"id", "ra_deg", "dec_deg", "vmag"}) {
     if (!col.count(required)) throw CatalogError(path + ":1: missing required column '" + std::string(required) + "'");
   }
   Catalog cat;
   cat.source = "csv:" + std::filesystem::path(path).filename().string();
-  std::size_t line_no = 1;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty() || line[0] == '#') continue;
-    std::vector<std::string> f;
-    std::stringstream ss(line);
-    for (std::string v; std::getline(ss, v, ',');) f.push_back(v);
+  std::vector<std::string> f;
+  while (csv.next(f)) {
+    const std::size_t line_no = csv.line();
     auto get = [&](const char* name, double fallback, bool required) {
       const auto it = col.find(name);
       if (it == col.end()) return fallback;

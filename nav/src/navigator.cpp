@@ -69,84 +69,196 @@ int frames_in_band(double h_m, double h_rate_mps, double t_s, double t0_s, doubl
   return std::max(frames, 1);
 }
 
-TrialResult run_trial(const Trajectory& truth, const NavConfig& cfg, Case c, bool constraint, std::uint64_t seed,
-                      const StarSensorSource& source) {
-  const double dt = truth.dt;
-  const FilterConfig& fc = cfg.filter;
-  const std::size_t filter_steps = steps_of(fc.step_s, dt, "filter.step_s");
-  const std::size_t output_steps = steps_of(fc.output_interval_s, dt, "filter.output_interval_s");
-  const std::size_t star_steps = steps_of(1.0 / cfg.star_rate_hz, dt, "1 / star_rate_hz");
-  const std::size_t constraint_steps = steps_of(fc.constraint_interval_s, dt, "filter.constraint_interval_s");
-  if (star_steps % filter_steps || constraint_steps % filter_steps)
-    throw std::invalid_argument("nav: star and constraint intervals must be multiples of filter.step_s");
+namespace {
 
-  ImuSimulator imu(cfg.imu, dt, splitmix64(seed ^ 0x1111));
-  std::mt19937_64 rng(splitmix64(seed ^ 0x2222));
+// The update cadences of a trial in IMU steps.
+struct Cadence {
+  std::size_t filter = 0, output = 0, star = 0, constraint = 0;
+};
+Cadence cadence_of(const NavConfig& cfg, double dt) {
+  const FilterConfig& fc = cfg.filter;
+  Cadence c;
+  c.filter = steps_of(fc.step_s, dt, "filter.step_s");
+  c.output = steps_of(fc.output_interval_s, dt, "filter.output_interval_s");
+  c.star = steps_of(1.0 / cfg.star_rate_hz, dt, "1 / star_rate_hz");
+  c.constraint = steps_of(fc.constraint_interval_s, dt, "filter.constraint_interval_s");
+  if (c.star % c.filter || c.constraint % c.filter)
+    throw std::invalid_argument("nav: star and constraint intervals must be multiples of filter.step_s");
+  return c;
+}
+
+// The filter's prior: 1 sigma of every state (the initial errors, the IMU biases, the refraction model's bias).
+StateVec prior_sigma(const NavConfig& cfg) {
+  const InitialErrors& ie = cfg.initial;
+  StateVec sigma0;
+  sigma0 << Vec3::Constant(ie.position_m), Vec3::Constant(ie.velocity_mps),
+      Vec3::Constant(ie.attitude_arcsec * kArcsec), Vec3::Constant(cfg.imu.gyro_bias()),
+      Vec3::Constant(cfg.imu.accel_bias()), cfg.filter.refraction_bias_sigma_m;
+  return sigma0;
+}
+
+// Initial errors drawn from the filter's own P0 (so NEES tests the filter, not a mismatch of P0).
+NavSolution initial_solution(const TruthSample& s0, const InitialErrors& ie, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
   std::normal_distribution<double> normal;
   auto draw = [&](double sigma) { return Vec3(sigma * normal(rng), sigma * normal(rng), sigma * normal(rng)); };
-
-  // Initial errors drawn from the filter's own P0 (so NEES tests the filter, not a mismatch of P0).
-  const InitialErrors& ie = cfg.initial;
-  const TruthSample& s0 = truth.samples.front();
   NavSolution nav0;
   nav0.r_i = s0.r_i + draw(ie.position_m);
   nav0.v_i = s0.v_i + draw(ie.velocity_mps);
   nav0.C_i_b = dcm_from_rotvec(-draw(ie.attitude_arcsec * kArcsec)) * s0.q_i_b.toRotationMatrix();
-  StateVec sigma0;
-  sigma0 << Vec3::Constant(ie.position_m), Vec3::Constant(ie.velocity_mps),
-      Vec3::Constant(ie.attitude_arcsec * kArcsec), Vec3::Constant(cfg.imu.gyro_bias()),
-      Vec3::Constant(cfg.imu.accel_bias()), fc.refraction_bias_sigma_m;
-  const StateMat P0 = sigma0.array().square().matrix().asDiagonal();
-  InformationFilter filter(P0, sigma0);
-  std::optional<LinearTwin> twin;
-  if (cfg.linear_twin) twin.emplace(P0, sigma0, splitmix64(seed ^ 0x7777));
-  // Every fused measurement goes to the twin too, with the same H and R.
-  auto fuse = [&](const Eigen::MatrixXd& H, const Eigen::MatrixXd& R, const Eigen::VectorXd& z, double gate) {
-    const auto g = filter.add(H, R, z, gate);
-    if (g.accepted && twin) twin->add(H, R);
-    return g;
-  };
-  auto update = [&](NavSolution& nav) {
-    apply_feedback(nav, filter.update_and_reset());
-    if (twin) twin->update();
-  };
-  Sins sins(truth.gravity, nav0, dt);
+  return nav0;
+}
 
-  Eigen::Matrix<double, 6, 1> q;
-  q << Vec3::Constant(std::pow(cfg.imu.arw(), 2)), Vec3::Constant(std::pow(cfg.imu.vrw(), 2));
-  const double gate1 = fc.gate_probability > 0.0 ? chi2_quantile(fc.gate_probability, 1) : 0.0;
-  const double gate3 = fc.gate_probability > 0.0 ? chi2_quantile(fc.gate_probability, 3) : 0.0;
-  std::unique_ptr<HeightModel> height_model;
-  if (fc.raytraced_refraction_model)
-    height_model = std::make_unique<RayTracedHeightModel>(std::make_shared<const RefractionTable>());
-  else
-    height_model = std::make_unique<FittedHeightModel>();
-
-  const ConstraintNoise constraint_noise{cfg.imu.vrw(), fc.constraint_interval_s, fc.constraint_extra_sigma_ug};
-  RefractionSettings refraction_settings;
-  refraction_settings.min_height_m = fc.refraction_min_km * 1e3;
-  refraction_settings.max_height_m = fc.refraction_max_km * 1e3;
-  refraction_settings.model_sigma_m = fc.refraction_model_sigma_m;
-  refraction_settings.bias_state = fc.refraction_bias_state;
-
-  // Window bookkeeping: star epochs and the window ends (where consistency is checked).
-  const auto& windows = truth.spec.windows;
-  std::vector<std::size_t> win_start, win_end;
-  for (const auto& w : windows) {
-    win_start.push_back(truth.index(w.start_s));
-    win_end.push_back(truth.index(w.end_s));
+// One trial: the SINS on the simulated IMU, the information filter (and its linear twin) fed by the sources at
+// their cadences, and the consistency records.
+class Trial {
+ public:
+  Trial(const Trajectory& truth, const NavConfig& cfg, Case c, bool constraint, std::uint64_t seed,
+        const StarSensorSource& source)
+      : truth_(truth),
+        cfg_(cfg),
+        fc_(cfg.filter),
+        case_(c),
+        constraint_(constraint),
+        source_(source),
+        steps_(cadence_of(cfg, truth.dt)),
+        imu_(cfg.imu, truth.dt, splitmix64(seed ^ 0x1111)),
+        sigma0_(prior_sigma(cfg)),
+        filter_(P0(), sigma0_),
+        sins_(truth.gravity, initial_solution(truth.samples.front(), cfg.initial, splitmix64(seed ^ 0x2222)),
+              truth.dt) {
+    if (cfg.linear_twin) twin_.emplace(P0(), sigma0_, splitmix64(seed ^ 0x7777));
+    q_ << Vec3::Constant(std::pow(cfg.imu.arw(), 2)), Vec3::Constant(std::pow(cfg.imu.vrw(), 2));
+    gate1_ = fc_.gate_probability > 0.0 ? chi2_quantile(fc_.gate_probability, 1) : 0.0;
+    gate3_ = fc_.gate_probability > 0.0 ? chi2_quantile(fc_.gate_probability, 3) : 0.0;
+    if (fc_.raytraced_refraction_model)
+      height_model_ = std::make_unique<RayTracedHeightModel>(std::make_shared<const RefractionTable>());
+    else
+      height_model_ = std::make_unique<FittedHeightModel>();
+    constraint_noise_ = {cfg.imu.vrw(), fc_.constraint_interval_s, fc_.constraint_extra_sigma_ug};
+    refraction_.min_height_m = fc_.refraction_min_km * 1e3;
+    refraction_.max_height_m = fc_.refraction_max_km * 1e3;
+    refraction_.model_sigma_m = fc_.refraction_model_sigma_m;
+    refraction_.bias_state = fc_.refraction_bias_state;
+    // Window bookkeeping: star epochs and the window ends (where consistency is checked).
+    for (const auto& w : truth.spec.windows) {
+      win_start_.push_back(truth.index(w.start_s));
+      win_end_.push_back(truth.index(w.end_s));
+    }
   }
 
-  TrialResult res;
-  // NEES at each window end and at the end; the 3-sigma checks (the issue's consistency test) at the window ends.
-  auto record_consistency = [&](const StateVec& e, bool window_end) {
+  TrialResult run(std::uint64_t seed) {
+    const std::size_t n = truth_.samples.size() - 1;
+    for (std::size_t k = 1; k <= n; ++k) {
+      const ImuIncrement raw = imu_.measure(truth_.increments[k]);
+      const bool free_flight = !truth_.increments[k].powered;
+      const bool integrate = !(constraint_ && free_flight);
+      sins_.step(raw, integrate);
+      f_sum_ += sins_.f_i();
+      if (constraint_ && free_flight) {
+        constraint_dv_ += raw.dv_b;
+        ++constraint_n_;
+      } else {
+        constraint_dv_.setZero();
+        constraint_n_ = 0;
+      }
+      if (k % steps_.filter == 0) filter_step(k, integrate);
+      for (std::size_t w = 0; w < win_end_.size(); ++w)
+        if (k == win_end_[w]) record_consistency(error_now(k), true);
+      if (k % steps_.output == 0 || k == n) {
+        res_.t.push_back(truth_.samples[k].t);
+        res_.error.push_back(error_now(k));
+        res_.sigma.push_back(filter_.covariance().diagonal().cwiseSqrt());
+      }
+    }
+    res_.error_final = error_now(n);
+    record_consistency(res_.error_final, false);
+    res_.nees_final = res_.nees_window_end.back();
+    if (twin_)
+      res_.expected_consistent = twin_->all_within_probability(3.0, kNavStates, 10000, splitmix64(seed ^ 0x8888));
+    return std::move(res_);
+  }
+
+ private:
+  StateMat P0() const { return sigma0_.array().square().matrix().asDiagonal(); }
+
+  // Every fused measurement goes to the twin too, with the same H and R.
+  InformationFilter::GateResult fuse(const Measurement& m, double gate, SourceCounts& counts) {
+    const auto g = filter_.add(m.H, m.R, m.z, gate);
+    if (g.accepted && twin_) twin_->add(m.H, m.R);
+    ++(g.accepted ? counts.fused : counts.rejected);
+    return g;
+  }
+  void update(NavSolution& nav) {
+    apply_feedback(nav, filter_.update_and_reset());
+    if (twin_) twin_->update();
+  }
+
+  // Prediction over the filter step, then the measurements due at it.
+  void filter_step(std::size_t k, bool integrate) {
+    NavSolution& nav = sins_.solution();
+    const Vec3 f_i = f_sum_ / static_cast<double>(steps_.filter);
+    f_sum_.setZero();
+    const Discrete d =
+        discretize(error_dynamics(nav, f_i, integrate, truth_.gravity), noise_input(nav, integrate), q_, fc_.step_s);
+    filter_.predict(d.Phi, d.Qd);
+    if (twin_) twin_->predict(d);
+
+    // The virtual observation: in free flight the accelerometer must read zero, so its mean output is its bias.
+    if (constraint_n_ == steps_.constraint) {
+      fuse(constraint_measurement(nav, constraint_dv_, constraint_n_, truth_.dt, constraint_noise_), gate3_,
+           res_.constraint);
+      constraint_dv_.setZero();
+      constraint_n_ = 0;
+    }
+    const auto& windows = truth_.spec.windows;
+    while (window_ < windows.size() && k > win_end_[window_]) ++window_;
+    const bool in_window = window_ < windows.size() && k >= win_start_[window_] && k <= win_end_[window_];
+    if (case_ != Case::sins && in_window && (k - win_start_[window_]) % steps_.star == 0) {
+      const std::optional<StarEpoch> ep = source_(truth_.samples[k], nav, window_);
+      if (ep)
+        fuse_star_epoch(k, *ep, nav);
+      else
+        ++res_.frames_failed;
+    }
+    if (filter_.pending()) update(nav);
+  }
+
+  void fuse_star_epoch(std::size_t k, const StarEpoch& ep, NavSolution& nav) {
+    if (ep.attitude_valid) fuse(attitude_measurement(nav, ep.q_i_s, ep.cov_s, truth_.C_b_s), gate3_, res_.attitude);
+    if (case_ != Case::rcns) return;
+    // The refraction stars are formed with the SINS attitude (lever arm L ~ 3000 km): fuse what is pending (this
+    // frame's attitude) first, so they are linearised about an attitude known to ~0.3" rather than the ~10" of a
+    // window's start (R itself is 5-300"). Sequential updates of independent measurements equal the joint one.
+    if (filter_.pending()) update(nav);
+    const Mat3 C_e = truth_.C_e_i(truth_.samples[k].t);
+    RefractionSettings rs = refraction_;
+    const std::size_t w0 = win_start_[window_], w1 = win_end_[window_];
+    rs.frames_in_window = [&](double h_m, double h_rate_mps) {
+      return frames_in_band(h_m, h_rate_mps, truth_.samples[k].t, truth_.samples[w0].t, cfg_.star_rate_hz,
+                            static_cast<int>((w1 - w0) / steps_.star) + 1, fc_.refraction_min_km * 1e3,
+                            fc_.refraction_max_km * 1e3);
+    };
+    for (const auto& given : ep.refraction)
+      if (const auto r = refraction_measurement(nav, C_e, truth_.C_b_s, given, *height_model_, rs))
+        fuse(r->m, gate1_, res_.refraction);
+  }
+
+  StateVec error_now(std::size_t k) const {
+    const TruthSample& s = truth_.samples[k];
+    return navigation_error(sins_.solution(), s.r_i, s.v_i, s.q_i_b.toRotationMatrix(), imu_.errors().b_g,
+                            imu_.errors().b_a);
+  }
+
+  // NEES at each window end and at the end; the 3-sigma checks (the consistency test) at the window ends.
+  void record_consistency(const StateVec& e, bool window_end) {
     // The marginal covariance of the states with a truth (the refraction bias has none).
-    const StateMat P = filter.covariance();
-    const Eigen::Matrix<double, kNavStates, 1> en = e.head<kNavStates>(), s = sigma0.head<kNavStates>();
+    const StateMat P = filter_.covariance();
+    const Eigen::Matrix<double, kNavStates, 1> en = e.head<kNavStates>(), s = sigma0_.head<kNavStates>();
     const Eigen::Matrix<double, kNavStates, kNavStates> Pn =
         s.cwiseInverse().asDiagonal() * P.topLeftCorner<kNavStates, kNavStates>() * s.cwiseInverse().asDiagonal();
     const Eigen::Matrix<double, kNavStates, 1> es = en.cwiseQuotient(s);
-    res.nees_window_end.push_back(es.dot(Pn.ldlt().solve(es)));
+    res_.nees_window_end.push_back(es.dot(Pn.ldlt().solve(es)));
     const auto sd = P.diagonal().head<kNavStates>().cwiseSqrt();
     auto outside_3sigma = [&sd](const StateVec& err) {
       std::uint32_t mask = 0;
@@ -154,111 +266,47 @@ TrialResult run_trial(const Trajectory& truth, const NavConfig& cfg, Case c, boo
         if (std::abs(err(j)) > 3.0 * sd(j)) mask |= 1u << j;
       return mask;
     };
-    if (window_end) res.outside_3sigma_window_end.push_back(outside_3sigma(e));
-    if (twin) {
-      const StateVec et = twin->error();
+    if (window_end) res_.outside_3sigma_window_end.push_back(outside_3sigma(e));
+    if (twin_) {
+      const StateVec et = twin_->error();
       if (window_end) {
-        res.twin_outside_3sigma_window_end.push_back(outside_3sigma(et));
-        twin->mark_check();
+        res_.twin_outside_3sigma_window_end.push_back(outside_3sigma(et));
+        twin_->mark_check();
       }
       const Eigen::Matrix<double, kNavStates, 1> ets = et.head<kNavStates>().cwiseQuotient(s);
-      res.twin_nees_final = ets.dot(Pn.ldlt().solve(ets));
-    }
-  };
-  auto error_now = [&](std::size_t k) {
-    const TruthSample& s = truth.samples[k];
-    return navigation_error(sins.solution(), s.r_i, s.v_i, s.q_i_b.toRotationMatrix(), imu.errors().b_g,
-                            imu.errors().b_a);
-  };
-
-  Vec3 f_sum = Vec3::Zero();
-  Vec3 constraint_dv = Vec3::Zero();
-  std::size_t constraint_n = 0;
-  const std::size_t n = truth.samples.size() - 1;
-  std::size_t window = 0;
-  for (std::size_t k = 1; k <= n; ++k) {
-    const ImuIncrement raw = imu.measure(truth.increments[k]);
-    const bool free_flight = !truth.increments[k].powered;
-    const bool integrate = !(constraint && free_flight);
-    sins.step(raw, integrate);
-    f_sum += sins.f_i();
-    if (constraint && free_flight) {
-      constraint_dv += raw.dv_b;
-      ++constraint_n;
-    } else {
-      constraint_dv.setZero();
-      constraint_n = 0;
-    }
-
-    if (k % filter_steps == 0) {
-      NavSolution& nav = sins.solution();
-      const Vec3 f_i = f_sum / static_cast<double>(filter_steps);
-      f_sum.setZero();
-      const Discrete d =
-          discretize(error_dynamics(nav, f_i, integrate, truth.gravity), noise_input(nav, integrate), q, fc.step_s);
-      filter.predict(d.Phi, d.Qd);
-      if (twin) twin->predict(d);
-
-      // The virtual observation: in free flight the accelerometer must read zero, so its mean output is its bias.
-      if (constraint_n == constraint_steps) {
-        const Measurement m = constraint_measurement(nav, constraint_dv, constraint_n, dt, constraint_noise);
-        const auto g = fuse(m.H, m.R, m.z, gate3);
-        ++(g.accepted ? res.constraint.fused : res.constraint.rejected);
-        constraint_dv.setZero();
-        constraint_n = 0;
-      }
-
-      while (window < windows.size() && k > win_end[window]) ++window;
-      const bool in_window = window < windows.size() && k >= win_start[window] && k <= win_end[window];
-      if (c != Case::sins && in_window && (k - win_start[window]) % star_steps == 0) {
-        const std::optional<StarEpoch> ep = source(truth.samples[k], nav, window);
-        if (!ep) {
-          ++res.frames_failed;
-        } else {
-          if (ep->attitude_valid) {
-            const Measurement m = attitude_measurement(nav, ep->q_i_s, ep->cov_s, truth.C_b_s);
-            const auto g = fuse(m.H, m.R, m.z, gate3);
-            ++(g.accepted ? res.attitude.fused : res.attitude.rejected);
-          }
-          if (c == Case::rcns) {
-            // The refraction stars are formed with the SINS attitude (lever arm L ~ 3000 km): fuse what is pending
-            // (this frame's attitude) first, so they are linearised about an attitude known to ~0.3" rather than the
-            // ~10" of a window's start (R itself is 5-300"). Sequential updates of independent measurements equal
-            // the joint one.
-            if (filter.pending()) update(nav);
-            const Mat3 C_e = truth.C_e_i(truth.samples[k].t);
-            RefractionSettings rs = refraction_settings;
-            rs.frames_in_window = [&](double h_m, double h_rate_mps) {
-              return frames_in_band(h_m, h_rate_mps, truth.samples[k].t, truth.samples[win_start[window]].t,
-                                    cfg.star_rate_hz,
-                                    static_cast<int>((win_end[window] - win_start[window]) / star_steps) + 1,
-                                    fc.refraction_min_km * 1e3, fc.refraction_max_km * 1e3);
-            };
-            for (const auto& given : ep->refraction) {
-              const auto r = refraction_measurement(nav, C_e, truth.C_b_s, given, *height_model, rs);
-              if (!r) continue;
-              const auto g = fuse(r->m.H, r->m.R, r->m.z, gate1);
-              ++(g.accepted ? res.refraction.fused : res.refraction.rejected);
-            }
-          }
-        }
-      }
-      if (filter.pending()) update(nav);
-    }
-
-    for (std::size_t w = 0; w < win_end.size(); ++w)
-      if (k == win_end[w]) record_consistency(error_now(k), true);
-    if (k % output_steps == 0 || k == n) {
-      res.t.push_back(truth.samples[k].t);
-      res.error.push_back(error_now(k));
-      res.sigma.push_back(filter.covariance().diagonal().cwiseSqrt());
+      res_.twin_nees_final = ets.dot(Pn.ldlt().solve(ets));
     }
   }
-  res.error_final = error_now(n);
-  record_consistency(res.error_final, false);
-  res.nees_final = res.nees_window_end.back();
-  if (twin) res.expected_consistent = twin->all_within_probability(3.0, kNavStates, 10000, splitmix64(seed ^ 0x8888));
-  return res;
+
+  const Trajectory& truth_;
+  const NavConfig& cfg_;
+  const FilterConfig& fc_;
+  Case case_;
+  bool constraint_;
+  const StarSensorSource& source_;
+  Cadence steps_;
+  ImuSimulator imu_;
+  StateVec sigma0_;
+  InformationFilter filter_;
+  std::optional<LinearTwin> twin_;
+  Sins sins_;
+  Eigen::Matrix<double, 6, 1> q_;
+  double gate1_ = 0.0, gate3_ = 0.0;
+  std::unique_ptr<HeightModel> height_model_;
+  ConstraintNoise constraint_noise_;
+  RefractionSettings refraction_;
+  std::vector<std::size_t> win_start_, win_end_;
+  std::size_t window_ = 0;
+  Vec3 f_sum_ = Vec3::Zero(), constraint_dv_ = Vec3::Zero();
+  std::size_t constraint_n_ = 0;
+  TrialResult res_;
+};
+
+}  // namespace
+
+TrialResult run_trial(const Trajectory& truth, const NavConfig& cfg, Case c, bool constraint, std::uint64_t seed,
+                      const StarSensorSource& source) {
+  return Trial(truth, cfg, c, constraint, seed, source).run(seed);
 }
 
 MonteCarloResult run_monte_carlo(const Trajectory& truth, const NavConfig& cfg, Case c, bool constraint, int trials,

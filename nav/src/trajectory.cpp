@@ -180,31 +180,25 @@ ViewScore grazing_star_count(const CameraModel& camera, std::shared_ptr<const st
   };
 }
 
-Trajectory generate_trajectory(const TrajectorySpec& spec, const CameraModel& camera, const ViewScore& score) {
-  const double focal_px = camera.focal_px();
-  check_spec(spec);
-  Trajectory tr;
-  tr.spec = spec;
-  tr.launch = Epoch::parse_utc(spec.launch_utc);
-  tr.C_e_i0 = starfix::C_e_i(tr.launch);
-  tr.gravity.pole_i = tr.C_e_i0.transpose() * Vec3::UnitZ();
-  tr.C_b_s = dcm_from_euler321(spec.mounting_b_s);
+namespace {
 
-  const Geodetic site{spec.lat_deg * kDeg, spec.lon_deg * kDeg, spec.height_m};
-  const InertialState pad = inertial_state_of_fixed_point(ecef_from_geodetic(site), tr.launch);
-  Ascent a{spec, tr.gravity, tr.C_e_i0, pad.r_i.normalized(), {}, {}};
-  {
-    const Vec3 north_e(-std::sin(site.lat_rad) * std::cos(site.lon_rad),
-                       -std::sin(site.lat_rad) * std::sin(site.lon_rad), std::cos(site.lat_rad));
-    const Vec3 east_e(-std::sin(site.lon_rad), std::cos(site.lon_rad), 0.0);
-    const double az = spec.launch_azimuth_deg * kDeg;
-    a.horizontal0 = tr.C_e_i0.transpose() * (std::cos(az) * north_e + std::sin(az) * east_e);
-    a.horizontal0 = (a.horizontal0 - a.horizontal0.dot(a.up0) * a.up0).normalized();
-    a.normal0 = a.up0.cross(a.horizontal0);
-  }
-  const Ascent::State s0{pad.r_i, pad.v_i};
+// The ascent's launch geometry: the pad in the inertial frame, the local up, the launch azimuth's horizontal
+// direction and the launch-plane normal.
+Ascent launch_ascent(const TrajectorySpec& spec, const Trajectory& tr, const Geodetic& site, const Vec3& pad_r_i) {
+  Ascent a{spec, tr.gravity, tr.C_e_i0, pad_r_i.normalized(), {}, {}};
+  const Vec3 north_e(-std::sin(site.lat_rad) * std::cos(site.lon_rad), -std::sin(site.lat_rad) * std::sin(site.lon_rad),
+                     std::cos(site.lat_rad));
+  const Vec3 east_e(-std::sin(site.lon_rad), std::cos(site.lon_rad), 0.0);
+  const double az = spec.launch_azimuth_deg * kDeg;
+  a.horizontal0 = tr.C_e_i0.transpose() * (std::cos(az) * north_e + std::sin(az) * east_e);
+  a.horizontal0 = (a.horizontal0 - a.horizontal0.dot(a.up0) * a.up0).normalized();
+  a.normal0 = a.up0.cross(a.horizontal0);
+  return a;
+}
 
-  // Newton on (thrust level, burnout elevation) for (range, end altitude), coarse steps, finite-difference Jacobian.
+// Newton on (thrust level, burnout elevation) for (range, end altitude), coarse steps, finite-difference Jacobian.
+// Returns the iterations taken; throws when no program reaches the targets.
+int solve_thrust_program(Ascent& a, const Ascent::State& s0, const Geodetic& site, const TrajectorySpec& spec) {
   a.a0 = 24.0;
   a.elevation_b = 30.0 * kDeg;
   auto residual = [&](double a0, double eb) {
@@ -233,8 +227,14 @@ Trajectory generate_trajectory(const TrajectorySpec& spec, const CameraModel& ca
     throw std::invalid_argument(
         "trajectory: no thrust program reaches target_range_km = " + std::to_string(spec.target_range_km) +
         " with target_end_altitude_km = " + std::to_string(spec.target_end_altitude_km) + " at end_s");
+  return it;
+}
 
-  // The truth at the full rate.
+// The truth positions and velocities at the full rate, the specific force at each step's Simpson nodes, and the
+// flight's milestones.
+std::vector<std::array<Vec3, 3>> integrate_flight(Trajectory& tr, const Ascent& a, const Ascent::State& s0,
+                                                  Outcome& o) {
+  const TrajectorySpec& spec = tr.spec;
   tr.dt = 1.0 / spec.rate_hz;
   const auto n = static_cast<std::size_t>(std::llround(spec.end_s * spec.rate_hz));
   if (std::abs(static_cast<double>(n) * tr.dt - spec.end_s) > 1e-9 ||
@@ -243,7 +243,6 @@ Trajectory generate_trajectory(const TrajectorySpec& spec, const CameraModel& ca
   tr.samples.resize(n + 1);
   tr.increments.resize(n + 1);
   Ascent::State s = s0;
-  Outcome o;
   tr.samples[0].t = 0.0;
   tr.samples[0].r_i = s.r;
   tr.samples[0].v_i = s.v;
@@ -269,32 +268,42 @@ Trajectory generate_trajectory(const TrajectorySpec& spec, const CameraModel& ca
       o.burnout_speed = s.v.norm();
     }
   }
-  const Geodetic end = geodetic_from_ecef(tr.C_e_i(spec.end_s) * s.r);
-  tr.burnout = {a.a0,
-                a.elevation_b / kDeg,
-                ground_range_m(site, end) / 1e3,
-                end.h_m / 1e3,
-                o.apogee_m / 1e3,
-                o.alt100_m / 1e3,
-                o.burnout_alt_m / 1e3,
-                o.burnout_speed,
-                it};
+  return nodes;
+}
 
-  // Attitude: thrust-aligned while powered (x along the thrust, y along the launch-plane normal) ...
-  auto powered_attitude = [&](double t) {
-    const Vec3 x = a.thrust_direction(t), y = a.normal0, z = x.cross(y);
-    Mat3 C;
-    C << x, y, z;
-    return C;
-  };
-  // ... then slews (about a fixed axis, smooth in time, so the true motion is coning-free) and holds.
+// The body attitude over the flight: thrust-aligned while powered (x along the thrust, y along the launch-plane
+// normal), then slews (about a fixed axis, smooth in time, so the true motion is coning-free) and holds.
+struct AttitudeProfile {
   struct Segment {
     double t0, t1;
     Mat3 C_from;
     Vec3 phi_b;  // rotation from C_from to the segment's end, body axes
   };
+  const Ascent& ascent;
+  double burnout_s;
   std::vector<Segment> segments;
-  Mat3 C_prev = powered_attitude(spec.burnout_s);
+
+  Mat3 powered(double t) const {
+    const Vec3 x = ascent.thrust_direction(t), y = ascent.normal0, z = x.cross(y);
+    Mat3 C;
+    C << x, y, z;
+    return C;
+  }
+  Mat3 at(double t) const {
+    if (t <= burnout_s) return powered(t);
+    const Segment* seg = &segments.front();
+    for (const auto& sg : segments)
+      if (t >= sg.t0) seg = &sg;
+    const double x = seg->t1 > seg->t0 ? (t - seg->t0) / (seg->t1 - seg->t0) : 1.0;
+    return seg->C_from * dcm_from_rotvec(smoothstep(x) * seg->phi_b);
+  }
+};
+
+// Each window's sensor pointing: at the limb at the window's tangent height, at the azimuth (from the ground-track
+// heading) that the view score prefers within the window's search; the slews between them.
+void point_windows(Trajectory& tr, AttitudeProfile& profile, double focal_px, const ViewScore& score) {
+  const TrajectorySpec& spec = tr.spec;
+  Mat3 C_prev = profile.powered(spec.burnout_s);
   double t_prev = spec.burnout_s;
   for (const auto& w : spec.windows) {
     const double tm = 0.5 * (w.start_s + w.end_s);
@@ -335,23 +344,19 @@ Trajectory generate_trajectory(const TrajectorySpec& spec, const CameraModel& ca
     tr.window_q_i_s.push_back(q_i_s);
     const Mat3 C_w = q_i_s.toRotationMatrix() * tr.C_b_s.transpose();
     const double slew_end = std::min(w.start_s, t_prev + spec.max_slew_s);
-    segments.push_back({t_prev, slew_end, C_prev, rotvec_from_dcm(C_prev.transpose() * C_w)});
-    segments.push_back({slew_end, spec.end_s + 1.0, C_w, Vec3::Zero()});
+    profile.segments.push_back({t_prev, slew_end, C_prev, rotvec_from_dcm(C_prev.transpose() * C_w)});
+    profile.segments.push_back({slew_end, spec.end_s + 1.0, C_w, Vec3::Zero()});
     C_prev = C_w;
     t_prev = w.end_s;
   }
-  if (spec.windows.empty()) segments.push_back({spec.burnout_s, spec.end_s + 1.0, C_prev, Vec3::Zero()});
-  auto attitude = [&](double t) -> Mat3 {
-    if (t <= spec.burnout_s) return powered_attitude(t);
-    const Segment* seg = &segments.front();
-    for (const auto& sg : segments)
-      if (t >= sg.t0) seg = &sg;
-    const double x = seg->t1 > seg->t0 ? (t - seg->t0) / (seg->t1 - seg->t0) : 1.0;
-    return seg->C_from * dcm_from_rotvec(smoothstep(x) * seg->phi_b);
-  };
+  if (spec.windows.empty()) profile.segments.push_back({spec.burnout_s, spec.end_s + 1.0, C_prev, Vec3::Zero()});
+}
 
+// Attitudes, rates, IMU increments (Simpson's rule on f_b = C_b_i f_i) and specific forces of every sample.
+void fill_attitude(Trajectory& tr, const AttitudeProfile& profile, const std::vector<std::array<Vec3, 3>>& nodes) {
+  const std::size_t n = tr.samples.size() - 1;
   std::vector<Mat3> C(n + 1);
-  for (std::size_t k = 0; k <= n; ++k) C[k] = attitude(tr.samples[k].t);
+  for (std::size_t k = 0; k <= n; ++k) C[k] = profile.at(tr.samples[k].t);
   for (std::size_t k = 0; k <= n; ++k) {
     auto& smp = tr.samples[k];
     smp.q_i_b = quat_from_dcm(C[k]);
@@ -360,14 +365,48 @@ Trajectory generate_trajectory(const TrajectorySpec& spec, const CameraModel& ca
     if (k == 0) continue;
     auto& inc = tr.increments[k];
     inc.dtheta_b = rotvec_from_dcm(C[k - 1].transpose() * C[k]);
-    // Simpson's rule on f_b = C_b_i f_i.
-    const Mat3 C_mid = attitude(tr.samples[k].t - 0.5 * tr.dt);
+    const Mat3 C_mid = profile.at(tr.samples[k].t - 0.5 * tr.dt);
     inc.dv_b =
         tr.dt / 6.0 *
         (C[k - 1].transpose() * nodes[k][0] + 4.0 * C_mid.transpose() * nodes[k][1] + C[k].transpose() * nodes[k][2]);
     smp.f_ib_b = C[k].transpose() * nodes[k][2];
   }
   tr.samples[0].f_ib_b = C[0].transpose() * nodes[1][0];
+}
+
+}  // namespace
+
+Trajectory generate_trajectory(const TrajectorySpec& spec, const CameraModel& camera, const ViewScore& score) {
+  check_spec(spec);
+  Trajectory tr;
+  tr.spec = spec;
+  tr.launch = Epoch::parse_utc(spec.launch_utc);
+  tr.C_e_i0 = starfix::C_e_i(tr.launch);
+  tr.gravity.pole_i = tr.C_e_i0.transpose() * Vec3::UnitZ();
+  tr.C_b_s = dcm_from_euler321(spec.mounting_b_s);
+
+  const Geodetic site{spec.lat_deg * kDeg, spec.lon_deg * kDeg, spec.height_m};
+  const InertialState pad = inertial_state_of_fixed_point(ecef_from_geodetic(site), tr.launch);
+  Ascent a = launch_ascent(spec, tr, site, pad.r_i);
+  const Ascent::State s0{pad.r_i, pad.v_i};
+  const int iterations = solve_thrust_program(a, s0, site, spec);
+
+  Outcome o;
+  const std::vector<std::array<Vec3, 3>> nodes = integrate_flight(tr, a, s0, o);
+  const Geodetic end = geodetic_from_ecef(tr.C_e_i(spec.end_s) * tr.samples.back().r_i);
+  tr.burnout = {a.a0,
+                a.elevation_b / kDeg,
+                ground_range_m(site, end) / 1e3,
+                end.h_m / 1e3,
+                o.apogee_m / 1e3,
+                o.alt100_m / 1e3,
+                o.burnout_alt_m / 1e3,
+                o.burnout_speed,
+                iterations};
+
+  AttitudeProfile profile{a, spec.burnout_s, {}};
+  point_windows(tr, profile, camera.focal_px(), score);
+  fill_attitude(tr, profile, nodes);
   return tr;
 }
 

@@ -137,79 +137,83 @@ StudyResult run_nav_study(const StudySetup& setup, const NavStudyOptions& o, con
   return out;
 }
 
-E2eStudyResult run_e2e_study(const StudySetup& setup, const E2eStudyOptions& o, const RunObserver& observer) {
-  const config::Scenario& sc = setup.scenario;
-  const nav::Trajectory& truth = setup.truth;
-  const auto epochs = star_epochs(truth, sc.nav.star_rate_hz);
-  const std::string trial_dir = o.out_dir + "/trials", png_dir = o.out_dir + "/frames";
-  fs::create_directories(trial_dir);
-  fs::create_directories(png_dir);
-  const auto n_trials = static_cast<std::size_t>(o.trials);
-  E2eStudyResult out;
+namespace {
 
-  // 1. Images: render and process every epoch of every trial (resumable, one file per trial).
-  std::vector<std::shared_ptr<const TrialImages>> images(n_trials);
-  std::vector<std::uint64_t> seeds(n_trials);
-  std::vector<std::string> run_keys(n_trials), files(n_trials);
-  for (std::size_t i = 0; i < n_trials; ++i) {
-    seeds[i] = nav::trial_seed(o.seed, i);
-    run_keys[i] = trial_run_key(sc, setup.catalog_path, truth, seeds[i]);
+// The image trials of a run: where each is stored, what it depends on, and what is already there.
+struct ImageTrials {
+  std::vector<std::uint64_t> seeds;
+  std::vector<std::string> run_keys, files;
+  std::vector<std::shared_ptr<const TrialImages>> images;  // empty where still to render
+};
+
+ImageTrials plan_image_trials(const StudySetup& setup, const E2eStudyOptions& o, const std::string& trial_dir) {
+  const auto n = static_cast<std::size_t>(o.trials);
+  ImageTrials t;
+  t.seeds.resize(n);
+  t.run_keys.resize(n);
+  t.files.resize(n);
+  t.images.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    t.seeds[i] = nav::trial_seed(o.seed, i);
+    t.run_keys[i] = trial_run_key(setup.scenario, setup.catalog_path, setup.truth, t.seeds[i]);
     std::ostringstream name;
     name << trial_dir << "/trial_" << std::setw(4) << std::setfill('0') << i << ".csv";
-    files[i] = name.str();
+    t.files[i] = name.str();
   }
-  if (o.resume)
-    for (std::size_t i = 0; i < n_trials; ++i) {
-      bool other_run = false;
-      if (auto t = load_trial_images(files[i], run_keys[i], &other_run)) {
-        images[i] = std::make_shared<const TrialImages>(std::move(*t));
-        ++out.resumed;
-      }
-      out.stale += other_run ? 1 : 0;
-    }
-  if (out.stale > 0)
-    say(observer, "e2e: " + std::to_string(out.stale) +
-                      " trial files of another run (sensor, poses, calibration or seed differ) are rendered again");
-  std::vector<int> todo;
-  for (std::size_t i = 0; i < n_trials; ++i)
-    if (!images[i]) todo.push_back(static_cast<int>(i));
-  auto progress =
-      progress_of(observer, "e2e images (" + std::to_string(epochs.size()) + " frames per trial)", n_trials);
-  if (!todo.empty()) {
-    // One catalogue, sky index, pattern database and calibration for the run; a renderer and pipeline per worker.
-    const ImageLoopResources shared =
-        load_image_loop_resources(setup.sensor, setup.catalog_path, o.pattern_db_path, sc);
-    std::vector<std::unique_ptr<ImageLoop>> loops(static_cast<std::size_t>(worker_count(o.threads, int(todo.size()))));
-    std::mutex mutex;
-    std::size_t done = static_cast<std::size_t>(out.resumed);
-    parallel_for(static_cast<int>(todo.size()), o.threads, [&](int worker, int item) {
-      auto& loop = loops[static_cast<std::size_t>(worker)];
-      if (!loop) loop = std::make_unique<ImageLoop>(setup.sensor, shared, truth, sc);
-      const auto i = static_cast<std::size_t>(todo[static_cast<std::size_t>(item)]);
-      auto t = std::make_shared<TrialImages>(
-          loop->run(static_cast<int>(i), seeds[i], static_cast<int>(i) < o.png_trials ? png_dir : std::string()));
-      save_trial_images(files[i], *t, run_keys[i]);
-      std::lock_guard lock(mutex);
-      images[i] = t;
-      progress->step(++done);
-    });
-  }
-  progress->finish(std::to_string(out.resumed) + " resumed");
-  write_text_atomic(o.out_dir + "/frames.csv", frames_csv(images));
-  for (const auto& t : images)
-    for (const auto& f : t->frames) out.failed_frames += f.status == "ok" ? 0 : 1;
+  return t;
+}
 
-  // 2. The filter on every row, with the images and with simulated measurements of the same trials.
+// Keeps the trial files of this run; counts those of another run (they are rendered again).
+void resume_image_trials(ImageTrials& t, E2eStudyResult& out) {
+  for (std::size_t i = 0; i < t.files.size(); ++i) {
+    bool other_run = false;
+    if (auto images = load_trial_images(t.files[i], t.run_keys[i], &other_run)) {
+      t.images[i] = std::make_shared<const TrialImages>(std::move(*images));
+      ++out.resumed;
+    }
+    out.stale += other_run ? 1 : 0;
+  }
+}
+
+// Renders and processes the missing trials on the pool: one catalogue, sky index, pattern database and calibration
+// for the run, a renderer and pipeline per worker; each trial is saved as it finishes.
+void render_image_trials(ImageTrials& t, const StudySetup& setup, const E2eStudyOptions& o, const std::string& png_dir,
+                         ProgressSink& progress, std::size_t done) {
+  std::vector<int> todo;
+  for (std::size_t i = 0; i < t.images.size(); ++i)
+    if (!t.images[i]) todo.push_back(static_cast<int>(i));
+  if (todo.empty()) return;
+  const ImageLoopResources shared =
+      load_image_loop_resources(setup.sensor, setup.catalog_path, o.pattern_db_path, setup.scenario);
+  std::vector<std::unique_ptr<ImageLoop>> loops(static_cast<std::size_t>(worker_count(o.threads, int(todo.size()))));
+  std::mutex mutex;
+  parallel_for(static_cast<int>(todo.size()), o.threads, [&](int worker, int item) {
+    auto& loop = loops[static_cast<std::size_t>(worker)];
+    if (!loop) loop = std::make_unique<ImageLoop>(setup.sensor, shared, setup.truth, setup.scenario);
+    const auto i = static_cast<std::size_t>(todo[static_cast<std::size_t>(item)]);
+    auto images = std::make_shared<TrialImages>(
+        loop->run(static_cast<int>(i), t.seeds[i], static_cast<int>(i) < o.png_trials ? png_dir : std::string()));
+    save_trial_images(t.files[i], *images, t.run_keys[i]);
+    std::lock_guard lock(mutex);
+    t.images[i] = images;
+    progress.step(++done);
+  });
+}
+
+// The filter on every row, with the images and with simulated measurements of the same trials.
+void run_filter_rows(const ImageTrials& t, const StudySetup& setup, const E2eStudyOptions& o,
+                     const RunObserver& observer, E2eStudyResult& out) {
+  const config::Scenario& sc = setup.scenario;
   std::map<std::uint64_t, std::shared_ptr<const TrialImages>> by_seed;
-  for (std::size_t i = 0; i < n_trials; ++i) by_seed[seeds[i]] = images[i];
-  nav::SourceFactory from_images = [&](std::uint64_t s) { return ImageLoop::replay(by_seed.at(s), truth, sc); };
-  const nav::SourceFactory simulated = simulated_sensor_factory(truth, setup.stars, sc, setup.sensor);
+  for (std::size_t i = 0; i < t.seeds.size(); ++i) by_seed[t.seeds[i]] = t.images[i];
+  nav::SourceFactory from_images = [&](std::uint64_t s) { return ImageLoop::replay(by_seed.at(s), setup.truth, sc); };
+  const nav::SourceFactory simulated = simulated_sensor_factory(setup.truth, setup.stars, sc, setup.sensor);
   const int threads = worker_count(o.threads, o.trials);
   for (const auto& [c, con] : table_rows(o.case_name, o.constraint)) {
     const std::string stem = row_stem(c, con);
     for (const std::string mode : {"images", "simulated"}) {
       if (mode == "simulated" && !o.simulated) continue;
-      nav::MonteCarloResult mc = nav::run_monte_carlo(truth, sc.nav, c, con, o.trials, o.seed,
+      nav::MonteCarloResult mc = nav::run_monte_carlo(setup.truth, sc.nav, c, con, o.trials, o.seed,
                                                       mode == "images" ? from_images : simulated, threads);
       std::ostringstream note;
       note << "e2e " << mode << " " << stem << ": " << std::setprecision(3) << mc.seconds << " s";
@@ -219,15 +223,15 @@ E2eStudyResult run_e2e_study(const StudySetup& setup, const E2eStudyOptions& o, 
       write_text_atomic(o.out_dir + "/summary.csv", summary_csv(out.summary));
     }
   }
-  write_truth_csv(o.out_dir + "/truth.csv", truth, 10.0);
+}
 
-  // 3. Report.
-  out.table = summary_table(out.summary);
-  out.frames_report = frame_report(images, sc, truth);
+std::string e2e_report(const StudySetup& setup, const E2eStudyOptions& o, const E2eStudyResult& out,
+                       std::size_t frames_per_trial, const std::string& png_dir) {
+  const config::Scenario& sc = setup.scenario;
   std::ostringstream report;
   report << "# starfix e2e\n\nScenario `" << sc.path << "`, " << o.trials << " trials, seed " << o.seed << ", "
-         << epochs.size() << " frames per trial at " << sc.nav.star_rate_hz << " Hz in " << truth.spec.windows.size()
-         << " windows; " << out.failed_frames
+         << frames_per_trial << " frames per trial at " << sc.nav.star_rate_hz << " Hz in "
+         << setup.truth.spec.windows.size() << " windows; " << out.failed_frames
          << " frames gave nothing to the filter (reported in frames.csv, never fused).\n\n"
          << "## Navigation at " << sc.trajectory.end_s << " s (RMSE over trials of the error norm)\n\n"
          << out.table << "\n![errors](nav_rmse.png)\n\n## Frames\n\n"
@@ -238,7 +242,40 @@ E2eStudyResult run_e2e_study(const StudySetup& setup, const E2eStudyOptions& o, 
     if (entry.path().extension() == ".png") pngs.push_back(entry.path().filename().string());
   std::sort(pngs.begin(), pngs.end());
   for (const auto& name : pngs) report << "![](frames/" << name << ")\n";
-  write_text_atomic(o.out_dir + "/report.md", report.str());
+  return report.str();
+}
+
+}  // namespace
+
+E2eStudyResult run_e2e_study(const StudySetup& setup, const E2eStudyOptions& o, const RunObserver& observer) {
+  const auto epochs = star_epochs(setup.truth, setup.scenario.nav.star_rate_hz);
+  const std::string trial_dir = o.out_dir + "/trials", png_dir = o.out_dir + "/frames";
+  fs::create_directories(trial_dir);
+  fs::create_directories(png_dir);
+  E2eStudyResult out;
+
+  // 1. Images: render and process every epoch of every trial (resumable, one file per trial).
+  ImageTrials trials = plan_image_trials(setup, o, trial_dir);
+  if (o.resume) resume_image_trials(trials, out);
+  if (out.stale > 0)
+    say(observer, "e2e: " + std::to_string(out.stale) +
+                      " trial files of another run (sensor, poses, calibration or seed differ) are rendered again");
+  auto progress = progress_of(observer, "e2e images (" + std::to_string(epochs.size()) + " frames per trial)",
+                              trials.images.size());
+  render_image_trials(trials, setup, o, png_dir, *progress, static_cast<std::size_t>(out.resumed));
+  progress->finish(std::to_string(out.resumed) + " resumed");
+  write_text_atomic(o.out_dir + "/frames.csv", frames_csv(trials.images));
+  for (const auto& t : trials.images)
+    for (const auto& f : t->frames) out.failed_frames += f.status == "ok" ? 0 : 1;
+
+  // 2. The filter on every row.
+  run_filter_rows(trials, setup, o, observer, out);
+  write_truth_csv(o.out_dir + "/truth.csv", setup.truth, 10.0);
+
+  // 3. Report.
+  out.table = summary_table(out.summary);
+  out.frames_report = frame_report(trials.images, setup.scenario, setup.truth);
+  write_text_atomic(o.out_dir + "/report.md", e2e_report(setup, o, out, epochs.size(), png_dir));
   return out;
 }
 

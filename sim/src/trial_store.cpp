@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "starfix/core/csv.hpp"
 #include "starfix/core/text_file.hpp"
 
 namespace starfix::sim {
@@ -90,9 +91,8 @@ std::optional<TrialImages> load_trial_images(const std::string& path, const std:
         complete = true;
         break;
       }
-      std::vector<std::string> f;
-      std::stringstream ss(line);
-      for (std::string cell; std::getline(ss, cell, ',');) f.push_back(cell);
+      if (line.empty()) continue;
+      const std::vector<std::string> f = split_csv_line(line);
       if (f.empty()) continue;
       if (f[0] == "F" && f.size() == 17) {
         FrameRecord r;

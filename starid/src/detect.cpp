@@ -83,57 +83,58 @@ void clean_sharp_pixels(const cv::Mat& img, const BackgroundMap& bg, const Detec
   if (stats) stats->cleaned_pixels = cleaned;
 }
 
-std::vector<Candidate> detect_sources(const cv::Mat& img, const BackgroundMap& bg, const DetectionOptions& o,
-                                      DetectionStats* stats, DetectionWorkspace* workspace) {
-  DetectionWorkspace local;
-  DetectionWorkspace& ws = workspace ? *workspace : local;
-  if (ws.level.size() != img.size()) render_background(bg, img.cols, img.rows, ws);
-  DetectionStats st;
-  // Matched filter: a normalised Gaussian of the PSF width. For white noise of rms s the filtered noise is
-  // s * sqrt(sum g^2) = s / (2 sqrt(pi) sigma) for a sampled Gaussian.
-  const int ksize = 2 * static_cast<int>(std::ceil(3.0 * o.psf_sigma_px)) + 1;
-  const cv::Mat k1 = cv::getGaussianKernel(ksize, o.psf_sigma_px, CV_32F);
+namespace {
+
+// Matched filter: a normalised Gaussian of the PSF width. For white noise of rms s the filtered noise is
+// s * sqrt(sum g^2) = s / (2 sqrt(pi) sigma) for a sampled Gaussian.
+struct MatchedFilter {
+  int ksize = 0;
+  cv::Mat k1;
+  double noise_gain = 0.0;
+};
+MatchedFilter matched_filter(double psf_sigma_px) {
+  MatchedFilter m;
+  m.ksize = 2 * static_cast<int>(std::ceil(3.0 * psf_sigma_px)) + 1;
+  m.k1 = cv::getGaussianKernel(m.ksize, psf_sigma_px, CV_32F);
   double sum_g2 = 0.0;
-  for (int i = 0; i < ksize; ++i)
-    for (int j = 0; j < ksize; ++j) sum_g2 += std::pow(k1.at<float>(i) * k1.at<float>(j), 2);
-  const double noise_gain = std::sqrt(sum_g2);
+  for (int i = 0; i < m.ksize; ++i)
+    for (int j = 0; j < m.ksize; ++j) sum_g2 += std::pow(m.k1.at<float>(i) * m.k1.at<float>(j), 2);
+  m.noise_gain = std::sqrt(sum_g2);
+  return m;
+}
 
-  const double sharp_limit = sharpness_limit(o);
-  // The image must be finite here (clean_sharp_pixels replaces NaNs by the background).
-  const cv::Mat& clean = img;
-  cv::Mat& filtered = ws.filtered;
-  cv::sepFilter2D(clean, filtered, CV_32F, k1, k1, cv::Point(-1, -1), 0.0, cv::BORDER_REPLICATE);
-
-  // Threshold: background + k * rms * gain. Pixels above it are few: each stripe of rows lists them, and
-  // components are grown from that list (a full-image labelling pass would cost more than everything else).
-  cv::Mat& mask = ws.mask;
-  mask.create(img.rows, img.cols, CV_8U);
-  const float k_thr = static_cast<float>(o.threshold_sigma * noise_gain);
+// Threshold: background + k * rms * gain. Pixels above it are few: each stripe of rows lists them (in the mask and
+// as indices), and components are grown from that list (a full-image labelling pass would cost more than the rest).
+std::vector<std::vector<int>> pixels_above_threshold(const cv::Mat& filtered, const DetectionWorkspace& ws, float k_thr,
+                                                     cv::Mat& mask) {
+  const int rows = filtered.rows, cols = filtered.cols;
+  mask.create(rows, cols, CV_8U);
   constexpr int kStripes = 16;
   std::vector<std::vector<int>> above(kStripes);
   cv::parallel_for_(cv::Range(0, kStripes), [&](const cv::Range& stripes) {
     for (int sidx = stripes.start; sidx < stripes.end; ++sidx) {
-      for (int y = sidx * img.rows / kStripes; y < (sidx + 1) * img.rows / kStripes; ++y) {
+      for (int y = sidx * rows / kStripes; y < (sidx + 1) * rows / kStripes; ++y) {
         const float* f = filtered.ptr<float>(y);
         const float* level = ws.level.ptr<float>(y);
         const float* rms = ws.rms.ptr<float>(y);
         std::uint8_t* m = mask.ptr<std::uint8_t>(y);
         const std::uint8_t* excl = ws.exclude.empty() ? nullptr : ws.exclude.ptr<std::uint8_t>(y >> ws.exclude_shift);
-        for (int x = 0; x < img.cols; ++x) {
+        for (int x = 0; x < cols; ++x) {
           // The floor keeps noise-free (synthetic) images from turning flat areas into one component.
           m[x] = f[x] > level[x] + std::max(k_thr * rms[x], 1e-4f * (1.0f + std::abs(level[x])));
           // Excluded pixels (the masked disk and its band) are never grown: the disk would be one huge component.
           if (excl && excl[x >> ws.exclude_shift]) m[x] = 0;
-          if (m[x]) above[sidx].push_back(y * img.cols + x);
+          if (m[x]) above[sidx].push_back(y * cols + x);
         }
       }
     }
   });
+  return above;
+}
 
-  std::vector<Candidate> out;
-  const int half = ksize / 2 + 1;
-  // Grow every component first: the extended ones (the Earth's disk, a bright limb) are recognised by their area
-  // and mask a band around them, where the background estimate cannot follow the edge.
+// 8-connected components of the mask grown from the listed pixels (the mask is cleared as they are taken).
+std::vector<std::vector<int>> grow_components(const std::vector<std::vector<int>>& above, cv::Mat& mask) {
+  const int rows = mask.rows, cols = mask.cols;
   std::vector<std::vector<int>> components;
   std::vector<int> stack;
   for (const auto& list : above) {
@@ -146,12 +147,12 @@ std::vector<Candidate> detect_sources(const cv::Mat& img, const BackgroundMap& b
         const int p = stack.back();
         stack.pop_back();
         pixels.push_back(p);
-        const int px = p % img.cols, py = p / img.cols;
+        const int px = p % cols, py = p / cols;
         for (int dy = -1; dy <= 1; ++dy)
           for (int dx = -1; dx <= 1; ++dx) {
             const int xx = px + dx, yy = py + dy;
-            if (xx < 0 || yy < 0 || xx >= img.cols || yy >= img.rows) continue;
-            const int q = yy * img.cols + xx;
+            if (xx < 0 || yy < 0 || xx >= cols || yy >= rows) continue;
+            const int q = yy * cols + xx;
             if (mask.data[q]) {
               mask.data[q] = 0;
               stack.push_back(q);
@@ -161,158 +162,217 @@ std::vector<Candidate> detect_sources(const cv::Mat& img, const BackgroundMap& b
       components.push_back(std::move(pixels));
     }
   }
-  constexpr int kBlock = 8;
-  const int bcols = (img.cols + kBlock - 1) / kBlock, brows = (img.rows + kBlock - 1) / kBlock;
-  std::vector<std::uint8_t> excluded(static_cast<std::size_t>(bcols) * brows, 0);
-  bool any_extended = false;
+  return components;
+}
+
+// The extended components (the Earth's disk, a bright limb), recognised by their area, mask a band around them in
+// 8 x 8 blocks, where the background estimate cannot follow the edge.
+struct ExtendedMask {
+  static constexpr int kBlock = 8;
+  int cols = 0, bcols = 0;
+  bool any = false;
+  std::vector<std::uint8_t> blocks;
+  bool covers(int p) const {
+    return any && blocks[static_cast<std::size_t>((p / cols) / kBlock) * bcols + (p % cols) / kBlock];
+  }
+};
+ExtendedMask mask_extended(const std::vector<std::vector<int>>& components, int cols, int rows,
+                           const DetectionOptions& o, DetectionStats& st) {
+  constexpr int kBlock = ExtendedMask::kBlock;
+  ExtendedMask m;
+  m.cols = cols;
+  m.bcols = (cols + kBlock - 1) / kBlock;
+  const int brows = (rows + kBlock - 1) / kBlock;
+  m.blocks.assign(static_cast<std::size_t>(m.bcols) * brows, 0);
   for (const auto& c : components) {
     if (static_cast<int>(c.size()) <= o.max_area_px) continue;
-    any_extended = true;
+    m.any = true;
     ++st.rejected_extended;
     const int band = (o.extended_band_px + kBlock - 1) / kBlock;
     for (const int p : c) {
-      const int bx0 = (p % img.cols) / kBlock, by0 = (p / img.cols) / kBlock;
+      const int bx0 = (p % cols) / kBlock, by0 = (p / cols) / kBlock;
       for (int by = std::max(0, by0 - band); by <= std::min(brows - 1, by0 + band); ++by)
-        for (int bx = std::max(0, bx0 - band); bx <= std::min(bcols - 1, bx0 + band); ++bx)
-          excluded[static_cast<std::size_t>(by) * bcols + bx] = 1;
+        for (int bx = std::max(0, bx0 - band); bx <= std::min(m.bcols - 1, bx0 + band); ++bx)
+          m.blocks[static_cast<std::size_t>(by) * m.bcols + bx] = 1;
     }
   }
+  return m;
+}
+
+// Shape of a component from its background-subtracted raw pixels: flux, second moments, saturation, and its peaks
+// (3x3 local maxima of the raw image above 3 rms, brightest first; the matched filter would merge a pair 2-3 px
+// apart; the brightest filtered pixel stands in when no raw maximum is significant).
+struct ComponentShape {
+  double flux = 0.0;
+  double l1 = 0.0, l2 = 0.0;  // eigenvalues of the second moments
+  bool saturated = false;
+  std::vector<std::pair<int, int>> peaks;
+};
+ComponentShape measure_component(const std::vector<int>& pixels, const cv::Mat& clean, const cv::Mat& filtered,
+                                 const DetectionWorkspace& ws, const DetectionOptions& o) {
+  ComponentShape c;
+  double s = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
+  float best_filtered = -INFINITY;
+  int best_fx = 0, best_fy = 0;
+  for (const int p : pixels) {
+    const int x = p % clean.cols, y = p / clean.cols;
+    const float rawv = clean.at<float>(y, x);
+    c.saturated = c.saturated || rawv >= o.saturation_dn;
+    const double v = std::max(0.0, static_cast<double>(rawv - ws.level.at<float>(y, x)));
+    s += v;
+    sx += v * x;
+    sy += v * y;
+    sxx += v * x * x;
+    syy += v * y * y;
+    sxy += v * x * y;
+    bool is_max = true;
+    for (int dy = -1; dy <= 1 && is_max; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int xx = x + dx, yy = y + dy;
+        if ((dx || dy) && xx >= 0 && yy >= 0 && xx < clean.cols && yy < clean.rows && clean.at<float>(yy, xx) > rawv) {
+          is_max = false;
+          break;
+        }
+      }
+    if (is_max && v > 3.0 * ws.rms.at<float>(y, x)) c.peaks.emplace_back(x, y);
+    if (filtered.at<float>(y, x) > best_filtered) best_filtered = filtered.at<float>(y, x), best_fx = x, best_fy = y;
+  }
+  c.flux = s;
+  if (s <= 0.0) return c;
+  if (c.peaks.empty()) c.peaks.emplace_back(best_fx, best_fy);
+  std::sort(c.peaks.begin(), c.peaks.end(), [&](const auto& a, const auto& b) {
+    return clean.at<float>(a.second, a.first) > clean.at<float>(b.second, b.first);
+  });
+  const double mx = sx / s, my = sy / s;
+  const double cxx = sxx / s - mx * mx, cyy = syy / s - my * my, cxy = sxy / s - mx * my;
+  const double tr = cxx + cyy, det = cxx * cyy - cxy * cxy;
+  const double disc = std::sqrt(std::max(0.0, tr * tr / 4 - det));
+  c.l1 = tr / 2 + disc;
+  c.l2 = std::max(1e-6, tr / 2 - disc);
+  return c;
+}
+
+// Deblending: keep peaks separated from every brighter kept peak by the minimum separation and with a dip in the
+// raw image between them (otherwise they are one source). Without deblending, the brightest peak alone.
+std::vector<std::pair<int, int>> deblend(const std::vector<std::pair<int, int>>& peaks, const cv::Mat& clean,
+                                         const DetectionWorkspace& ws, const DetectionOptions& o) {
+  std::vector<std::pair<int, int>> kept;
+  for (const auto& p : peaks) {
+    bool keep = true;
+    for (const auto& q : kept) {
+      const double d = std::hypot(p.first - q.first, p.second - q.second);
+      if (d < o.deblend_min_separation_px) {
+        keep = false;
+        break;
+      }
+      // Minimum of the raw image on the segment between the peaks: a real pair dips between them.
+      double low = INFINITY;
+      const int steps = static_cast<int>(std::ceil(d * 2));
+      for (int k = 1; k < steps; ++k) {
+        const double t = static_cast<double>(k) / steps;
+        const int xx = static_cast<int>(std::lround(q.first + t * (p.first - q.first)));
+        const int yy = static_cast<int>(std::lround(q.second + t * (p.second - q.second)));
+        low = std::min(low, static_cast<double>(clean.at<float>(yy, xx)));
+      }
+      const double fp = clean.at<float>(p.second, p.first);
+      const double b = ws.level.at<float>(p.second, p.first);
+      if (low - b > 0.8 * (fp - b)) {
+        keep = false;
+        break;
+      }
+    }
+    if (keep) kept.push_back(p);
+    if (!o.deblend) break;
+  }
+  return kept;
+}
+
+// Hot pixel / cosmic-ray hit: the brightest raw pixel near the peak against the mean of its neighbours (only those
+// inside the image).
+bool is_sharp(int x, int y, const cv::Mat& clean, const DetectionWorkspace& ws, double sharp_limit) {
+  int px = x, py = y;
+  float best = -INFINITY;
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx) {
+      const int xx = x + dx, yy = y + dy;
+      if (xx < 0 || yy < 0 || xx >= clean.cols || yy >= clean.rows) continue;
+      if (clean.at<float>(yy, xx) > best) best = clean.at<float>(yy, xx), px = xx, py = yy;
+    }
+  double sum8 = 0.0;
+  int n8 = 0;
+  const double b = ws.level.at<float>(py, px);
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx) {
+      const int xx = px + dx, yy = py + dy;
+      if ((!dx && !dy) || xx < 0 || yy < 0 || xx >= clean.cols || yy >= clean.rows) continue;
+      sum8 += clean.at<float>(yy, xx) - b;
+      ++n8;
+    }
+  return best - b > sharp_limit * std::max(0.0, sum8 / std::max(1, n8));
+}
+
+}  // namespace
+
+std::vector<Candidate> detect_sources(const cv::Mat& img, const BackgroundMap& bg, const DetectionOptions& o,
+                                      DetectionStats* stats, DetectionWorkspace* workspace) {
+  DetectionWorkspace local;
+  DetectionWorkspace& ws = workspace ? *workspace : local;
+  if (ws.level.size() != img.size()) render_background(bg, img.cols, img.rows, ws);
+  DetectionStats st;
+  const MatchedFilter mf = matched_filter(o.psf_sigma_px);
+  const double sharp_limit = sharpness_limit(o);
+  // The image must be finite here (clean_sharp_pixels replaces NaNs by the background).
+  const cv::Mat& clean = img;
+  cv::Mat& filtered = ws.filtered;
+  cv::sepFilter2D(clean, filtered, CV_32F, mf.k1, mf.k1, cv::Point(-1, -1), 0.0, cv::BORDER_REPLICATE);
+
+  const auto above =
+      pixels_above_threshold(filtered, ws, static_cast<float>(o.threshold_sigma * mf.noise_gain), ws.mask);
+  // Every component first: the extended ones mask a band around them before the others are measured.
+  const std::vector<std::vector<int>> components = grow_components(above, ws.mask);
+  const ExtendedMask extended = mask_extended(components, img.cols, img.rows, o, st);
+
+  std::vector<Candidate> out;
+  const int half = mf.ksize / 2 + 1;
   for (const auto& pixels : components) {
-    {
-      ++st.components;
-      const int area = static_cast<int>(pixels.size());
-      if (area < o.min_area_px || area > o.max_area_px) {
-        if (area < o.min_area_px) ++st.rejected_small;
+    ++st.components;
+    const int area = static_cast<int>(pixels.size());
+    if (area < o.min_area_px || area > o.max_area_px) {
+      if (area < o.min_area_px) ++st.rejected_small;
+      continue;
+    }
+    if (extended.covers(pixels.front())) {
+      ++st.rejected_extended;
+      continue;
+    }
+    const ComponentShape shape = measure_component(pixels, clean, filtered, ws, o);
+    if (shape.flux <= 0.0) continue;
+    if (o.reject_tracks && !shape.saturated && area > 3 && std::sqrt(shape.l1 / shape.l2) > o.max_elongation &&
+        shape.l2 < o.min_width_fraction * o.psf_sigma_px * o.psf_sigma_px) {
+      ++st.rejected_track;
+      continue;
+    }
+    const std::vector<std::pair<int, int>> kept = deblend(shape.peaks, clean, ws, o);
+    for (const auto& [x, y] : kept) {
+      // A source cut by the exclusion mask (its peak just inside) is not measurable either.
+      if (!ws.exclude.empty() && ws.exclude.at<std::uint8_t>(y >> ws.exclude_shift, x >> ws.exclude_shift)) {
+        ++st.rejected_extended;
         continue;
       }
-      if (any_extended) {
-        const int p = pixels.front();
-        if (excluded[static_cast<std::size_t>((p / img.cols) / kBlock) * bcols + (p % img.cols) / kBlock]) {
-          ++st.rejected_extended;
-          continue;
-        }
-      }
-      // Shape from background-subtracted raw pixels of the component: second moments, saturation.
-      double s = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
-      bool saturated = false;
-      std::vector<std::pair<int, int>> peaks;
-      float best_filtered = -INFINITY;
-      int best_fx = 0, best_fy = 0;
-      for (const int p : pixels) {
-        const int x = p % img.cols, y = p / img.cols;
-        const float rawv = clean.at<float>(y, x);
-        saturated = saturated || rawv >= o.saturation_dn;
-        const double v = std::max(0.0, static_cast<double>(rawv - ws.level.at<float>(y, x)));
-        s += v;
-        sx += v * x;
-        sy += v * y;
-        sxx += v * x * x;
-        syy += v * y * y;
-        sxy += v * x * y;
-        // Local maxima (3x3) of the raw image are the peaks to deblend: the matched filter would merge a pair
-        // 2-3 px apart. The brightest filtered pixel stands in when no raw maximum is significant.
-        bool is_max = true;
-        for (int dy = -1; dy <= 1 && is_max; ++dy)
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int xx = x + dx, yy = y + dy;
-            if ((dx || dy) && xx >= 0 && yy >= 0 && xx < img.cols && yy < img.rows && clean.at<float>(yy, xx) > rawv) {
-              is_max = false;
-              break;
-            }
-          }
-        if (is_max && v > 3.0 * ws.rms.at<float>(y, x)) peaks.emplace_back(x, y);
-        if (filtered.at<float>(y, x) > best_filtered)
-          best_filtered = filtered.at<float>(y, x), best_fx = x, best_fy = y;
-      }
-      if (s <= 0.0) continue;
-      if (peaks.empty()) peaks.emplace_back(best_fx, best_fy);
-      std::sort(peaks.begin(), peaks.end(), [&](const auto& a, const auto& b) {
-        return clean.at<float>(a.second, a.first) > clean.at<float>(b.second, b.first);
-      });
-      const double mx = sx / s, my = sy / s;
-      const double cxx = sxx / s - mx * mx, cyy = syy / s - my * my, cxy = sxy / s - mx * my;
-      const double tr = cxx + cyy, det = cxx * cyy - cxy * cxy;
-      const double disc = std::sqrt(std::max(0.0, tr * tr / 4 - det));
-      const double l1 = tr / 2 + disc, l2 = std::max(1e-6, tr / 2 - disc);
-      if (o.reject_tracks && !saturated && area > 3 && std::sqrt(l1 / l2) > o.max_elongation &&
-          l2 < o.min_width_fraction * o.psf_sigma_px * o.psf_sigma_px) {
-        ++st.rejected_track;
+      if (o.reject_hot_pixels && !shape.saturated && is_sharp(x, y, clean, ws, sharp_limit)) {
+        ++st.rejected_hot;
         continue;
       }
-      // Deblending: keep peaks separated from every brighter kept peak by the minimum separation and with a dip
-      // in the filtered image between them (otherwise they are one source).
-      std::vector<std::pair<int, int>> kept;
-      for (const auto& p : peaks) {
-        bool keep = true;
-        for (const auto& q : kept) {
-          const double d = std::hypot(p.first - q.first, p.second - q.second);
-          if (d < o.deblend_min_separation_px) {
-            keep = false;
-            break;
-          }
-          // Minimum of the raw image on the segment between the peaks: a real pair dips between them.
-          double low = INFINITY;
-          const int steps = static_cast<int>(std::ceil(d * 2));
-          for (int k = 1; k < steps; ++k) {
-            const double t = static_cast<double>(k) / steps;
-            const int xx = static_cast<int>(std::lround(q.first + t * (p.first - q.first)));
-            const int yy = static_cast<int>(std::lround(q.second + t * (p.second - q.second)));
-            low = std::min(low, static_cast<double>(clean.at<float>(yy, xx)));
-          }
-          const double fp = clean.at<float>(p.second, p.first);
-          const double b = ws.level.at<float>(p.second, p.first);
-          if (low - b > 0.8 * (fp - b)) {
-            keep = false;
-            break;
-          }
-        }
-        if (keep) kept.push_back(p);
-        if (!o.deblend) break;
-      }
-      for (const auto& p : kept) {
-        const int x = p.first, y = p.second;
-        // A source cut by the exclusion mask (its peak just inside) is not measurable either.
-        if (!ws.exclude.empty() && ws.exclude.at<std::uint8_t>(y >> ws.exclude_shift, x >> ws.exclude_shift)) {
-          ++st.rejected_extended;
-          continue;
-        }
-        // Hot pixel / cosmic-ray hit: the brightest raw pixel near the peak against the mean of its neighbours
-        // (only those inside the image).
-        if (o.reject_hot_pixels && !saturated) {
-          int px = x, py = y;
-          float best = -INFINITY;
-          for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx) {
-              const int xx = x + dx, yy = y + dy;
-              if (xx < 0 || yy < 0 || xx >= img.cols || yy >= img.rows) continue;
-              if (clean.at<float>(yy, xx) > best) best = clean.at<float>(yy, xx), px = xx, py = yy;
-            }
-          double sum8 = 0.0;
-          int n8 = 0;
-          const double b = ws.level.at<float>(py, px);
-          for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx) {
-              const int xx = px + dx, yy = py + dy;
-              if ((!dx && !dy) || xx < 0 || yy < 0 || xx >= img.cols || yy >= img.rows) continue;
-              sum8 += clean.at<float>(yy, xx) - b;
-              ++n8;
-            }
-          if (best - b > sharp_limit * std::max(0.0, sum8 / std::max(1, n8))) {
-            ++st.rejected_hot;
-            continue;
-          }
-        }
-        Candidate cand;
-        cand.x = x;
-        cand.y = y;
-        const double noise = ws.rms.at<float>(y, x) * noise_gain;
-        cand.peak_snr = noise > 0 ? (filtered.at<float>(y, x) - ws.level.at<float>(y, x)) / noise : 0.0;
-        cand.area_px = area;
-        if (saturated) cand.flags |= kDetSaturated;
-        if (x < half || y < half || x >= img.cols - half || y >= img.rows - half) cand.flags |= kDetEdge;
-        if (kept.size() > 1) cand.flags |= kDetBlended;
-        out.push_back(cand);
-      }
+      Candidate cand;
+      cand.x = x;
+      cand.y = y;
+      const double noise = ws.rms.at<float>(y, x) * mf.noise_gain;
+      cand.peak_snr = noise > 0 ? (filtered.at<float>(y, x) - ws.level.at<float>(y, x)) / noise : 0.0;
+      cand.area_px = area;
+      if (shape.saturated) cand.flags |= kDetSaturated;
+      if (x < half || y < half || x >= img.cols - half || y >= img.rows - half) cand.flags |= kDetEdge;
+      if (kept.size() > 1) cand.flags |= kDetBlended;
+      out.push_back(cand);
     }
   }
   std::sort(out.begin(), out.end(), [](const Candidate& a, const Candidate& b) { return a.peak_snr > b.peak_snr; });

@@ -33,8 +33,4 @@ sim::RunObserver terminal_observer();
 // (render + process 60 -> 29 ms per limb frame, e2e_bench). Call once at start-up.
 void keep_freed_memory();
 
-// An 8-bit PNG preview of a 16-bit frame: linear stretch between the 1st percentile and a bright level, written
-// atomically with OpenCV.
-void write_png_preview(const std::string& path, int width, int height, const std::vector<std::uint16_t>& dn);
-
 }  // namespace starfix::apps

@@ -1,0 +1,90 @@
+#include "starfix/sim/render_batch.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <iomanip>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+#include <stdexcept>
+
+#include "starfix/core/frame_file.hpp"
+#include "starfix/render/rasterizer.hpp"
+
+namespace starfix::sim {
+
+namespace fs = std::filesystem;
+
+std::string batch_frame_name(std::size_t k) {
+  std::ostringstream os;
+  os << "frame_" << std::setw(6) << std::setfill('0') << k << ".fits";
+  return os.str();
+}
+
+std::uint64_t batch_frame_seed(std::uint64_t batch_seed, std::size_t k) {
+  return batch_seed * 1000003ULL + k;  // distinct per frame, reproducible per batch
+}
+
+namespace {
+std::unique_ptr<render::StarRasterizer> make_rasterizer(const std::string& name, const SensorConfig& s) {
+  const int w = s.camera.width_px, h = s.camera.height_px;
+  if (name == "cpu") return render::make_cpu_rasterizer(w, h, s.optics.psf_sigma_px);
+  if (name == "osmesa") return render::make_osmesa_rasterizer(w, h, s.optics.psf_sigma_px);
+  throw std::invalid_argument("rasterizer '" + name + "': expected osmesa or cpu");
+}
+}  // namespace
+
+RenderBatch::RenderBatch(const SensorConfig& sensor, const catalog::SkyIndex& index, const std::string& rasterizer,
+                         const render::RenderOptions& options, std::string out_dir, std::uint64_t seed, bool png)
+    : sensor_(sensor),
+      renderer_(sensor, index, make_rasterizer(rasterizer, sensor)),
+      options_(options),
+      out_dir_(std::move(out_dir)),
+      seed_(seed),
+      png_(png) {
+  fs::create_directories(out_dir_);
+}
+
+BatchFrame RenderBatch::render(std::size_t k, const render::Pose& pose, bool resume) {
+  BatchFrame out;
+  const std::string name = batch_frame_name(k);
+  const std::string path = (fs::path(out_dir_) / name).string();
+  if (resume && fs::exists(path)) {
+    if (const auto n = read_frame_truth_count(path)) {
+      out.ok = out.resumed = true;
+      out.n_truth = *n;
+      return out;
+    }
+  }
+  try {
+    const render::RenderedFrame f = renderer_.render(pose, batch_frame_seed(seed_, k), options_);
+    write_frame_fits(path, render::frame_header(f, sensor_, sensor_.sensor_seed), renderer_.camera(), f.image.dn,
+                     f.truth);
+    if (png_)
+      write_png_preview((fs::path(out_dir_) / (name.substr(0, name.size() - 5) + ".png")).string(), f.image.width,
+                        f.image.height, f.image.dn);
+    out.ok = true;
+    out.n_truth = static_cast<int>(f.truth.size());
+  } catch (const std::exception& e) {
+    out.message = e.what();
+  }
+  return out;
+}
+
+void write_png_preview(const std::string& path, int width, int height, const std::vector<std::uint16_t>& dn) {
+  cv::Mat img(height, width, CV_16UC1, const_cast<std::uint16_t*>(dn.data()));
+  std::vector<std::uint16_t> sorted(dn);
+  const auto q = [&](double f) {
+    auto it = sorted.begin() + static_cast<std::ptrdiff_t>(f * static_cast<double>(sorted.size() - 1));
+    std::nth_element(sorted.begin(), it, sorted.end());
+    return static_cast<double>(*it);
+  };
+  const double lo = q(0.01), hi = std::max(lo + 50.0, q(0.9995));
+  cv::Mat out;
+  img.convertTo(out, CV_8UC1, 255.0 / (hi - lo), -lo * 255.0 / (hi - lo));
+  const std::string tmp = path + ".tmp.png";
+  if (!cv::imwrite(tmp, out)) throw std::runtime_error(path + ": cannot write PNG");
+  std::filesystem::rename(tmp, path);
+}
+
+}  // namespace starfix::sim
