@@ -178,13 +178,16 @@ void resume_image_trials(ImageTrials& t, E2eStudyResult& out) {
 // Renders and processes the missing trials on the pool: one catalogue, sky index, pattern database and calibration
 // for the run, a renderer and pipeline per worker; each trial is saved as it finishes.
 void render_image_trials(ImageTrials& t, const StudySetup& setup, const E2eStudyOptions& o, const std::string& png_dir,
-                         ProgressSink& progress, std::size_t done) {
+                         const RunObserver& observer, ProgressSink& progress, std::size_t done) {
   std::vector<int> todo;
   for (std::size_t i = 0; i < t.images.size(); ++i)
     if (!t.images[i]) todo.push_back(static_cast<int>(i));
   if (todo.empty()) return;
+  std::ostringstream notes;
   const ImageLoopResources shared =
-      load_image_loop_resources(setup.sensor, setup.catalog_path, o.pattern_db_path, setup.scenario);
+      load_image_loop_resources(setup.sensor, setup.catalog_path, o.pattern_db_path, setup.scenario, &notes);
+  std::istringstream lines(notes.str());
+  for (std::string line; std::getline(lines, line);) say(observer, line);
   std::vector<std::unique_ptr<ImageLoop>> loops(static_cast<std::size_t>(worker_count(o.threads, int(todo.size()))));
   std::mutex mutex;
   parallel_for(static_cast<int>(todo.size()), o.threads, [&](int worker, int item) {
@@ -262,7 +265,7 @@ E2eStudyResult run_e2e_study(const StudySetup& setup, const E2eStudyOptions& o, 
                       " trial files of another run (sensor, poses, calibration or seed differ) are rendered again");
   auto progress = progress_of(observer, "e2e images (" + std::to_string(epochs.size()) + " frames per trial)",
                               trials.images.size());
-  render_image_trials(trials, setup, o, png_dir, *progress, static_cast<std::size_t>(out.resumed));
+  render_image_trials(trials, setup, o, png_dir, observer, *progress, static_cast<std::size_t>(out.resumed));
   progress->finish(std::to_string(out.resumed) + " resumed");
   write_text_atomic(o.out_dir + "/frames.csv", frames_csv(trials.images));
   for (const auto& t : trials.images)
