@@ -11,10 +11,6 @@
 
 namespace starfix::catalog {
 
-namespace {
-constexpr double kMasToRad = std::numbers::pi / (180.0 * 3600.0 * 1000.0);
-}  // namespace
-
 Vec3 unit_vector(double ra_rad, double dec_rad) {
   return direction_from_radec(ra_rad, dec_rad);
 }

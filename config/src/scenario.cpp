@@ -4,6 +4,7 @@
 #include <limits>
 #include <numbers>
 
+#include "starfix/core/units.hpp"
 #include "yaml_section.hpp"
 
 namespace starfix::config {
@@ -39,8 +40,7 @@ Scenario load_scenario(const std::string& path_in, const std::vector<std::string
   tr.read("max_slew_s", t.max_slew_s, 1.0, 1e4);
   std::vector<double> mount;
   tr.read("mounting_euler321_deg", mount, 3);
-  const double deg = std::numbers::pi / 180.0;
-  t.mounting_b_s = {mount[0] * deg, mount[1] * deg, mount[2] * deg};
+  t.mounting_b_s = {mount[0] * kDeg, mount[1] * kDeg, mount[2] * kDeg};
   tr.finish();
   t.windows.clear();
   for (ConfigSection& w : top.sections("windows")) {

@@ -1,4 +1,5 @@
 #include "starfix/core/atmosphere.hpp"
+#include "starfix/core/units.hpp"
 
 #include <array>
 #include <cmath>
@@ -136,10 +137,6 @@ GrazingRay trace_grazing_ray(const RefractionAtmosphere& atm, double h_g, double
   integrate(atm, h_g - dh, r0, Rm, tp, np);
   g.dR_dh = (Rp - Rm) / (2.0 * dh);
   return g;
-}
-
-namespace {
-constexpr double kArcsecPerRad = 180.0 * 3600.0 / std::numbers::pi;
 }
 
 double RefractionFitModel::tangent_height_m(double R_rad) const {

@@ -7,12 +7,11 @@
 
 #include "starfix/core/fits.hpp"
 #include "starfix/core/sky_direction.hpp"
+#include "starfix/core/units.hpp"
 
 namespace starfix {
 
 namespace {
-
-constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 void check(int status, const std::string& path, const std::string& what) {
   fits::check<FrameFileError>(status, path, what);

@@ -2,7 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
+
+#include "starfix/core/units.hpp"
 
 namespace starfix {
 
@@ -18,11 +19,11 @@ double dec_rad_of(const Vec3& u) {
   return std::asin(std::clamp(u.z(), -1.0, 1.0));
 }
 double ra_deg_of(const Vec3& u) {
-  const double a = std::atan2(u.y(), u.x()) * (180.0 / std::numbers::pi);
+  const double a = std::atan2(u.y(), u.x()) * kRadToDeg;
   return a < 0.0 ? a + 360.0 : a;
 }
 double dec_deg_of(const Vec3& u) {
-  return std::asin(std::clamp(u.z(), -1.0, 1.0)) * (180.0 / std::numbers::pi);
+  return std::asin(std::clamp(u.z(), -1.0, 1.0)) * kRadToDeg;
 }
 
 }  // namespace starfix

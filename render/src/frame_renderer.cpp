@@ -8,12 +8,9 @@
 #include "starfix/catalog/apparent.hpp"
 #include "starfix/core/earth.hpp"
 #include "starfix/core/sky_direction.hpp"
+#include "starfix/core/units.hpp"
 
 namespace starfix::render {
-
-namespace {
-constexpr double kRadToDeg = 180.0 / std::numbers::pi;
-}
 
 FrameRenderer::FrameRenderer(const SensorConfig& sensor, const catalog::SkyIndex& index,
                              std::unique_ptr<StarRasterizer> rasterizer)
