@@ -4,6 +4,8 @@
 #include <iomanip>
 #include <iostream>
 #include <numbers>
+#include <optional>
+#include <set>
 #include <sstream>
 
 #include "starfix/apps/commands.hpp"
@@ -23,8 +25,7 @@ namespace {
 
 struct ProcessCliOptions {
   std::vector<std::string> inputs, sets;
-  std::string out, sensor, catalog, pattern_db, mode = "auto", stars_out, refraction_out, calibration,
-                                                epoch = "2015-01-01T00:00:00";
+  std::string out, sensor, catalog, pattern_db, mode = "auto", stars_out, refraction_out, calibration, epoch;
   double track_sigma_deg = 0.5;
   int pattern_stars = 0, max_candidates = 0;
 };
@@ -46,8 +47,11 @@ int run_process(const ProcessCliOptions& o) {
                                std::to_string(sensor.camera.width_px) + "x" + std::to_string(sensor.camera.height_px));
     pipe.set_calibration(std::move(c));
   }
-  pipeline::SequenceSolver sequence(pipe, mode, o.track_sigma_deg * std::numbers::pi / 180.0,
-                                    Epoch::parse_utc(o.epoch));
+  std::optional<Epoch> epoch;
+  if (!o.epoch.empty()) epoch = Epoch::parse_utc(o.epoch);
+  pipeline::SequenceSolver sequence(pipe, mode, o.track_sigma_deg * std::numbers::pi / 180.0, epoch);
+  bool warned_epoch = false;
+  std::set<std::string> notes;
 
   std::ostringstream csv, stars;
   csv << "frame,status,mode,n_detected,n_matched,qw,qx,qy,qz,sigma_cross_arcsec,sigma_roll_arcsec,"
@@ -68,6 +72,14 @@ int run_process(const ProcessCliOptions& o) {
       ++failed_io;
       continue;
     }
+    if (frame.fallback_epoch && !warned_epoch) {
+      std::cerr << "\nprocess: warning: " << name << " has no date (FITS DATE-AVG/DATE-OBS, TIFF/EXIF date) and no "
+                << "--epoch was given: apparent places use " << pipeline::kFallbackEpochUtc
+                << " UTC, which can put the attitude off by up to 41\" (annual aberration); give --epoch\n";
+      warned_epoch = true;
+    }
+    if (!frame.note.empty() && notes.insert(frame.note).second)
+      std::cerr << "\nprocess: " << name << ": " << frame.note << "\n";
     const pipeline::FrameResult& fr = frame.result;
     const starid::Solution& s = fr.solution;
     csv << name << "," << starid::to_string(s.status) << "," << s.mode << "," << fr.n_detected << ","
@@ -129,7 +141,9 @@ void add_process_command(CLI::App& parent, CommandList& out) {
   cmd->add_option(
       "--refraction-out", o->refraction_out,
       "Refraction stars: frame,id,refraction_arcsec,sigma_arcsec,h_g_km,predicted_arcsec,h_a_km,x,y,ux,uy,uz");
-  cmd->add_option("--epoch", o->epoch, "UTC epoch for images without a starfix header")->capture_default_str();
+  cmd->add_option("--epoch", o->epoch,
+                  "UTC epoch (ISO-8601) for images that carry no date of their own (FITS DATE-AVG/DATE-OBS, TIFF/EXIF "
+                  "date); without it such images use 2015-01-01T00:00:00 with a warning");
   out.push_back({cmd, [o] { return run_process(*o); }});
 }
 

@@ -6,8 +6,8 @@
 namespace starfix::pipeline {
 
 SequenceSolver::SequenceSolver(AttitudePipeline& pipeline, SolveMode mode, double track_sigma_rad,
-                               const Epoch& default_epoch)
-    : pipeline_(pipeline), mode_(mode), track_sigma_rad_(track_sigma_rad), default_epoch_(default_epoch) {}
+                               std::optional<Epoch> epoch)
+    : pipeline_(pipeline), mode_(mode), track_sigma_rad_(track_sigma_rad), epoch_(epoch) {}
 
 SequenceFrame SequenceSolver::solve_file(const std::string& path) {
   SequenceFrame out;
@@ -21,10 +21,21 @@ SequenceFrame SequenceSolver::solve_file(const std::string& path) {
           << cam.height();
       throw std::runtime_error(msg.str());
     }
-    const Epoch t = img.header ? img.header->t_mid : default_epoch_;
+    out.note = img.note;
+    if (img.epoch) {
+      out.epoch = *img.epoch;
+      out.epoch_source = img.epoch_source;
+    } else if (epoch_) {
+      out.epoch = *epoch_;
+      out.epoch_source = "--epoch";
+    } else {
+      out.epoch = Epoch::parse_utc(kFallbackEpochUtc);
+      out.epoch_source = "fallback";
+      out.fallback_epoch = true;
+    }
     const Vec3 v = img.header ? img.header->v_i : Vec3::Zero();
     out.r_i = img.header ? img.header->r_i : Vec3::Zero();
-    out.result = pipeline_.process(img.dn, t, v, out.r_i, mode_, prior_, prior_sigma_rad_);
+    out.result = pipeline_.process(img.dn, out.epoch, v, out.r_i, mode_, prior_, prior_sigma_rad_);
   } catch (const std::exception& e) {
     out.error = e.what();
     return out;

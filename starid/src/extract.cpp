@@ -104,29 +104,4 @@ ExtractResult extract_stars(const cv::Mat& img, const ExtractOptions& o) {
   return StarExtractor(o).extract(img);
 }
 
-LoadedImage load_image(const std::string& path, bool with_truth) {
-  if (!std::filesystem::exists(path)) throw std::runtime_error(path + ": no such image");
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
-  LoadedImage out;
-  if (ext == ".fits" || ext == ".fit" || ext == ".fts") {
-    FrameFile f = read_frame_fits(path, with_truth);
-    cv::Mat u16(f.height, f.width, CV_16UC1, f.dn.data());
-    u16.convertTo(out.dn, CV_32F);
-    out.header = f.header;
-    out.truth = std::move(f.truth);
-    return out;
-  }
-  const cv::Mat raw = cv::imread(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
-  if (raw.empty()) throw std::runtime_error(path + ": cannot read image (not a PNG/TIFF/FITS file, or corrupt)");
-  cv::Mat grey = raw;
-  if (raw.channels() == 3)
-    cv::cvtColor(raw, grey, cv::COLOR_BGR2GRAY);
-  else if (raw.channels() == 4)
-    cv::cvtColor(raw, grey, cv::COLOR_BGRA2GRAY);
-  grey.convertTo(out.dn, CV_32F);
-  return out;
-}
-
 }  // namespace starfix::starid

@@ -22,7 +22,7 @@ TEST(SolveMode, ParsesTheThreeNames) {
 TEST(SequenceSolver, BadFilesAreErrorsNamingThem) {
   const SensorConfig sensor = config::load_sensor_config(test::default_sensor_file());
   AttitudePipeline pipe(sensor, load_pipeline_resources(sensor, test::built_catalog_file(), ""));
-  SequenceSolver seq(pipe, SolveMode::kAuto, 0.01, Epoch::parse_utc("2015-01-01T00:00:00"));
+  SequenceSolver seq(pipe, SolveMode::kAuto, 0.01);
   const SequenceFrame missing = seq.solve_file("/nonexistent/frame.fits");
   EXPECT_NE(missing.error.find("/nonexistent/frame.fits"), std::string::npos) << missing.error;
   const std::string small = (std::filesystem::temp_directory_path() / "starfix_sequence_small.png").string();
@@ -35,6 +35,14 @@ TEST(SequenceSolver, BadFilesAreErrorsNamingThem) {
   const SequenceFrame empty = seq.solve_file(dark);
   EXPECT_TRUE(empty.error.empty()) << empty.error;
   EXPECT_NE(empty.result.solution.status, starid::SolveStatus::kOk);
+  // A PNG carries no date: the fallback, flagged; with an epoch given, that one.
+  EXPECT_TRUE(empty.fallback_epoch);
+  EXPECT_NEAR(empty.epoch.seconds_since(Epoch::parse_utc(kFallbackEpochUtc)), 0.0, 1e-9);
+  SequenceSolver dated(pipe, SolveMode::kAuto, 0.01, Epoch::parse_utc("2026-12-15T00:00:00"));
+  const SequenceFrame given = dated.solve_file(dark);
+  EXPECT_FALSE(given.fallback_epoch);
+  EXPECT_EQ(given.epoch_source, "--epoch");
+  EXPECT_NEAR(given.epoch.seconds_since(Epoch::parse_utc("2026-12-15T00:00:00")), 0.0, 1e-9);
   std::filesystem::remove(small);
   std::filesystem::remove(dark);
 }

@@ -10,24 +10,33 @@
 
 namespace starfix::pipeline {
 
+// The date apparent places use when an image has none and none was given (the default scenario's launch).
+inline constexpr const char* kFallbackEpochUtc = "2015-01-01T00:00:00";
+
 struct SequenceFrame {
   std::string path;
-  std::string error;        // empty when the image was read and processed (the solution may still have failed)
-  FrameResult result;       // when error is empty
-  Vec3 r_i = Vec3::Zero();  // the observer the frame was processed for (from its header; zero without one)
+  Epoch epoch;                  // what the frame was processed for
+  std::string epoch_source;     // the file's keyword or tag, "--epoch", or "fallback"
+  bool fallback_epoch = false;  // no date anywhere: kFallbackEpochUtc (annual aberration may put the attitude
+                                // off by up to 41")
+  std::string note;             // what loading did to the data (colour reduced), empty when nothing
+  std::string error;            // empty when the image was read and processed (the solution may still have failed)
+  FrameResult result;           // when error is empty
+  Vec3 r_i = Vec3::Zero();      // the observer the frame was processed for (from its header; zero without one)
 };
 
 class SequenceSolver {
  public:
-  // default_epoch: for images without a starfix header (PNG, TIFF, foreign FITS).
-  SequenceSolver(AttitudePipeline& pipeline, SolveMode mode, double track_sigma_rad, const Epoch& default_epoch);
+  // The epoch of a frame: the file's own date (image_file.hpp), else `epoch` when given, else kFallbackEpochUtc.
+  SequenceSolver(AttitudePipeline& pipeline, SolveMode mode, double track_sigma_rad,
+                 std::optional<Epoch> epoch = std::nullopt);
   SequenceFrame solve_file(const std::string& path);
 
  private:
   AttitudePipeline& pipeline_;
   SolveMode mode_;
   double track_sigma_rad_;
-  Epoch default_epoch_;
+  std::optional<Epoch> epoch_;
   std::optional<Quat> prior_;
   double prior_sigma_rad_ = 0.0;
 };

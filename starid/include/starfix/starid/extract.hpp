@@ -11,6 +11,7 @@
 #include "starfix/starid/background.hpp"
 #include "starfix/starid/centroid.hpp"
 #include "starfix/starid/detect.hpp"
+#include "starfix/starid/image_file.hpp"
 
 namespace starfix::starid {
 
@@ -67,14 +68,5 @@ class StarExtractor {
 
 // One-off convenience (a StarExtractor for a single image).
 ExtractResult extract_stars(const cv::Mat& img, const ExtractOptions& o);
-
-// An image in DN as CV_32F, with the starfix header when the file has one. PNG/TIFF through OpenCV (8 or 16 bit,
-// colour converted to grey), FITS through cfitsio. Throws std::runtime_error naming the file.
-struct LoadedImage {
-  cv::Mat dn;
-  std::optional<FrameHeader> header;
-  std::vector<TruthStar> truth;
-};
-LoadedImage load_image(const std::string& path, bool with_truth = false);
 
 }  // namespace starfix::starid

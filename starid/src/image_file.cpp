@@ -1,0 +1,146 @@
+#include "starfix/starid/image_file.hpp"
+
+#include <tiffio.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+#include "starfix/core/fits.hpp"
+
+namespace starfix::starid {
+namespace {
+
+std::string lower_extension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
+  return ext;
+}
+
+std::optional<std::string> fits_string_key(fitsfile* f, const char* name) {
+  char value[FLEN_VALUE] = "";
+  int status = 0;
+  fits_read_key(f, TSTRING, name, value, nullptr, &status);
+  if (status) return std::nullopt;
+  return std::string(value);
+}
+
+std::optional<Epoch> parse_fits_date(const std::string& text) {
+  try {
+    return Epoch::parse_utc(text);
+  } catch (const std::invalid_argument&) {
+    return std::nullopt;  // a date without a time of day says too little for apparent places
+  }
+}
+
+LoadedImage load_fits(const std::string& path, bool with_truth) {
+  LoadedImage out;
+  {
+    fits::File ff;
+    int status = 0;
+    fits_open_diskfile(&ff.f, path.c_str(), READONLY, &status);
+    fits::check<std::runtime_error>(status, path, "open (not a FITS file, or corrupt?)");
+    int naxis = 0, bitpix = 0;
+    long naxes[3] = {0, 0, 0};
+    fits_get_img_param(ff.f, 3, &bitpix, &naxis, naxes, &status);
+    fits::check<std::runtime_error>(status, path, "image dimensions");
+    if (naxis != 2 || naxes[0] <= 0 || naxes[1] <= 0)
+      throw std::runtime_error(path +
+                               ": expected a 2-D image in the primary HDU, found NAXIS = " + std::to_string(naxis));
+    out.data_bits = std::abs(bitpix);
+    out.dn.create(static_cast<int>(naxes[1]), static_cast<int>(naxes[0]), CV_32F);
+    float nulval = std::numeric_limits<float>::quiet_NaN();
+    int anynul = 0;
+    // TFLOAT: cfitsio applies BSCALE/BZERO and converts any BITPIX without clipping (float holds 24-bit counts
+    // exactly).
+    fits_read_img(ff.f, TFLOAT, 1, static_cast<LONGLONG>(out.dn.total()), &nulval, out.dn.ptr<float>(), &anynul,
+                  &status);
+    fits::check<std::runtime_error>(status, path, "pixels (truncated or corrupt file?)");
+    if (const auto avg = fits_string_key(ff.f, "DATE-AVG"); avg && (out.epoch = parse_fits_date(*avg))) {
+      out.epoch_source = "DATE-AVG";
+    } else if (const auto obs = fits_string_key(ff.f, "DATE-OBS"); obs && (out.epoch = parse_fits_date(*obs))) {
+      double exptime = 0.0;
+      int s = 0;
+      fits_read_key(ff.f, TDOUBLE, "EXPTIME", &exptime, nullptr, &s);
+      if (s == 0 && exptime > 0.0) {
+        out.epoch = out.epoch->plus_seconds(0.5 * exptime);
+        out.epoch_source = "DATE-OBS + EXPTIME/2";
+      } else {
+        out.epoch_source = "DATE-OBS (start of exposure; no EXPTIME)";
+      }
+    }
+    int s = 0;
+    double qw = 0.0;
+    fits_read_key(ff.f, TDOUBLE, "QW", &qw, nullptr, &s);
+    if (s != 0) return out;  // not a starfix frame: no pose header
+  }
+  const FrameFile f = read_frame_fits(path, with_truth, /*with_pixels=*/false);
+  out.header = f.header;
+  out.truth = f.truth;
+  if (out.header) {
+    out.epoch = out.header->t_mid;
+    out.epoch_source = "DATE-AVG";
+  }
+  return out;
+}
+
+// The TIFF's own date: EXIF DateTimeOriginal, else the baseline DateTime tag.
+void tiff_date(const std::string& path, LoadedImage& out) {
+  // libtiff reports unknown tags of camera files as warnings on stderr: not the user's concern here.
+  TIFFSetWarningHandler(nullptr);
+  TIFF* tif = TIFFOpen(path.c_str(), "r");
+  if (!tif) return;
+  char* text = nullptr;
+  std::optional<Epoch> base;
+  if (TIFFGetField(tif, TIFFTAG_DATETIME, &text) == 1 && text) base = parse_exif_datetime(text);
+  toff_t exif = 0;
+  if (TIFFGetField(tif, TIFFTAG_EXIFIFD, &exif) == 1 && TIFFReadEXIFDirectory(tif, exif) == 1) {
+    text = nullptr;
+    if (TIFFGetField(tif, EXIFTAG_DATETIMEORIGINAL, &text) == 1 && text) {
+      if ((out.epoch = parse_exif_datetime(text))) out.epoch_source = "EXIF DateTimeOriginal (taken as UTC)";
+    }
+  }
+  TIFFClose(tif);
+  if (!out.epoch && base) {
+    out.epoch = base;
+    out.epoch_source = "TIFF DateTime (taken as UTC)";
+  }
+}
+
+}  // namespace
+
+std::optional<Epoch> parse_exif_datetime(const std::string& text) {
+  int y = 0, mo = 0, d = 0, h = 0, mi = 0, s = 0, n = 0;
+  if (std::sscanf(text.c_str(), "%4d:%2d:%2d %2d:%2d:%2d%n", &y, &mo, &d, &h, &mi, &s, &n) != 6 || y < 1900) return {};
+  char iso[32];
+  std::snprintf(iso, sizeof iso, "%04d-%02d-%02dT%02d:%02d:%02d", y, mo, d, h, mi, s);
+  try {
+    return Epoch::parse_utc(iso);
+  } catch (const std::invalid_argument&) {
+    return {};
+  }
+}
+
+LoadedImage load_image(const std::string& path, bool with_truth) {
+  if (!std::filesystem::exists(path)) throw std::runtime_error(path + ": no such image");
+  const std::string ext = lower_extension(path);
+  if (ext == ".fits" || ext == ".fit" || ext == ".fts") return load_fits(path, with_truth);
+  LoadedImage out;
+  const cv::Mat raw = cv::imread(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
+  if (raw.empty()) throw std::runtime_error(path + ": cannot read image (not a PNG/TIFF/FITS file, or corrupt)");
+  out.data_bits = raw.depth() == CV_8U ? 8 : raw.depth() == CV_16U ? 16 : 32;
+  cv::Mat grey = raw;
+  if (raw.channels() == 3 || raw.channels() == 4) {
+    cv::cvtColor(raw, grey, raw.channels() == 3 ? cv::COLOR_BGR2GRAY : cv::COLOR_BGRA2GRAY);
+    out.note = "colour reduced to luminance Y = 0.299 R + 0.587 G + 0.114 B";
+  }
+  grey.convertTo(out.dn, CV_32F);
+  if (ext == ".tif" || ext == ".tiff") tiff_date(path, out);
+  return out;
+}
+
+}  // namespace starfix::starid
