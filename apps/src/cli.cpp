@@ -18,6 +18,7 @@ int run_cli(int argc, char** argv) {
   add_process_command(app, commands);
   add_score_command(app, commands);
   add_calibrate_command(app, commands);
+  add_calibrate_camera_command(app, commands);
   add_nav_command(app, commands);
   add_e2e_command(app, commands);
   add_demo_command(app, commands);

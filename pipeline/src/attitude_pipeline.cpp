@@ -96,6 +96,8 @@ FrameResult AttitudePipeline::process(const cv::Mat& dn, const Epoch& t, const V
     last_ = extractor_.extract(dn);
   }
   fr.detect_ms = ms_since(t0);
+  if (floor_px_ > 0.0)
+    for (auto& star : last_.stars) star.cov += Eigen::Matrix2d::Identity() * (floor_px_ * floor_px_);
   fr.n_detected = static_cast<int>(last_.stars.size());
   t0 = std::chrono::steady_clock::now();
   const catalog::ApparentPlace ap(t, v_i, r_i);

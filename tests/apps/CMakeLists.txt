@@ -3,7 +3,7 @@
 starfix_add_cli_test(help RC 0 REGEX "catalog +Build, inspect" ARGS --help)
 starfix_add_cli_test(help_process RC 0 REGEX "--mode" ARGS process --help)
 starfix_add_cli_test(help_score RC 0 REGEX "--results" ARGS score --help)
-foreach(cmd info config demo render detect centroid-tune calibrate catalog "catalog;build" "catalog;info" "catalog;cone")
+foreach(cmd info config demo render detect centroid-tune calibrate calibrate-camera catalog "catalog;build" "catalog;info" "catalog;cone")
   string(REPLACE ";" "_" cmd_name "${cmd}")
   starfix_add_cli_test(help_${cmd_name} RC 0 REGEX "Usage:" ARGS ${cmd} --help)
 endforeach()
@@ -31,6 +31,11 @@ starfix_add_cli_test(render_needs_one_source RC 1 REGEX "exactly one of --poses 
 # Detection and centroid tuning from the command line.
 # Detector calibration: a small one (the default is 256 darks and 64 flats), applied by process.
 starfix_add_cli_test(calibrate RC 0 REGEX "8 darks, 4 flats at 0.500 of the full well" SETUP calibration ARGS calibrate --darks 8 --flats 4 --out ${CMAKE_BINARY_DIR}/cli_test_calibration.fits)
+# Camera calibration from rendered sky frames of a decentred pincushion lens (k1 0.1, principal point 530, 500),
+# starting from the nominal camera: k1 within 0.005, the principal point within 0.5 px, the FOV within 0.01 %.
+starfix_add_cli_test(render_distorted RC 0 REGEX "20 rendered" SETUP distorted_frames ARGS render --random 20 --seed 5 --set camera.k1=0.1 --set camera.cx_px=530 --set camera.cy_px=500 --out ${CMAKE_BINARY_DIR}/cli_test_render_distorted)
+starfix_add_cli_test(calibrate_camera RC 0 REGEX "fov_x_deg 11\\.99[89][0-9]*, focal_px [0-9.]+, cx_px 5(29\\.[5-9]|30\\.[0-4])[0-9]*, cy_px (499\\.[5-9]|500\\.[0-4])[0-9]*, k1 0\\.(09[5-9]|10[0-4])" REQUIRES distorted_frames ARGS calibrate-camera ${CMAKE_BINARY_DIR}/cli_test_render_distorted --out ${CMAKE_BINARY_DIR}/cli_test_camera.yaml)
+starfix_add_cli_test(calibrate_camera_no_images RC 1 REGEX "at least 2 solved images" ARGS calibrate-camera ${CMAKE_CURRENT_SOURCE_DIR}/data/poses_missing_column.csv --out ${CMAKE_BINARY_DIR}/cli_test_camera_none.yaml)
 starfix_add_cli_test(calibrate_one_flat RC 2 REGEX "--flats" ARGS calibrate --flats 1 --out ${CMAKE_BINARY_DIR}/cli_test_calibration_bad.fits)
 starfix_add_cli_test(process_calibrated RC 0 REGEX "3 of 3 frames solved" REQUIRES "rendered_frames;calibration" ARGS process ${CMAKE_BINARY_DIR}/cli_test_render_random --calibration ${CMAKE_BINARY_DIR}/cli_test_calibration.fits --out ${CMAKE_BINARY_DIR}/cli_test_process_calibrated.csv)
 starfix_add_cli_test(process_missing_calibration RC 1 REGEX "/nonexistent.fits: no such calibration file" REQUIRES rendered_frames ARGS process ${CMAKE_BINARY_DIR}/cli_test_render_random --calibration /nonexistent.fits --out ${CMAKE_BINARY_DIR}/cli_test_process_nocal.csv)

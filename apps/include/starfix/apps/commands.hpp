@@ -24,6 +24,7 @@ void add_tune_command(CLI::App& parent, CommandList& out);
 void add_process_command(CLI::App& parent, CommandList& out);
 void add_score_command(CLI::App& parent, CommandList& out);
 void add_calibrate_command(CLI::App& parent, CommandList& out);
+void add_calibrate_camera_command(CLI::App& parent, CommandList& out);
 void add_nav_command(CLI::App& parent, CommandList& out);
 void add_e2e_command(CLI::App& parent, CommandList& out);
 void add_demo_command(CLI::App& parent, CommandList& out);

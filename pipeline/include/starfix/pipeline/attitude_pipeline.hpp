@@ -65,6 +65,10 @@ class AttitudePipeline {
   FrameResult process(const cv::Mat& dn, const Epoch& t, const Vec3& v_i, const Vec3& r_i, SolveMode mode,
                       const std::optional<Quat>& prior_q_i_s, double prior_sigma_rad);
 
+  // Adds floor_px^2 to every detection's covariance before identification (0: off). Camera calibration uses it: a
+  // camera model still off by a few tenths of a pixel must not prune the bright stars that show it.
+  void set_identification_floor_px(double floor_px) { floor_px_ = floor_px; }
+
   const CameraModel& camera() const { return camera_; }
   const catalog::Catalog& catalog() const { return *resources_.catalog; }
   const PipelineResources& resources() const { return resources_; }
@@ -81,6 +85,7 @@ class AttitudePipeline {
   starid::ExtractResult last_;
   std::shared_ptr<const starid::DetectorCalibration> calibration_;
   cv::Mat corrected_;
+  double floor_px_ = 0.0;
 };
 
 }  // namespace starfix::pipeline
