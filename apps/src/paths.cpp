@@ -32,7 +32,13 @@ fs::path share_dir() {
 // The first folder that holds `relative`, else the first candidate (for the message).
 std::string find_in(const std::string& variable, const std::vector<fs::path>& folders, const std::string& relative,
                     bool must_exist) {
-  if (const std::string e = env(variable.c_str()); !e.empty()) return (fs::path(e) / relative).string();
+  if (const std::string e = env(variable.c_str()); !e.empty()) {
+    const fs::path p = fs::path(e) / relative;
+    if (must_exist && !fs::exists(p))
+      throw std::runtime_error(p.string() + ": not found (" + variable + "=" + e +
+                               " names the folder; unset it to use " + folders.front().string() + ")");
+    return p.string();
+  }
   for (const auto& f : folders)
     if (fs::exists(f / relative)) return (f / relative).string();
   if (!must_exist) return (folders.front() / relative).string();
@@ -63,6 +69,10 @@ std::string default_catalog_path() {
 }
 std::string resolve_catalog(const std::string& option) {
   if (!option.empty()) return option;
+  if (const std::string e = env("STARFIX_CATALOG"); !e.empty()) {
+    if (!fs::exists(e)) throw std::runtime_error("catalogue " + e + " not found (named by STARFIX_CATALOG)");
+    return e;
+  }
   const std::string path = default_catalog_path();
   if (!fs::exists(path))
     throw std::runtime_error("catalogue " + path + " not found (looked in " + (share_dir() / "data").string() +

@@ -64,3 +64,16 @@ starfix_add_cli_test(e2e_short RC 0 REGEX "images \\| constrained SINS/RCNS \\| 
 starfix_add_cli_test(e2e_resume RC 0 REGEX "1 resumed" SETUP e2e_resumed REQUIRES e2e_short ARGS e2e --trials 1 --case rcns --constraint on --resume --set "windows=[{start_s: 1000.0, end_s: 1002.0, azimuth_deg: 90.0, azimuth_search_deg: 90.0, tangent_height_km: 35.0, limb_offset_px: 350.0}]" --out ${CMAKE_BINARY_DIR}/cli_test_e2e)
 # Another seed: the trial file of the first run is not resumed but rendered again.
 starfix_add_cli_test(e2e_resume_other_seed RC 0 REGEX "1 trial files of another run" REQUIRES e2e_resumed ARGS e2e --trials 1 --seed 2 --case rcns --constraint on --resume --set "windows=[{start_s: 1000.0, end_s: 1002.0, azimuth_deg: 90.0, azimuth_search_deg: 90.0, tangent_height_km: 35.0, limb_offset_px: 350.0}]" --out ${CMAKE_BINARY_DIR}/cli_test_e2e)
+
+# The command's default files: a missing one is an error that says where it looked and what sets it.
+starfix_add_cli_test(assets_variable_missing RC 1 REGEX "/nonexistent/sensors/default.yaml: not found .STARFIX_ASSETS=/nonexistent names the folder" ARGS config)
+set_tests_properties(cli.assets_variable_missing PROPERTIES ENVIRONMENT "STARFIX_ASSETS=/nonexistent")
+starfix_add_cli_test(catalog_variable_missing RC 1 REGEX "catalogue /nonexistent.fits not found .named by STARFIX_CATALOG" ARGS nav --trials 1 --case sins --out ${CMAKE_BINARY_DIR}/cli_test_none)
+set_tests_properties(cli.catalog_variable_missing PROPERTIES ENVIRONMENT "STARFIX_CATALOG=/nonexistent.fits")
+# A lone copy of the executable, with nothing beside it, says where it looked.
+add_test(NAME cli.lonely_copy COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:starfix> ${CMAKE_BINARY_DIR}/cli_test_lonely/bin/starfix)
+set_tests_properties(cli.lonely_copy PROPERTIES FIXTURES_SETUP lonely)
+add_test(NAME cli.lonely_assets_missing COMMAND ${PROJECT_SOURCE_DIR}/tests/apps/expect_cli.sh 1
+  "scenarios/default.yaml: not found in .*/cli_test_lonely/share/starfix/assets .set STARFIX_ASSETS to the folder that holds it"
+  -- ${CMAKE_BINARY_DIR}/cli_test_lonely/bin/starfix nav --trials 1 --out ${CMAKE_BINARY_DIR}/cli_test_none)
+set_tests_properties(cli.lonely_assets_missing PROPERTIES FIXTURES_REQUIRED lonely)
