@@ -1,4 +1,5 @@
 // `starfix calibrate-camera`: focal length, principal point and distortion from sky images (pipeline/camera_fit).
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
@@ -10,6 +11,7 @@
 #include "starfix/apps/paths.hpp"
 #include "starfix/apps/study_cli.hpp"
 #include "starfix/config/sensor_yaml.hpp"
+#include "starfix/core/units.hpp"
 #include "starfix/pipeline/camera_fit.hpp"
 #include "starfix/pipeline/image_list.hpp"
 #include "starfix/pipeline/sensor_options.hpp"
@@ -22,6 +24,7 @@ struct CalibrateCameraOptions {
   std::vector<std::string> inputs, sets;
   std::string out, sensor, catalog, pattern_db, epoch;
   bool no_tangential = false;
+  double fov_tolerance = 0.0;
 };
 
 // Identification with a floor under the centroid covariance: the camera model of the first pass is off by up to a
@@ -33,8 +36,11 @@ constexpr double kIdentificationFloorPx = 0.5;
 std::vector<pipeline::CalibrationImage> solve_images(const SensorConfig& sensor,
                                                      const pipeline::PipelineResources& resources,
                                                      const std::vector<std::string>& images,
-                                                     const std::optional<Epoch>& epoch, const std::string& pass) {
-  pipeline::AttitudePipeline pipe(sensor, resources);
+                                                     const std::optional<Epoch>& epoch, const std::string& pass,
+                                                     double fov_tolerance, std::vector<double>* focal_px) {
+  starid::IdentifyOptions io = pipeline::identify_options_for(sensor);
+  io.scale_tolerance = fov_tolerance;
+  pipeline::AttitudePipeline pipe(sensor, resources, io);
   pipe.set_identification_floor_px(kIdentificationFloorPx);
   pipeline::SequenceSolver sequence(pipe, pipeline::SolveMode::kLostInSpace, 0.0, epoch);
   std::vector<pipeline::CalibrationImage> out;
@@ -47,6 +53,7 @@ std::vector<pipeline::CalibrationImage> solve_images(const SensorConfig& sensor,
       continue;
     }
     if (f.result.solution.status != starid::SolveStatus::kOk) continue;
+    if (focal_px) focal_px->push_back(f.result.solution.focal_px);
     pipeline::CalibrationImage im{f.result.solution.C_s_i, f.result.solution.matches};
     for (auto& m : im.matches) m.cov_px -= Eigen::Matrix2d::Identity() * std::pow(kIdentificationFloorPx, 2);
     out.push_back(std::move(im));
@@ -85,7 +92,16 @@ int run_calibrate_camera(const CalibrateCameraOptions& o) {
   // the stars near the edges match too).
   pipeline::CameraFit fit;
   for (const char* pass : {"pass 1", "pass 2", "pass 3"}) {
-    const auto solved = solve_images(sensor, resources, images, epoch, pass);
+    // The first pass may take the field of view as known only roughly: the images' fitted focal lengths (their
+    // median) then start the camera fit.
+    const bool first = std::string(pass) == "pass 1";
+    std::vector<double> focal;
+    const auto solved =
+        solve_images(sensor, resources, images, epoch, pass, first ? o.fov_tolerance : 0.0, first ? &focal : nullptr);
+    if (first && o.fov_tolerance > 0.0 && !focal.empty()) {
+      std::nth_element(focal.begin(), focal.begin() + static_cast<long>(focal.size() / 2), focal.end());
+      sensor.camera.fov_x_deg = 2.0 * std::atan(0.5 * sensor.camera.width_px / focal[focal.size() / 2]) / kDeg;
+    }
     fit = pipeline::fit_camera(sensor.camera, solved, fo);
     sensor.camera = fit.camera;
   }
@@ -114,6 +130,9 @@ void add_calibrate_camera_command(CLI::App& parent, CommandList& out) {
   cmd->add_option("--catalog", o->catalog, "Catalogue FITS (default: the built one)");
   cmd->add_option("--pattern-db", o->pattern_db, "Pattern database file (built when missing or stale)");
   cmd->add_option("--epoch", o->epoch, "UTC epoch for images without a date of their own");
+  cmd->add_option("--fov-tolerance", o->fov_tolerance,
+                  "The nominal field of view is known only within +- this fraction (e.g. 0.1)")
+      ->check(CLI::Range(0.0, 0.3));
   cmd->add_flag("--no-tangential", o->no_tangential, "Do not try the tangential terms p1, p2");
   out.push_back({cmd, [o] { return run_calibrate_camera(*o); }});
 }

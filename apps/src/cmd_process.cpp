@@ -28,6 +28,7 @@ struct ProcessCliOptions {
   std::string out, sensor, catalog, pattern_db, mode = "auto", stars_out, refraction_out, calibration, epoch;
   double track_sigma_deg = 0.5;
   int pattern_stars = 0, max_candidates = 0;
+  double fov_tolerance = 0.0;
 };
 
 int run_process(const ProcessCliOptions& o) {
@@ -37,6 +38,7 @@ int run_process(const ProcessCliOptions& o) {
   starid::IdentifyOptions io = pipeline::identify_options_for(sensor);
   if (o.pattern_stars > 0) io.pattern_stars = o.pattern_stars;
   if (o.max_candidates > 0) io.max_candidates = o.max_candidates;
+  io.scale_tolerance = o.fov_tolerance;
   pipeline::AttitudePipeline pipe(
       sensor, pipeline::load_pipeline_resources(sensor, resolve_catalog(o.catalog), o.pattern_db, &std::cerr), io);
   if (!o.calibration.empty()) {
@@ -56,7 +58,7 @@ int run_process(const ProcessCliOptions& o) {
   std::ostringstream csv, stars;
   csv << "frame,status,mode,n_detected,n_matched,qw,qx,qy,qz,sigma_cross_arcsec,sigma_roll_arcsec,"
          "cov_xx_arcsec2,cov_xy_arcsec2,cov_xz_arcsec2,cov_yy_arcsec2,cov_yz_arcsec2,cov_zz_arcsec2,"
-         "false_probability,candidates,detect_ms,solve_ms\n";
+         "false_probability,candidates,detect_ms,solve_ms,fov_x_deg,fov_x_sigma_deg\n";
   stars << "frame,id,x,y,residual_x_px,residual_y_px\n";
   std::ostringstream refr;
   refr << "frame,id,refraction_arcsec,sigma_arcsec,h_g_km,predicted_arcsec,h_a_km,x,y,ux,uy,uz\n";
@@ -68,7 +70,7 @@ int run_process(const ProcessCliOptions& o) {
     progress.step(k + 1);
     if (!frame.error.empty()) {
       std::cerr << "\nprocess: " << frame.error << "\n";
-      csv << name << ",error,,,,,,,,,,,,,,,,,,,\n";
+      csv << name << ",error,,,,,,,,,,,,,,,,,,,,,\n";
       ++failed_io;
       continue;
     }
@@ -104,7 +106,16 @@ int run_process(const ProcessCliOptions& o) {
     } else {
       csv << ",,,,,,,,,,,,";
     }
-    csv << "," << s.candidates_tried << std::setprecision(4) << "," << fr.detect_ms << "," << fr.solve_ms << "\n";
+    csv << "," << s.candidates_tried << std::setprecision(4) << "," << fr.detect_ms << "," << fr.solve_ms << ",";
+    if (s.status == starid::SolveStatus::kOk) {
+      // The field of view the solution holds for (fitted with --fov-tolerance): fov = 2 atan(W / 2f).
+      const double W = sensor.camera.width_px, f = s.focal_px;
+      csv << std::setprecision(9) << 2.0 * std::atan(0.5 * W / f) / kDeg << "," << std::setprecision(3)
+          << s.focal_sigma_px * W / (f * f + 0.25 * W * W) / kDeg;
+    } else {
+      csv << ",";
+    }
+    csv << "\n";
   }
   write_text_atomic(o.out, csv.str());
   if (!o.stars_out.empty()) write_text_atomic(o.stars_out, stars.str());
@@ -135,6 +146,10 @@ void add_process_command(CLI::App& parent, CommandList& out) {
       ->capture_default_str();
   cmd->add_option("--pattern-stars", o->pattern_stars, "Brightest detections that form lost-in-space patterns");
   cmd->add_option("--max-candidates", o->max_candidates, "Patterns verified before a frame is given up");
+  cmd->add_option("--fov-tolerance", o->fov_tolerance,
+                  "The sensor's field of view is known only within +- this fraction (e.g. 0.1): identification "
+                  "takes each pattern's scale, fits the focal length with the attitude and reports fov_x_deg")
+      ->check(CLI::Range(0.0, 0.3));
   cmd->add_option("--calibration", o->calibration,
                   "Dark and flat-field calibration FITS (starfix calibrate): applied to every frame first");
   cmd->add_option("--stars-out", o->stars_out, "Per-star CSV: frame,id,x,y,residual_x_px,residual_y_px");

@@ -1,5 +1,6 @@
 #include "starfix/starid/identify.hpp"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 
@@ -61,9 +62,10 @@ StarIdentifier::StarIdentifier(const catalog::SkyIndex& index, const PatternData
 
 StarIdentifier::Verified StarIdentifier::verify(const std::vector<MeasuredStar>& stars,
                                                 const catalog::ApparentPlace& ap, const Mat3& C_s_i, double radius_px,
-                                                bool sigma_gate, int n_prior, const ObserverGeometry* geo) const {
+                                                bool sigma_gate, int n_prior, const ObserverGeometry* geo,
+                                                const CameraModel& cam) const {
   Verified v;
-  catalog::FieldOfView fov{quat_from_dcm(C_s_i.transpose()), camera_.fov_x_rad(), camera_.fov_y_rad(), 0.0};
+  catalog::FieldOfView fov{quat_from_dcm(C_s_i.transpose()), cam.fov_x_rad(), cam.fov_y_rad(), 0.0};
   const auto predicted = index_.field(fov, o_.verify_mag_max, ap);
   struct Predicted {
     Pixel p;
@@ -75,8 +77,8 @@ StarIdentifier::Verified StarIdentifier::verify(const std::vector<MeasuredStar>&
   for (const auto& f : predicted) {
     if (has_companion_[static_cast<std::size_t>(f.index)]) continue;
     if (geo && grazes(*geo, f.u_i)) continue;
-    const auto p = camera_.project(C_s_i * f.u_i);
-    if (p && camera_.inside(*p)) pred.push_back({*p, f.u_i, f.id});
+    const auto p = cam.project(C_s_i * f.u_i);
+    if (p && cam.inside(*p)) pred.push_back({*p, f.u_i, f.id});
   }
   const int n_det = std::min<int>(static_cast<int>(stars.size()), o_.verify_stars);
   std::vector<int> taken(pred.size(), -1);
@@ -104,14 +106,15 @@ StarIdentifier::Verified StarIdentifier::verify(const std::vector<MeasuredStar>&
   }
   v.matched = static_cast<int>(v.matches.size());
   // Chance that a detection falls within the radius of some predicted star at random.
-  const double p_single = std::min(
-      1.0, static_cast<double>(pred.size()) * M_PI * radius_px * radius_px / (camera_.width() * camera_.height()));
+  const double p_single =
+      std::min(1.0, static_cast<double>(pred.size()) * M_PI * radius_px * radius_px / (cam.width() * cam.height()));
   v.false_probability = std::exp(log_binomial_tail(n_det - n_prior, v.matched - n_prior, p_single));
   return v;
 }
 
 Solution StarIdentifier::finish(const std::vector<MeasuredStar>& stars, const catalog::ApparentPlace& ap, Verified v,
-                                const std::string& mode, int tried, const ObserverGeometry* geo) const {
+                                const std::string& mode, int tried, const ObserverGeometry* geo,
+                                const CameraModel& cam) const {
   Solution sol;
   sol.mode = mode;
   sol.candidates_tried = tried;
@@ -119,8 +122,8 @@ Solution StarIdentifier::finish(const std::vector<MeasuredStar>& stars, const ca
   auto quest_of = [&](const std::vector<StarMatch>& m) {
     std::vector<VectorPair> pairs;
     for (const auto& s : m) {
-      const double var = 0.5 * s.cov_px.trace() / (camera_.focal_px() * camera_.focal_px());
-      pairs.push_back({camera_.unproject(s.p), s.r_i, 1.0 / var});
+      const double var = 0.5 * s.cov_px.trace() / (cam.focal_px() * cam.focal_px());
+      pairs.push_back({cam.unproject(s.p), s.r_i, 1.0 / var});
     }
     return quest(pairs);
   };
@@ -140,17 +143,17 @@ Solution StarIdentifier::finish(const std::vector<MeasuredStar>& stars, const ca
       if (worst_z2 <= kGate || static_cast<int>(m.size()) <= o_.min_matches) return worst_z2 <= kGate;
       m.erase(m.begin() + static_cast<std::ptrdiff_t>(worst));
       idx.erase(idx.begin() + static_cast<std::ptrdiff_t>(worst));
-      e = refine_attitude(m, camera_, e.C_s_i);
+      e = refine_attitude(m, cam, e.C_s_i);
     }
   };
-  AttitudeEstimate est = refine_attitude(v.matches, camera_, quest_of(v.matches));
+  AttitudeEstimate est = refine_attitude(v.matches, cam, quest_of(v.matches));
   prune(v.matches, v.detection_index, est);
   bool clean = false;
   for (int pass = 0; pass < 2; ++pass) {
     // Re-match every detection with the tight gate around the refined prediction.
-    Verified tight = verify(stars, ap, est.C_s_i, 0.0, true, 0, geo);
+    Verified tight = verify(stars, ap, est.C_s_i, 0.0, true, 0, geo, cam);
     if (tight.matched < o_.min_matches) break;
-    est = refine_attitude(tight.matches, camera_, est.C_s_i);
+    est = refine_attitude(tight.matches, cam, est.C_s_i);
     clean = prune(tight.matches, tight.detection_index, est);
     v.matches = std::move(tight.matches);
     v.detection_index = std::move(tight.detection_index);
@@ -168,11 +171,13 @@ Solution StarIdentifier::finish(const std::vector<MeasuredStar>& stars, const ca
   sol.matches = v.matches;
   sol.detection_index = v.detection_index;
   sol.residuals_px = est.residuals_px;
+  sol.focal_px = cam.focal_px();
   return sol;
 }
 
 Solution StarIdentifier::lost_in_space(const std::vector<MeasuredStar>& stars, const catalog::ApparentPlace& ap,
                                        const ObserverGeometry* geo) const {
+  if (o_.scale_tolerance > 0.0) return lost_in_space_unknown_scale(stars, ap, geo);
   Solution fail;
   fail.mode = "lis";
   const int n = std::min<int>(static_cast<int>(stars.size()), o_.pattern_stars);
@@ -208,11 +213,128 @@ Solution StarIdentifier::lost_in_space(const std::vector<MeasuredStar>& stars, c
             bool consistent = true;
             for (const auto& pr : pairs) consistent = consistent && (C * pr.r_i - pr.b_s).norm() < 3.0 * edge_tol;
             if (!consistent) continue;
-            Verified v = verify(stars, ap, C, o_.match_radius_px, false, 4, geo);
+            Verified v = verify(stars, ap, C, o_.match_radius_px, false, 4, geo, camera_);
             if (v.matched >= o_.min_matches && v.false_probability < o_.false_probability) {
-              Solution s = finish(stars, ap, std::move(v), "lis", tried, geo);
+              Solution s = finish(stars, ap, std::move(v), "lis", tried, geo, camera_);
               if (s.status == SolveStatus::kOk) return s;
             }
+          }
+        }
+  fail.candidates_tried = tried;
+  return fail;
+}
+
+namespace {
+
+// The attitude and focal length that fit the matches best, and their joint covariance: Gauss-Newton on the
+// whitened pixel residuals p - project(exp(-[phi x]) C u; f) over (phi, f), central-difference Jacobian.
+struct ScaledAttitude {
+  Mat3 C_s_i;
+  double focal_px = 0.0;
+  Eigen::Matrix4d covariance = Eigen::Matrix4d::Identity();  // (phi_x, phi_y, phi_z [rad], f [px])
+};
+ScaledAttitude fit_attitude_and_focal(const std::vector<StarMatch>& m, const CameraModel& cam, const Mat3& C0,
+                                      double f0) {
+  std::vector<Eigen::Matrix2d> whiten;
+  for (const auto& s : m) whiten.push_back(Eigen::Matrix2d(s.cov_px.llt().matrixL()).inverse());
+  const int rows = 2 * static_cast<int>(m.size());
+  auto residuals = [&](const Eigen::Vector4d& x) {
+    const Mat3 C = dcm_from_rotvec(-x.head<3>()) * C0;
+    const CameraModel c = cam.with_focal(x(3));
+    Eigen::VectorXd r(rows);
+    for (std::size_t k = 0; k < m.size(); ++k) {
+      const auto p = c.project(C * m[k].r_i);
+      const Eigen::Vector2d e = p ? Eigen::Vector2d(m[k].p.x - p->x, m[k].p.y - p->y) : Eigen::Vector2d(1e3, 1e3);
+      r.segment<2>(2 * static_cast<int>(k)) = whiten[k] * e;
+    }
+    return r;
+  };
+  Eigen::Vector4d x(0.0, 0.0, 0.0, f0);
+  Eigen::MatrixXd J(rows, 4);
+  const double h[4] = {1e-8, 1e-8, 1e-8, 1e-4};
+  for (int it = 0; it < 6; ++it) {
+    const Eigen::VectorXd r = residuals(x);
+    for (int c = 0; c < 4; ++c) {
+      Eigen::Vector4d xp = x, xm = x;
+      xp(c) += h[c];
+      xm(c) -= h[c];
+      J.col(c) = (residuals(xp) - residuals(xm)) / (2.0 * h[c]);
+    }
+    const Eigen::Vector4d dx = (J.transpose() * J).ldlt().solve(-J.transpose() * r);
+    x += dx;
+    if (std::abs(dx(3)) < 1e-6 * x(3) && dx.head<3>().norm() < 1e-10) break;
+  }
+  ScaledAttitude out;
+  out.C_s_i = dcm_from_rotvec(-x.head<3>()) * C0;
+  out.focal_px = x(3);
+  out.covariance = (J.transpose() * J).inverse();
+  return out;
+}
+
+}  // namespace
+
+Solution StarIdentifier::lost_in_space_unknown_scale(const std::vector<MeasuredStar>& stars,
+                                                     const catalog::ApparentPlace& ap,
+                                                     const ObserverGeometry* geo) const {
+  Solution fail;
+  fail.mode = "lis";
+  const int n = std::min<int>(static_cast<int>(stars.size()), o_.pattern_stars);
+  if (n < 4) {
+    fail.status = SolveStatus::kTooFewStars;
+    return fail;
+  }
+  const double F = o_.scale_tolerance, f0 = camera_.focal_px();
+  std::vector<Vec3> u(static_cast<std::size_t>(n));
+  for (int k = 0; k < n; ++k) u[k] = direction_of(camera_, stars[k]);
+  const double edge_tol = o_.edge_tolerance_px / f0;
+  const double max_edge = db_.options().max_edge_deg * M_PI / 180.0 * (1.0 + F) + edge_tol;
+  int tried = 0;
+  for (int l = 3; l < n; ++l)
+    for (int i = 0; i < l; ++i)
+      for (int j = i + 1; j < l; ++j)
+        for (int k = j + 1; k < l; ++k) {
+          const std::array<int, 4> det{i, j, k, l};
+          const PatternShape shape = pattern_shape({u[i], u[j], u[k], u[l]});
+          if (shape.largest_rad > max_edge) continue;
+          // The edge ratios do not depend on the scale; the largest edge does, within +- F.
+          for (const std::int32_t pk : db_.lookup(shape, o_.ratio_tolerance, edge_tol + F * shape.largest_rad)) {
+            if (++tried > o_.max_candidates) {
+              fail.candidates_tried = tried - 1;
+              return fail;
+            }
+            const auto& pat = db_.pattern(pk);
+            // The pattern's scale: the catalogue's largest edge over the measured one (small-angle; refined below).
+            const CameraModel cam = camera_.with_focal(f0 * shape.largest_rad / pat.largest_rad);
+            std::vector<VectorPair> pairs;
+            for (int m = 0; m < 4; ++m)
+              pairs.push_back(
+                  {direction_of(cam, stars[det[shape.order[m]]]), ap.apparent(index_.motion(pat.star[m])), 1.0});
+            const Mat3 C = svd_attitude(pairs);
+            const double tol = o_.edge_tolerance_px / cam.focal_px();
+            bool consistent = true;
+            for (const auto& pr : pairs) consistent = consistent && (C * pr.r_i - pr.b_s).norm() < 3.0 * tol;
+            if (!consistent) continue;
+            Verified v = verify(stars, ap, C, o_.match_radius_px, false, 4, geo, cam);
+            if (v.matched < o_.min_matches || v.false_probability >= o_.false_probability) continue;
+            // Focal length and attitude from every verified star, then the usual refinement with that camera.
+            const ScaledAttitude first = fit_attitude_and_focal(v.matches, cam, C, cam.focal_px());
+            const CameraModel fitted = camera_.with_focal(first.focal_px);
+            Verified v2 = verify(stars, ap, first.C_s_i, o_.match_radius_px, false, 4, geo, fitted);
+            if (v2.matched < o_.min_matches) continue;
+            Solution s = finish(stars, ap, std::move(v2), "lis", tried, geo, fitted);
+            if (s.status != SolveStatus::kOk) continue;
+            // The final joint fit: the attitude covariance holds the focal length's uncertainty.
+            const ScaledAttitude last = fit_attitude_and_focal(s.matches, fitted, s.C_s_i, first.focal_px);
+            const CameraModel final_cam = camera_.with_focal(last.focal_px);
+            s.C_s_i = last.C_s_i;
+            s.q_i_s = quat_from_dcm(last.C_s_i.transpose());
+            s.P = last.covariance.topLeftCorner<3, 3>();
+            s.focal_px = last.focal_px;
+            s.focal_sigma_px = std::sqrt(last.covariance(3, 3));
+            for (std::size_t q = 0; q < s.matches.size(); ++q)
+              if (const auto p = final_cam.project(last.C_s_i * s.matches[q].r_i))
+                s.residuals_px[q] = Eigen::Vector2d(s.matches[q].p.x - p->x, s.matches[q].p.y - p->y);
+            return s;
           }
         }
   fail.candidates_tried = tried;
@@ -234,16 +356,16 @@ Solution StarIdentifier::track(const std::vector<MeasuredStar>& stars, const cat
   double radius = o_.match_radius_px + 3.0 * std::max(sigma_prior_rad, o_.track_sigma_floor_rad) * camera_.focal_px();
   int stages = 0;
   while (radius > o_.match_radius_px * 1.01 && stages++ < 6) {
-    const Verified coarse = verify(stars, ap, C, radius, false, 0, geo);
+    const Verified coarse = verify(stars, ap, C, radius, false, 0, geo, camera_);
     if (coarse.matched < 4) return fail;
     std::vector<VectorPair> pairs;
     for (const auto& m : coarse.matches) pairs.push_back({camera_.unproject(m.p), m.r_i, 1.0});
     C = quest(pairs);
     radius = std::max(o_.match_radius_px, radius / 4.0);
   }
-  Verified v = verify(stars, ap, C, o_.match_radius_px, false, 0, geo);
+  Verified v = verify(stars, ap, C, o_.match_radius_px, false, 0, geo, camera_);
   if (v.matched < o_.min_matches || v.false_probability >= o_.false_probability) return fail;
-  return finish(stars, ap, std::move(v), "track", 1, geo);
+  return finish(stars, ap, std::move(v), "track", 1, geo, camera_);
 }
 
 bool StarIdentifier::grazes(const ObserverGeometry& geo, const Vec3& u_i) const {

@@ -89,7 +89,42 @@ void BM_LostInSpace(benchmark::State& s) {
 void BM_LostInSpaceFalseStars10(benchmark::State& s) {
   lis(s, fx().with_false);
 }
+// The field of view known within +- 10 %, the camera told 7 % too wide or 6 % too narrow (the real-camera issue's
+// target: median <= 5 ms, p95 <= 30 ms).
+void lis_unknown_scale(benchmark::State& state, double fov_factor) {
+  CameraConfig told = fx().sensor.camera;
+  told.fov_x_deg *= fov_factor;
+  IdentifyOptions io;
+  io.scale_tolerance = 0.1;
+  const StarIdentifier id(fx().index, fx().db, CameraModel(told), io);
+  std::vector<double> ms;
+  std::size_t k = 0, ok = 0;
+  double fov_err = 0.0;
+  for (auto _ : state) {
+    const Frame& f = fx().clean[k++ % fx().clean.size()];
+    const auto t0 = std::chrono::steady_clock::now();
+    const Solution s = id.lost_in_space(f.stars, fx().ap);
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    if (s.status == SolveStatus::kOk) {
+      ++ok;
+      fov_err = std::max(fov_err, std::abs(s.focal_px / fx().cam.focal_px() - 1.0));
+    }
+  }
+  report(state, ms);
+  std::sort(ms.begin(), ms.end());
+  state.counters["p95_ms"] = ms[static_cast<std::size_t>(0.95 * static_cast<double>(ms.size() - 1))];
+  state.counters["solved_fraction"] = static_cast<double>(ok) / static_cast<double>(k);
+  state.counters["max_focal_error"] = fov_err;
+}
+void BM_LostInSpaceFov7PercentWide(benchmark::State& s) {
+  lis_unknown_scale(s, 1.07);
+}
+void BM_LostInSpaceFov6PercentNarrow(benchmark::State& s) {
+  lis_unknown_scale(s, 0.94);
+}
 BENCHMARK(BM_LostInSpace)->Unit(benchmark::kMillisecond)->Iterations(1000);
+BENCHMARK(BM_LostInSpaceFov7PercentWide)->Unit(benchmark::kMillisecond)->Iterations(500);
+BENCHMARK(BM_LostInSpaceFov6PercentNarrow)->Unit(benchmark::kMillisecond)->Iterations(500);
 BENCHMARK(BM_LostInSpaceFalseStars10)->Unit(benchmark::kMillisecond)->Iterations(1000);
 
 void BM_Track(benchmark::State& state) {

@@ -17,6 +17,12 @@ struct Pixel {
 class CameraModel {
  public:
   explicit CameraModel(const CameraConfig& c);
+  // The same camera with another focal length (principal point and distortion kept).
+  CameraModel with_focal(double focal_px) const {
+    CameraModel c = *this;
+    c.f_px_ = focal_px;
+    return c;
+  }
 
   // Sensor-frame direction -> pixel; empty when the direction is behind the camera (z <= 0).
   std::optional<Pixel> project(const Vec3& u_s) const;

@@ -40,6 +40,10 @@ struct IdentifyOptions {
   double companion_radius_px = 5.0;
   double companion_delta_mag = 3.0;
   double exclude_grazing_below_m = 100e3;  // with an observer geometry: tangent heights below this are excluded
+  // The focal length known only within +- this fraction (0: known). Lost-in-space then takes each candidate
+  // pattern's scale from its largest edge, verifies with that camera, and fits the focal length with the attitude;
+  // the attitude covariance is the attitude block of the joint (attitude, focal length) covariance.
+  double scale_tolerance = 0.0;
 };
 
 enum class SolveStatus { kOk, kTooFewStars, kNoMatch };
@@ -56,6 +60,9 @@ struct Solution {
   std::vector<Eigen::Vector2d> residuals_px;
   double false_probability = 1.0;
   int candidates_tried = 0;
+  // The focal length the solution holds for: the camera's, or the fitted one with its 1 sigma (scale_tolerance).
+  double focal_px = 0.0;
+  double focal_sigma_px = 0.0;
 };
 
 class StarIdentifier {
@@ -79,10 +86,13 @@ class StarIdentifier {
   };
   // Matches detections to the catalogue stars predicted for C_s_i within radius_px (or the per-star gate).
   Verified verify(const std::vector<MeasuredStar>& stars, const catalog::ApparentPlace& ap, const Mat3& C_s_i,
-                  double radius_px, bool sigma_gate, int n_prior, const ObserverGeometry* geo) const;
+                  double radius_px, bool sigma_gate, int n_prior, const ObserverGeometry* geo,
+                  const CameraModel& cam) const;
   // Refine, re-match with the tight gate, refine again.
   Solution finish(const std::vector<MeasuredStar>& stars, const catalog::ApparentPlace& ap, Verified v,
-                  const std::string& mode, int tried, const ObserverGeometry* geo) const;
+                  const std::string& mode, int tried, const ObserverGeometry* geo, const CameraModel& cam) const;
+  Solution lost_in_space_unknown_scale(const std::vector<MeasuredStar>& stars, const catalog::ApparentPlace& ap,
+                                       const ObserverGeometry* geo) const;
 
   bool grazes(const ObserverGeometry& geo, const Vec3& u_i) const;
 
