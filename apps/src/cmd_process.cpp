@@ -29,6 +29,7 @@ struct ProcessCliOptions {
   double track_sigma_deg = 0.5;
   int pattern_stars = 0, max_candidates = 0;
   double fov_tolerance = 0.0;
+  int verify_stars = -1;
 };
 
 int run_process(const ProcessCliOptions& o) {
@@ -39,6 +40,7 @@ int run_process(const ProcessCliOptions& o) {
   if (o.pattern_stars > 0) io.pattern_stars = o.pattern_stars;
   if (o.max_candidates > 0) io.max_candidates = o.max_candidates;
   io.scale_tolerance = o.fov_tolerance;
+  if (o.verify_stars >= 0) io.verify_stars = o.verify_stars;
   pipeline::AttitudePipeline pipe(
       sensor, pipeline::load_pipeline_resources(sensor, resolve_catalog(o.catalog), o.pattern_db, &std::cerr), io);
   if (!o.calibration.empty()) {
@@ -146,6 +148,9 @@ void add_process_command(CLI::App& parent, CommandList& out) {
       ->capture_default_str();
   cmd->add_option("--pattern-stars", o->pattern_stars, "Brightest detections that form lost-in-space patterns");
   cmd->add_option("--max-candidates", o->max_candidates, "Patterns verified before a frame is given up");
+  cmd->add_option("--verify-stars", o->verify_stars,
+                  "Brightest detections matched in verification (default 40; 0: all, as dense fields want)")
+      ->check(CLI::Range(0, 100000));
   cmd->add_option("--fov-tolerance", o->fov_tolerance,
                   "The sensor's field of view is known only within +- this fraction (e.g. 0.1): identification "
                   "takes each pattern's scale, fits the focal length with the attitude and reports fov_x_deg")

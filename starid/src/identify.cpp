@@ -80,7 +80,8 @@ StarIdentifier::Verified StarIdentifier::verify(const std::vector<MeasuredStar>&
     const auto p = cam.project(C_s_i * f.u_i);
     if (p && cam.inside(*p)) pred.push_back({*p, f.u_i, f.id});
   }
-  const int n_det = std::min<int>(static_cast<int>(stars.size()), o_.verify_stars);
+  const int n_det = o_.verify_stars > 0 ? std::min<int>(static_cast<int>(stars.size()), o_.verify_stars)
+                                        : static_cast<int>(stars.size());
   std::vector<int> taken(pred.size(), -1);
   std::vector<double> taken_d2(pred.size(), INFINITY);
   for (int d = 0; d < n_det; ++d) {

@@ -30,7 +30,7 @@ struct IdentifyOptions {
   double final_gate_sigma = 5.0;   // after refinement: matches within this many sigma (at least min_gate_px)
   double min_gate_px = 1.5;
   double verify_mag_max = 7.0;      // catalogue stars predicted in the field
-  int verify_stars = 40;            // brightest detections used in verification
+  int verify_stars = 40;            // brightest detections used in verification (0: all)
   double false_probability = 1e-9;  // accept when random matches this good are less likely than this
   int min_matches = 6;
   int max_candidates = 2000;  // patterns verified before giving up (bounds the worst-case time)
