@@ -4,3 +4,5 @@ starfix_add_test(core_earth_test earth_test.cpp LINKS starfix::core PkgConfig::E
 starfix_add_test(core_camera_test camera_test.cpp LINKS starfix::core)
 starfix_add_test(core_atmosphere_test atmosphere_test.cpp LINKS starfix::core)
 starfix_add_test(core_limb_test limb_test.cpp LINKS starfix::core)
+starfix_add_test(core_csv_test csv_test.cpp LINKS starfix::core)
+starfix_add_test(core_parallel_test parallel_test.cpp LINKS starfix::core)
