@@ -2,7 +2,7 @@
 # then prints and writes. starfix_apps holds the subcommands (the CLI tests link it); the executable is a one-line
 # main. The only target that links CLI11, and the only one that knows where the default files live (paths.cpp).
 starfix_add_library(apps
-  SOURCES src/cli.cpp src/paths.cpp src/io_util.cpp src/study_cli.cpp src/cmd_info.cpp src/cmd_demo.cpp
+  SOURCES src/cli.cpp src/cli_checks.cpp src/paths.cpp src/io_util.cpp src/study_cli.cpp src/cmd_info.cpp src/cmd_demo.cpp
   src/cmd_catalog.cpp src/cmd_render.cpp src/cmd_detect.cpp src/cmd_tune.cpp src/cmd_process.cpp src/cmd_score.cpp
   src/cmd_calibrate.cpp src/cmd_calibrate_camera.cpp src/cmd_nav.cpp src/cmd_e2e.cpp
   PUBLIC_LINKS starfix::sim starfix::pipeline starfix::config CLI11::CLI11

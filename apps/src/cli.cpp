@@ -1,5 +1,6 @@
 #include <iostream>
 
+#include "starfix/apps/cli_checks.hpp"
 #include "starfix/apps/commands.hpp"
 
 namespace starfix::apps {
@@ -23,6 +24,19 @@ int run_cli(int argc, char** argv) {
   add_e2e_command(app, commands);
   add_demo_command(app, commands);
 
+  // An unknown command is named (CLI11 alone would say only that a subcommand is required).
+  if (argc > 1 && argv[1][0] != '-') {
+    bool known = false;
+    std::string names;
+    for (const auto* sub : app.get_subcommands({})) {
+      known = known || sub->get_name() == argv[1];
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!known) {
+      std::cerr << "starfix: unknown command '" << argv[1] << "' (commands: " << names << "; see --help)\n";
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -46,6 +60,9 @@ int run_cli(int argc, char** argv) {
   }
   try {
     return chosen->run();
+  } catch (const UsageError& e) {
+    std::cerr << "starfix " << chosen->app->get_name() << ": " << e.what() << " (see --help)\n";
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << "starfix " << chosen->app->get_name() << ": error: " << e.what() << "\n";
     return 1;

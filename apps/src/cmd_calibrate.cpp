@@ -3,6 +3,7 @@
 #include <iostream>
 #include <memory>
 
+#include "starfix/apps/cli_checks.hpp"
 #include "starfix/apps/commands.hpp"
 #include "starfix/apps/study_cli.hpp"
 #include "starfix/config/sensor_yaml.hpp"
@@ -54,7 +55,9 @@ void add_calibrate_command(CLI::App& parent, CommandList& out) {
   cmd->add_option("--flat-level", o->plan.flat_level, "Flat signal as a fraction of the full well")
       ->check(CLI::Range(0.01, 0.95))
       ->capture_default_str();
-  cmd->add_option("--seed", o->plan.seed, "Seed of the calibration frames' temporal noise")->capture_default_str();
+  cmd->add_option("--seed", o->plan.seed, "Seed of the calibration frames' temporal noise")
+      ->check(seed_check())
+      ->capture_default_str();
   out.push_back({cmd, [o] { return run_calibrate(*o); }});
 }
 

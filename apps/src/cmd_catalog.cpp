@@ -6,6 +6,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "starfix/apps/cli_checks.hpp"
 #include "starfix/apps/commands.hpp"
 #include "starfix/apps/paths.hpp"
 #include "starfix/catalog/io.hpp"
@@ -144,7 +145,7 @@ void add_catalog_commands(CLI::App& parent, CommandList& out) {
   cone->add_option("--ra", o->ra_deg, "Centre right ascension, deg")->required()->check(CLI::Range(0.0, 360.0));
   cone->add_option("--dec", o->dec_deg, "Centre declination, deg")->required()->check(CLI::Range(-90.0, 90.0));
   cone->add_option("--radius", o->radius_deg, "Radius, deg")->required()->check(CLI::Range(0.0, 180.0));
-  cone->add_option("--mag-max", o->mag_max, "Faintest V magnitude");
+  cone->add_option("--mag-max", o->mag_max, "Faintest V magnitude")->check(finite_range(-2.0, 30.0));
   cone->add_option("--epoch", o->epoch_year, "Julian year (TT) of the apparent places, e.g. 2015.0");
   cone->add_option("--observer-velocity", o->velocity, "Observer velocity vx,vy,vz (m/s, inertial, geocentric)");
   cone->add_option("--format", o->format, "Output format")

@@ -1,6 +1,7 @@
 // `starfix e2e`: images in the loop of the navigator, beside the same trials with simulated measurements.
 #include <iostream>
 
+#include "starfix/apps/cli_checks.hpp"
 #include "starfix/apps/commands.hpp"
 #include "starfix/apps/io_util.hpp"
 #include "starfix/apps/paths.hpp"
@@ -53,7 +54,7 @@ void add_e2e_command(CLI::App& parent, CommandList& out) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--out", o->out, "Output folder")->capture_default_str();
   cmd->add_option("--trials", o->trials, "Monte Carlo trials")->check(CLI::Range(1, 100000))->capture_default_str();
-  cmd->add_option("--seed", o->seed, "Seed of the trials")->capture_default_str();
+  cmd->add_option("--seed", o->seed, "Seed of the trials")->check(seed_check())->capture_default_str();
   cmd->add_option("--case", o->case_name, "sins, cns, rcns or all")
       ->check(CLI::IsMember({"sins", "cns", "rcns", "all"}))
       ->capture_default_str();

@@ -2,6 +2,7 @@
 #include <iomanip>
 #include <iostream>
 
+#include "starfix/apps/cli_checks.hpp"
 #include "starfix/apps/commands.hpp"
 #include "starfix/apps/io_util.hpp"
 #include "starfix/apps/paths.hpp"
@@ -76,7 +77,7 @@ void add_nav_command(CLI::App& parent, CommandList& out) {
   cmd->add_option("--trials", o->trials, "Monte Carlo trials per row")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
-  cmd->add_option("--seed", o->seed, "Seed of the trials")->capture_default_str();
+  cmd->add_option("--seed", o->seed, "Seed of the trials")->check(seed_check())->capture_default_str();
   cmd->add_option("--threads", o->threads, "Worker threads (default: all cores)")->check(CLI::Range(0, 256));
   cmd->add_option("--out", o->out, "Output folder")->capture_default_str();
   cmd->add_option("--catalog", o->catalog, "Catalogue FITS (default: the built one)");

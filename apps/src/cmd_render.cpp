@@ -3,6 +3,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "starfix/apps/cli_checks.hpp"
 #include "starfix/apps/commands.hpp"
 #include "starfix/apps/io_util.hpp"
 #include "starfix/apps/paths.hpp"
@@ -39,7 +40,7 @@ struct Job {
 };
 
 int run_render(const RenderCliOptions& o) {
-  if (o.poses.empty() == (o.random == 0)) throw std::invalid_argument("give exactly one of --poses FILE or --random N");
+  if (o.poses.empty() == (o.random == 0)) throw UsageError("give exactly one of --poses FILE or --random N");
   const SensorConfig sensor = load_command_sensor(o.sensor, o.sets);
   const std::string catalog_path = resolve_catalog(o.catalog);
   const catalog::Catalog cat = catalog::read_catalog_fits(catalog_path);
@@ -121,16 +122,22 @@ void add_render_command(CLI::App& parent, CommandList& out) {
                   "Pose CSV: time_utc,qw,qx,qy,qz,rx_m,ry_m,rz_m,vx_mps,vy_mps,vz_mps[,wx_rad_s,wy_rad_s,wz_rad_s]");
   cmd->add_option("--random", o->random, "Render N frames at uniformly random attitudes")
       ->check(CLI::Range(1, 10000000));
-  cmd->add_option("--seed", o->seed, "Seed of the random attitudes and of the frames' noise")->capture_default_str();
+  cmd->add_option("--seed", o->seed, "Seed of the random attitudes and of the frames' noise")
+      ->check(seed_check())
+      ->capture_default_str();
   cmd->add_option("--epoch", o->epoch, "UTC epoch of random frames (geocentric observer at rest)")
       ->capture_default_str();
   cmd->add_option("--out", o->out, "Output folder")->required();
   cmd->add_option("--catalog", o->catalog, "Catalogue FITS (default: the built one)");
-  cmd->add_option("--mag-max", o->mag_max, "Faintest catalogue star drawn")->capture_default_str();
+  cmd->add_option("--mag-max", o->mag_max, "Faintest catalogue star drawn")
+      ->check(finite_range(-2.0, 30.0))
+      ->capture_default_str();
   cmd->add_option("--false-stars", o->false_stars, "Objects per frame that are not in the catalogue")
       ->check(CLI::Range(0, 10000));
   cmd->add_option("--false-mag-min", o->false_mag_min, "Brightest false star")->capture_default_str();
-  cmd->add_option("--false-mag-max", o->false_mag_max, "Faintest false star")->capture_default_str();
+  cmd->add_option("--false-mag-max", o->false_mag_max, "Faintest false star")
+      ->check(finite_range(-2.0, 30.0))
+      ->capture_default_str();
   cmd->add_flag("--limb", o->limb,
                 "With --random: frames looking at the Earth's limb from random positions at --altitude-km on circular "
                 "orbits, random azimuths, the image centre grazing at --limb-height-km");

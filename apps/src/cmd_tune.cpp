@@ -4,6 +4,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "starfix/apps/cli_checks.hpp"
 #include "starfix/apps/commands.hpp"
 #include "starfix/apps/io_util.hpp"
 #include "starfix/apps/study_cli.hpp"
@@ -85,7 +86,7 @@ void add_tune_command(CLI::App& parent, CommandList& out) {
                   "threshold (repeatable; default snr=10,20,50,100,200)");
   cmd->add_option("--algorithms", o->algorithms, "Comma-separated centroiders")->capture_default_str();
   cmd->add_option("--stars", o->stars, "Stars per sweep point")->check(CLI::Range(10, 10000000))->capture_default_str();
-  cmd->add_option("--seed", o->seed, "Seed")->capture_default_str();
+  cmd->add_option("--seed", o->seed, "Seed")->check(seed_check())->capture_default_str();
   cmd->add_option("--out", o->out, "Output folder")->required();
   cmd->add_option("--sensor", o->sensor, "Sensor YAML");
   cmd->add_option("--set", o->sets, "Override a sensor key");

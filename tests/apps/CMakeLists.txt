@@ -8,6 +8,9 @@ foreach(cmd info config demo render detect centroid-tune calibrate calibrate-cam
   starfix_add_cli_test(help_${cmd_name} RC 0 REGEX "Usage:" ARGS ${cmd} --help)
 endforeach()
 starfix_add_cli_test(no_command RC 2 REGEX "starfix: " ARGS)
+starfix_add_cli_test(unknown_command RC 2 REGEX "unknown command 'bogus' .commands: info, config" ARGS bogus)
+starfix_add_cli_test(negative_seed RC 2 REGEX "'-1' is not a seed" ARGS nav --seed -1 --out ${CMAKE_BINARY_DIR}/cli_test_none)
+starfix_add_cli_test(nan_magnitude RC 2 REGEX "'nan' is not a number in .-2, 30." ARGS render --random 1 --mag-max nan --out ${CMAKE_BINARY_DIR}/cli_test_none)
 starfix_add_cli_test(unknown_option RC 2 REGEX "--bogus" ARGS info --bogus)
 starfix_add_cli_test(missing_required RC 2 REGEX "--ra" ARGS catalog cone --dec 0 --radius 1)
 starfix_add_cli_test(info_selfcheck RC 0 REGEX "TT-UTC = 67.184 s" ARGS info)
@@ -26,7 +29,7 @@ starfix_add_cli_test(render_bad_row_line RC 1 REGEX "poses_with_bad_rows.csv:4: 
 starfix_add_cli_test(render_missing_pose_file RC 1 REGEX "/nonexistent.csv: cannot open pose file" ARGS render --poses /nonexistent.csv --out ${CMAKE_BINARY_DIR}/cli_test_render_none)
 starfix_add_cli_test(render_missing_column RC 1 REGEX "lacks column 'qz'" ARGS render --poses ${CMAKE_CURRENT_SOURCE_DIR}/data/poses_missing_column.csv --out ${CMAKE_BINARY_DIR}/cli_test_render_none)
 starfix_add_cli_test(render_bad_sensor_value RC 1 REGEX "default.yaml.*detector.quantum_efficiency.*out of range" ARGS render --random 1 --set detector.quantum_efficiency=2 --out ${CMAKE_BINARY_DIR}/cli_test_render_none)
-starfix_add_cli_test(render_needs_one_source RC 1 REGEX "exactly one of --poses FILE or --random N" ARGS render --out ${CMAKE_BINARY_DIR}/cli_test_render_none)
+starfix_add_cli_test(render_needs_one_source RC 2 REGEX "exactly one of --poses FILE or --random N" ARGS render --out ${CMAKE_BINARY_DIR}/cli_test_render_none)
 
 # Detection and centroid tuning from the command line.
 # Detector calibration: a small one (the default is 256 darks and 64 flats), applied by process.
