@@ -35,6 +35,7 @@ demo: build catalog
 	@$(STARFIX) demo --out $(BUILD)/demo
 
 bench: build catalog
+	@cmake --build $(BUILD) -j $(JOBS) --target benches -- --no-print-directory
 	@scripts/run-bench $(BUILD)
 
 clean:

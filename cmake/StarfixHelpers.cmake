@@ -39,9 +39,14 @@ function(starfix_add_test name source)
 endfunction()
 
 # starfix_add_bench(<name> <source> LINKS ...): a Google Benchmark executable (run by `make bench`, not ctest).
+# Not part of the default build (`make test` does not need them): the `benches` target builds them all.
+if(NOT TARGET benches)
+  add_custom_target(benches)
+endif()
 function(starfix_add_bench name source)
   cmake_parse_arguments(ARG "" "" "LINKS" ${ARGN})
-  add_executable(${name} ${source})
+  add_executable(${name} EXCLUDE_FROM_ALL ${source})
+  add_dependencies(benches ${name})
   target_link_libraries(${name} PRIVATE ${ARG_LINKS} benchmark::benchmark)
   target_compile_definitions(${name} PRIVATE STARFIX_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STARFIX_DATA_DIR="${STARFIX_DATA_DIR}")
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)

@@ -12,12 +12,16 @@
 namespace starfix::apps {
 namespace {
 
+// The options bind straight to the study's settings.
 struct E2eOptions {
-  std::string scenario, out = "e2e", case_name = "all", constraint = "both", catalog;
+  std::string scenario, catalog;
   std::vector<std::string> overrides;
-  int trials = 10, threads = 0, png_trials = 1;
-  std::uint64_t seed = 1;
-  bool resume = false, simulated = true;
+  sim::E2eStudyOptions study = [] {
+    sim::E2eStudyOptions s;
+    s.out_dir = "e2e";
+    s.trials = 10;
+    return s;
+  }();
 };
 
 int run_e2e(const E2eOptions& o) {
@@ -26,21 +30,11 @@ int run_e2e(const E2eOptions& o) {
   std::cerr << "e2e: solving the trajectory (" << sc.path << ")\n";
   const sim::StudySetup setup = sim::prepare_study(std::move(sc), sensor, resolve_catalog(o.catalog));
   std::cerr << "e2e: " << sim::window_summary(setup.truth) << "\n";
-  sim::E2eStudyOptions so;
-  so.out_dir = o.out;
-  so.case_name = o.case_name;
-  so.constraint = o.constraint;
-  so.trials = o.trials;
-  so.threads = o.threads;
-  so.seed = o.seed;
-  so.png_trials = o.png_trials;
-  so.resume = o.resume;
-  so.simulated = o.simulated;
-  const sim::E2eStudyResult r = sim::run_e2e_study(setup, so, terminal_observer());
+  const sim::E2eStudyResult r = sim::run_e2e_study(setup, o.study, terminal_observer());
   std::cout << "\n"
             << r.table << "\n"
             << r.frames_report << "\n"
-            << plot_nav(o.out) << "; report " << o.out << "/report.md\n";
+            << plot_nav(o.study.out_dir) << "; report " << o.study.out_dir << "/report.md\n";
   return 0;
 }
 
@@ -52,22 +46,24 @@ void add_e2e_command(CLI::App& parent, CommandList& out) {
   auto o = std::make_shared<E2eOptions>();
   cmd->add_option("--scenario", o->scenario, "Scenario YAML (default: assets/scenarios/default.yaml)")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--out", o->out, "Output folder")->capture_default_str();
-  cmd->add_option("--trials", o->trials, "Monte Carlo trials")->check(CLI::Range(1, 100000))->capture_default_str();
-  cmd->add_option("--seed", o->seed, "Seed of the trials")->check(seed_check())->capture_default_str();
-  cmd->add_option("--case", o->case_name, "sins, cns, rcns or all")
+  cmd->add_option("--out", o->study.out_dir, "Output folder")->capture_default_str();
+  cmd->add_option("--trials", o->study.trials, "Monte Carlo trials")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  cmd->add_option("--seed", o->study.seed, "Seed of the trials")->check(seed_check())->capture_default_str();
+  cmd->add_option("--case", o->study.case_name, "sins, cns, rcns or all")
       ->check(CLI::IsMember({"sins", "cns", "rcns", "all"}))
       ->capture_default_str();
-  cmd->add_option("--constraint", o->constraint, "Weightlessness constraint: on, off or both")
+  cmd->add_option("--constraint", o->study.constraint, "Weightlessness constraint: on, off or both")
       ->check(CLI::IsMember({"on", "off", "both"}))
       ->capture_default_str();
-  cmd->add_option("--threads", o->threads, "Worker threads (default: all cores)")->check(CLI::Range(0, 256));
-  cmd->add_option("--png-trials", o->png_trials, "Trials whose first frame per window is saved annotated")
+  cmd->add_option("--threads", o->study.threads, "Worker threads (default: all cores)")->check(CLI::Range(0, 256));
+  cmd->add_option("--png-trials", o->study.png_trials, "Trials whose first frame per window is saved annotated")
       ->capture_default_str();
   cmd->add_option("--catalog", o->catalog, "Catalogue FITS (default: the built one)");
   cmd->add_option("--set", o->overrides, "Override a scenario key");
-  cmd->add_flag("--resume", o->resume, "Keep the trials already processed in OUT/trials");
-  cmd->add_flag("!--no-simulated", o->simulated, "Skip the simulated-measurement rows");
+  cmd->add_flag("--resume", o->study.resume, "Keep the trials already processed in OUT/trials");
+  cmd->add_flag("!--no-simulated", o->study.simulated, "Skip the simulated-measurement rows");
   out.push_back({cmd, [o] { return run_e2e(*o); }});
 }
 

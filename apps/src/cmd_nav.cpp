@@ -13,12 +13,12 @@
 namespace starfix::apps {
 namespace {
 
+// The options bind straight to the study's settings.
 struct NavOptions {
-  std::string scenario, out = "nav", case_name = "all", constraint = "both", catalog;
+  std::string scenario, catalog;
   std::vector<std::string> overrides;
-  int trials = 100, threads = 0;
-  std::uint64_t seed = 1;
-  bool calibrate = false, linear_twin = false;
+  bool calibrate = false;
+  sim::NavStudyOptions study;
 };
 
 int run_nav(const NavOptions& o) {
@@ -47,16 +47,8 @@ int run_nav(const NavOptions& o) {
               << cal.constrained_vel_mps << " m/s (paper 1712.02 m, 1.1354 m/s)\n";
     return 0;
   }
-  sim::NavStudyOptions so;
-  so.out_dir = o.out;
-  so.case_name = o.case_name;
-  so.constraint = o.constraint;
-  so.trials = o.trials;
-  so.threads = o.threads;
-  so.seed = o.seed;
-  so.linear_twin = o.linear_twin;
-  const sim::StudyResult r = sim::run_nav_study(setup, so, terminal_observer());
-  std::cout << "\n" << r.table << "\n" << plot_nav(o.out) << "; outputs in " << o.out << "/\n";
+  const sim::StudyResult r = sim::run_nav_study(setup, o.study, terminal_observer());
+  std::cout << "\n" << r.table << "\n" << plot_nav(o.study.out_dir) << "; outputs in " << o.study.out_dir << "/\n";
   return 0;
 }
 
@@ -68,21 +60,21 @@ void add_nav_command(CLI::App& parent, CommandList& out) {
   auto o = std::make_shared<NavOptions>();
   cmd->add_option("--scenario", o->scenario, "Scenario YAML (default: assets/scenarios/default.yaml)")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--case", o->case_name, "sins, cns, rcns or all (with --constraint both: the paper's six rows)")
+  cmd->add_option("--case", o->study.case_name, "sins, cns, rcns or all (with --constraint both: the paper's six rows)")
       ->check(CLI::IsMember({"sins", "cns", "rcns", "all"}))
       ->capture_default_str();
-  cmd->add_option("--constraint", o->constraint, "Weightlessness constraint: on, off or both")
+  cmd->add_option("--constraint", o->study.constraint, "Weightlessness constraint: on, off or both")
       ->check(CLI::IsMember({"on", "off", "both"}))
       ->capture_default_str();
-  cmd->add_option("--trials", o->trials, "Monte Carlo trials per row")
+  cmd->add_option("--trials", o->study.trials, "Monte Carlo trials per row")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
-  cmd->add_option("--seed", o->seed, "Seed of the trials")->check(seed_check())->capture_default_str();
-  cmd->add_option("--threads", o->threads, "Worker threads (default: all cores)")->check(CLI::Range(0, 256));
-  cmd->add_option("--out", o->out, "Output folder")->capture_default_str();
+  cmd->add_option("--seed", o->study.seed, "Seed of the trials")->check(seed_check())->capture_default_str();
+  cmd->add_option("--threads", o->study.threads, "Worker threads (default: all cores)")->check(CLI::Range(0, 256));
+  cmd->add_option("--out", o->study.out_dir, "Output folder")->capture_default_str();
   cmd->add_option("--catalog", o->catalog, "Catalogue FITS (default: the built one)");
   cmd->add_option("--set", o->overrides, "Override a scenario key, e.g. --set filter.step_s=0.05");
-  cmd->add_flag("--linear-twin", o->linear_twin,
+  cmd->add_flag("--linear-twin", o->study.linear_twin,
                 "Run beside each trial a linear world with the filter's own model, consistent by construction, and "
                 "compute the share of trials an exactly consistent filter keeps within 3 sigma at every window end: "
                 "the references for the filter's share (slower)");
