@@ -32,8 +32,9 @@ function(starfix_add_test name source)
     STARFIX_DATA_DIR="${STARFIX_DATA_DIR}"
     STARFIX_KSTARS_DAT="${STARFIX_KSTARS_DAT}")
   starfix_warnings(${name})
-  # Tests mix counts and statistics freely: implicit integer-to-double conversions are intended there.
-  target_compile_options(${name} PRIVATE -Wno-conversion)
+  # Tests mix counts and statistics freely: implicit integer-to-double conversions are intended there. -O1: the
+  # test sources only drive the libraries (built -O3); it compiles them a third faster, for the same results.
+  target_compile_options(${name} PRIVATE -Wno-conversion -O1)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
 endfunction()
