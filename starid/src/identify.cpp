@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "starfix/core/earth.hpp"
 #include "starfix/core/limb.hpp"
@@ -27,6 +28,22 @@ double log_binomial_tail(int n, int k, double p) {
 
 Vec3 direction_of(const CameraModel& cam, const MeasuredStar& s) {
   return cam.unproject({s.x, s.y});
+}
+
+// Every 4 of the directions u in order of their faintest member (the brightest stars are tried first) whose largest
+// edge is at most max_edge; visit(det, shape) returns true to stop.
+template <class Visit>
+void for_each_quad(const std::vector<Vec3>& u, double max_edge, Visit&& visit) {
+  const int n = static_cast<int>(u.size());
+  for (int l = 3; l < n; ++l)
+    for (int i = 0; i < l; ++i)
+      for (int j = i + 1; j < l; ++j)
+        for (int k = j + 1; k < l; ++k) {
+          const std::array<int, 4> det{i, j, k, l};
+          const PatternShape shape = pattern_shape({u[i], u[j], u[k], u[l]});
+          if (shape.largest_rad > max_edge) continue;
+          if (visit(det, shape)) return;
+        }
 }
 
 }  // namespace
@@ -192,35 +209,36 @@ Solution StarIdentifier::lost_in_space(const std::vector<MeasuredStar>& stars, c
   const double max_edge = db_.options().max_edge_deg * M_PI / 180.0 + edge_tol;
   int tried = 0;
   // Combinations in order of their faintest member, so the brightest stars are tried first.
-  for (int l = 3; l < n; ++l)
-    for (int i = 0; i < l; ++i)
-      for (int j = i + 1; j < l; ++j)
-        for (int k = j + 1; k < l; ++k) {
-          const std::array<int, 4> det{i, j, k, l};
-          const PatternShape shape = pattern_shape({u[i], u[j], u[k], u[l]});
-          if (shape.largest_rad > max_edge) continue;
-          for (const std::int32_t pk : db_.lookup(shape, o_.ratio_tolerance, edge_tol)) {
-            if (++tried > o_.max_candidates) {
-              fail.candidates_tried = tried - 1;
-              return fail;
-            }
-            const auto& pat = db_.pattern(pk);
-            std::vector<VectorPair> pairs;
-            for (int m = 0; m < 4; ++m) {
-              pairs.push_back({u[det[shape.order[m]]], ap.apparent(index_.motion(pat.star[m])), 1.0});
-            }
-            const Mat3 C = svd_attitude(pairs);
-            // The 4 pattern stars must agree with this attitude before anything else is checked.
-            bool consistent = true;
-            for (const auto& pr : pairs) consistent = consistent && (C * pr.r_i - pr.b_s).norm() < 3.0 * edge_tol;
-            if (!consistent) continue;
-            Verified v = verify(stars, ap, C, o_.match_radius_px, false, 4, geo, camera_);
-            if (v.matched >= o_.min_matches && v.false_probability < o_.false_probability) {
-              Solution s = finish(stars, ap, std::move(v), "lis", tried, geo, camera_);
-              if (s.status == SolveStatus::kOk) return s;
-            }
-          }
+  std::optional<Solution> found;
+  for_each_quad(u, max_edge, [&](const std::array<int, 4>& det, const PatternShape& shape) {
+    for (const std::int32_t pk : db_.lookup(shape, o_.ratio_tolerance, edge_tol)) {
+      if (++tried > o_.max_candidates) {
+        fail.candidates_tried = tried - 1;
+        found = fail;
+        return true;
+      }
+      const auto& pat = db_.pattern(pk);
+      std::vector<VectorPair> pairs;
+      for (int m = 0; m < 4; ++m) {
+        pairs.push_back({u[det[shape.order[m]]], ap.apparent(index_.motion(pat.star[m])), 1.0});
+      }
+      const Mat3 C = svd_attitude(pairs);
+      // The 4 pattern stars must agree with this attitude before anything else is checked.
+      bool consistent = true;
+      for (const auto& pr : pairs) consistent = consistent && (C * pr.r_i - pr.b_s).norm() < 3.0 * edge_tol;
+      if (!consistent) continue;
+      Verified v = verify(stars, ap, C, o_.match_radius_px, false, 4, geo, camera_);
+      if (v.matched >= o_.min_matches && v.false_probability < o_.false_probability) {
+        Solution s = finish(stars, ap, std::move(v), "lis", tried, geo, camera_);
+        if (s.status == SolveStatus::kOk) {
+          found = std::move(s);
+          return true;
         }
+      }
+    }
+    return false;
+  });
+  if (found) return *found;
   fail.candidates_tried = tried;
   return fail;
 }
@@ -290,54 +308,52 @@ Solution StarIdentifier::lost_in_space_unknown_scale(const std::vector<MeasuredS
   const double edge_tol = o_.edge_tolerance_px / f0;
   const double max_edge = db_.options().max_edge_deg * M_PI / 180.0 * (1.0 + F) + edge_tol;
   int tried = 0;
-  for (int l = 3; l < n; ++l)
-    for (int i = 0; i < l; ++i)
-      for (int j = i + 1; j < l; ++j)
-        for (int k = j + 1; k < l; ++k) {
-          const std::array<int, 4> det{i, j, k, l};
-          const PatternShape shape = pattern_shape({u[i], u[j], u[k], u[l]});
-          if (shape.largest_rad > max_edge) continue;
-          // The edge ratios do not depend on the scale; the largest edge does, within +- F.
-          for (const std::int32_t pk : db_.lookup(shape, o_.ratio_tolerance, edge_tol + F * shape.largest_rad)) {
-            if (++tried > o_.max_candidates) {
-              fail.candidates_tried = tried - 1;
-              return fail;
-            }
-            const auto& pat = db_.pattern(pk);
-            // The pattern's scale: the catalogue's largest edge over the measured one (small-angle; refined below).
-            const CameraModel cam = camera_.with_focal(f0 * shape.largest_rad / pat.largest_rad);
-            std::vector<VectorPair> pairs;
-            for (int m = 0; m < 4; ++m)
-              pairs.push_back(
-                  {direction_of(cam, stars[det[shape.order[m]]]), ap.apparent(index_.motion(pat.star[m])), 1.0});
-            const Mat3 C = svd_attitude(pairs);
-            const double tol = o_.edge_tolerance_px / cam.focal_px();
-            bool consistent = true;
-            for (const auto& pr : pairs) consistent = consistent && (C * pr.r_i - pr.b_s).norm() < 3.0 * tol;
-            if (!consistent) continue;
-            Verified v = verify(stars, ap, C, o_.match_radius_px, false, 4, geo, cam);
-            if (v.matched < o_.min_matches || v.false_probability >= o_.false_probability) continue;
-            // Focal length and attitude from every verified star, then the usual refinement with that camera.
-            const ScaledAttitude first = fit_attitude_and_focal(v.matches, cam, C, cam.focal_px());
-            const CameraModel fitted = camera_.with_focal(first.focal_px);
-            Verified v2 = verify(stars, ap, first.C_s_i, o_.match_radius_px, false, 4, geo, fitted);
-            if (v2.matched < o_.min_matches) continue;
-            Solution s = finish(stars, ap, std::move(v2), "lis", tried, geo, fitted);
-            if (s.status != SolveStatus::kOk) continue;
-            // The final joint fit: the attitude covariance holds the focal length's uncertainty.
-            const ScaledAttitude last = fit_attitude_and_focal(s.matches, fitted, s.C_s_i, first.focal_px);
-            const CameraModel final_cam = camera_.with_focal(last.focal_px);
-            s.C_s_i = last.C_s_i;
-            s.q_i_s = quat_from_dcm(last.C_s_i.transpose());
-            s.P = last.covariance.topLeftCorner<3, 3>();
-            s.focal_px = last.focal_px;
-            s.focal_sigma_px = std::sqrt(last.covariance(3, 3));
-            for (std::size_t q = 0; q < s.matches.size(); ++q)
-              if (const auto p = final_cam.project(last.C_s_i * s.matches[q].r_i))
-                s.residuals_px[q] = Eigen::Vector2d(s.matches[q].p.x - p->x, s.matches[q].p.y - p->y);
-            return s;
-          }
-        }
+  std::optional<Solution> found;
+  for_each_quad(u, max_edge, [&](const std::array<int, 4>& det, const PatternShape& shape) {
+    // The edge ratios do not depend on the scale; the largest edge does, within +- F.
+    for (const std::int32_t pk : db_.lookup(shape, o_.ratio_tolerance, edge_tol + F * shape.largest_rad)) {
+      if (++tried > o_.max_candidates) {
+        fail.candidates_tried = tried - 1;
+        found = fail;
+        return true;
+      }
+      const auto& pat = db_.pattern(pk);
+      // The pattern's scale: the catalogue's largest edge over the measured one (small-angle; refined below).
+      const CameraModel cam = camera_.with_focal(f0 * shape.largest_rad / pat.largest_rad);
+      std::vector<VectorPair> pairs;
+      for (int m = 0; m < 4; ++m)
+        pairs.push_back({direction_of(cam, stars[det[shape.order[m]]]), ap.apparent(index_.motion(pat.star[m])), 1.0});
+      const Mat3 C = svd_attitude(pairs);
+      const double tol = o_.edge_tolerance_px / cam.focal_px();
+      bool consistent = true;
+      for (const auto& pr : pairs) consistent = consistent && (C * pr.r_i - pr.b_s).norm() < 3.0 * tol;
+      if (!consistent) continue;
+      Verified v = verify(stars, ap, C, o_.match_radius_px, false, 4, geo, cam);
+      if (v.matched < o_.min_matches || v.false_probability >= o_.false_probability) continue;
+      // Focal length and attitude from every verified star, then the usual refinement with that camera.
+      const ScaledAttitude first = fit_attitude_and_focal(v.matches, cam, C, cam.focal_px());
+      const CameraModel fitted = camera_.with_focal(first.focal_px);
+      Verified v2 = verify(stars, ap, first.C_s_i, o_.match_radius_px, false, 4, geo, fitted);
+      if (v2.matched < o_.min_matches) continue;
+      Solution s = finish(stars, ap, std::move(v2), "lis", tried, geo, fitted);
+      if (s.status != SolveStatus::kOk) continue;
+      // The final joint fit: the attitude covariance holds the focal length's uncertainty.
+      const ScaledAttitude last = fit_attitude_and_focal(s.matches, fitted, s.C_s_i, first.focal_px);
+      const CameraModel final_cam = camera_.with_focal(last.focal_px);
+      s.C_s_i = last.C_s_i;
+      s.q_i_s = quat_from_dcm(last.C_s_i.transpose());
+      s.P = last.covariance.topLeftCorner<3, 3>();
+      s.focal_px = last.focal_px;
+      s.focal_sigma_px = std::sqrt(last.covariance(3, 3));
+      for (std::size_t q = 0; q < s.matches.size(); ++q)
+        if (const auto p = final_cam.project(last.C_s_i * s.matches[q].r_i))
+          s.residuals_px[q] = Eigen::Vector2d(s.matches[q].p.x - p->x, s.matches[q].p.y - p->y);
+      found = std::move(s);
+      return true;
+    }
+    return false;
+  });
+  if (found) return *found;
   fail.candidates_tried = tried;
   return fail;
 }
