@@ -30,6 +30,7 @@ struct RenderCliOptions {
   bool no_smear = false, no_noise = false, no_earth = false, png = false, resume = false;
   bool limb = false;
   double altitude_km = 1000.0, limb_height_km = 35.0, limb_offset_px = 0.0;
+  double sky_e = 0.0, sky_gradient_e = 0.0;
 };
 
 // A frame to render: its pose, or the reason its pose row was rejected.
@@ -66,6 +67,8 @@ int run_render(const RenderCliOptions& o) {
   ro.smear = !o.no_smear;
   ro.noise = !o.no_noise;
   ro.earth = !o.no_earth;
+  ro.sky_background_e = o.sky_e;
+  ro.sky_gradient_e = o.sky_gradient_e;
   sim::RenderBatch batch(sensor, index, o.rasterizer, ro, o.out, o.seed, o.png);
 
   std::ostringstream index_csv;
@@ -132,6 +135,11 @@ void add_render_command(CLI::App& parent, CommandList& out) {
   cmd->add_option("--mag-max", o->mag_max, "Faintest catalogue star drawn")
       ->check(finite_range(-2.0, 30.0))
       ->capture_default_str();
+  cmd->add_option("--sky-e", o->sky_e, "Sky background, electrons per pixel per exposure at the image centre")
+      ->check(CLI::Range(0.0, 1e6));
+  cmd->add_option("--sky-gradient-e", o->sky_gradient_e,
+                  "Change of the sky background across the image width (e-/px), in a direction drawn per frame")
+      ->check(CLI::Range(-1e6, 1e6));
   cmd->add_option("--false-stars", o->false_stars, "Objects per frame that are not in the catalogue")
       ->check(CLI::Range(0, 10000));
   cmd->add_option("--false-mag-min", o->false_mag_min, "Brightest false star")->capture_default_str();

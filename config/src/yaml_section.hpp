@@ -29,6 +29,9 @@ class ConfigSection {
   void read(const std::string& key, std::string& out, const std::vector<std::string>& allowed = {});
   void read(const std::string& key, std::vector<double>& out, std::size_t size);
 
+  // Whether the keys read from here on must be present (the optional keys of a required section).
+  void set_required(bool required) { required_ = required; }
+
   // A nested mapping; an absent key gives an empty section (all defaults), or an error when required.
   ConfigSection section(const std::string& key);
   bool has(const std::string& key) const;

@@ -14,7 +14,21 @@ namespace starfix::render {
 
 FrameRenderer::FrameRenderer(const SensorConfig& sensor, const catalog::SkyIndex& index,
                              std::unique_ptr<StarRasterizer> rasterizer)
-    : sensor_(sensor), camera_(sensor.camera), index_(index), rasterizer_(std::move(rasterizer)), noise_(sensor) {}
+    : sensor_(sensor), camera_(sensor.camera), index_(index), rasterizer_(std::move(rasterizer)), noise_(sensor) {
+  if (sensor_.optics.vignetting_exponent > 0.0) {
+    vignetting_.resize(static_cast<std::size_t>(camera_.width()) * camera_.height());
+    for (int y = 0; y < camera_.height(); ++y)
+      for (int x = 0; x < camera_.width(); ++x)
+        vignetting_[static_cast<std::size_t>(y) * camera_.width() + x] =
+            static_cast<float>(vignetting({double(x), double(y)}));
+  }
+}
+
+double FrameRenderer::vignetting(const Pixel& p) const {
+  const double n = sensor_.optics.vignetting_exponent;
+  // The field angle through the lens (distortion included): cos = the z of the unit ray.
+  return n > 0.0 ? std::pow(camera_.unproject(p).z(), n) : 1.0;
+}
 
 namespace {
 // The ray-traced refraction table is the same for every renderer: built once, on first use (it takes ~0.5 s).
@@ -89,12 +103,15 @@ std::vector<TruthStar> FrameRenderer::sources(const Pose& pose, const RenderOpti
     t.x_px = p->x;
     t.y_px = p->y;
     t.vmag = f.vmag;
-    t.flux_e = electrons_from_vmag(sensor_, f.vmag) * attenuation;
+    // The truth holds what reaches the detector (vignetted); the spot is drawn unvignetted and the whole image
+    // takes the illumination map at the end (constant across a spot to ~1e-4).
+    const double flux_e = electrons_from_vmag(sensor_, f.vmag) * attenuation;
+    t.flux_e = flux_e * vignetting(*p);
     // The catalogue's apparent direction (before refraction): what the identifier predicts.
     t.ra_deg = ra_deg_of(f.u_i);
     t.dec_deg = dec_deg_of(f.u_i);
     if (!camera_.inside(*p, -radius)) t.flags |= kTruthPartlyOutside;
-    StarSpot spot{p->x, p->y, t.flux_e, 0.0, 0.0};
+    StarSpot spot{p->x, p->y, flux_e, 0.0, 0.0};
     if (smear) {
       const auto p0 = camera_.project(C_start_mid * u_s), p1 = camera_.project(C_end_mid * u_s);
       if (p0 && p1) {
@@ -113,16 +130,34 @@ std::vector<TruthStar> FrameRenderer::sources(const Pose& pose, const RenderOpti
     t.x_px = -0.5 + rng.uniform() * camera_.width();
     t.y_px = -0.5 + rng.uniform() * camera_.height();
     t.vmag = o.false_mag_min + (o.false_mag_max - o.false_mag_min) * rng.uniform();
-    t.flux_e = electrons_from_vmag(sensor_, t.vmag);
+    const double flux_e = electrons_from_vmag(sensor_, t.vmag);
+    t.flux_e = flux_e * vignetting({t.x_px, t.y_px});
     t.flags = kTruthFalseStar;
     if (!camera_.inside({t.x_px, t.y_px}, -radius)) t.flags |= kTruthPartlyOutside;
     const Vec3 u_i = C_s_i.transpose() * camera_.unproject({t.x_px, t.y_px});
     t.ra_deg = ra_deg_of(u_i);
     t.dec_deg = dec_deg_of(u_i);
     truth.push_back(t);
-    if (spots) spots->push_back({t.x_px, t.y_px, t.flux_e, 0.0, 0.0});
+    if (spots) spots->push_back({t.x_px, t.y_px, flux_e, 0.0, 0.0});
   }
   return truth;
+}
+
+void FrameRenderer::add_sky_and_vignetting(ElectronImage& signal, const RenderOptions& o,
+                                           std::uint64_t frame_seed) const {
+  if (o.sky_background_e > 0.0 || o.sky_gradient_e != 0.0) {
+    detail::Xoshiro256 rng(detail::mix_seed(frame_seed, 0x5c1e5));
+    const double angle = 2.0 * std::numbers::pi * rng.uniform();
+    const double gx = o.sky_gradient_e / camera_.width() * std::cos(angle);
+    const double gy = o.sky_gradient_e / camera_.width() * std::sin(angle);
+    for (int y = 0; y < signal.height; ++y)
+      for (int x = 0; x < signal.width; ++x)
+        signal.at(x, y) +=
+            static_cast<float>(std::max(0.0, o.sky_background_e + gx * (x - camera_.cx()) + gy * (y - camera_.cy())));
+  }
+  // Vignetting dims everything the lens passes: stars, sky and Earth alike (the dark current is added later).
+  if (!vignetting_.empty())
+    for (std::size_t k = 0; k < signal.e.size(); ++k) signal.e[k] *= vignetting_[k];
 }
 
 RenderedFrame FrameRenderer::render(const Pose& pose, std::uint64_t frame_seed, const RenderOptions& o) {
@@ -179,6 +214,7 @@ RenderedFrame FrameRenderer::render(const Pose& pose, std::uint64_t frame_seed, 
       worker.join();
     }
   }
+  add_sky_and_vignetting(f.signal, o, frame_seed);
   if (o.noise) {
     f.image = noise_.apply(f.signal, frame_seed, o.noise_options, &f.noise);
   } else {

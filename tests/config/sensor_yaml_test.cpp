@@ -137,5 +137,46 @@ TEST_F(SensorConfigFile, SetOverridesAValue) {
             std::string::npos);
 }
 
+TEST_F(SensorConfigFile, GeometryOnlyFileIsASensor) {
+  // A real camera's user knows its size and roughly its field of view: that alone is a sensor.
+  const std::string path = write("geometry",
+                                 "camera:\n  width_px: 1280\n  height_px: 960\n  fov_x_deg: 13.5\n"
+                                 "  fov_tolerance: 0.1\n  k1: 0.05\n");
+  const SensorConfig c = load_sensor_config(path);
+  EXPECT_TRUE(c.geometry_only);
+  EXPECT_EQ(c.camera.width_px, 1280);
+  EXPECT_EQ(c.camera.height_px, 960);
+  EXPECT_DOUBLE_EQ(c.camera.fov_tolerance, 0.1);
+  EXPECT_DOUBLE_EQ(c.camera.k1, 0.05);
+  EXPECT_DOUBLE_EQ(c.camera.cx_px, -1.0);  // the image centre
+  // Written back, it stays geometry-only and reads the same.
+  const SensorConfig d = load_sensor_config(write("geometry_back", to_yaml(c)));
+  EXPECT_TRUE(d.geometry_only);
+  EXPECT_EQ(to_yaml(c), to_yaml(d));
+  EXPECT_EQ(to_yaml(c).find("detector"), std::string::npos);
+  // The default file is a whole device.
+  EXPECT_FALSE(load_sensor_config(test::default_sensor_file()).geometry_only);
+}
+
+TEST_F(SensorConfigFile, PartlyGivenDeviceNamesWhatIsMissing) {
+  // Once any device section is given, all are: a file with optics but no detector would misdescribe the device.
+  const std::string path = write("partial",
+                                 "camera:\n  width_px: 1024\n  height_px: 768\n  fov_x_deg: 11\n"
+                                 "  cx_px: -1\n  cy_px: -1\n  k1: 0\n  k2: 0\n  p1: 0\n  p2: 0\n"
+                                 "optics:\n  aperture_cm2: 3\n  transmission: 0.7\n  psf_sigma_px: 1\n");
+  const std::string msg = error_of(path);
+  EXPECT_NE(msg.find("missing section 'photometry'"), std::string::npos) << msg;
+  // The geometry-only file still needs the field of view.
+  EXPECT_NE(error_of(write("no_fov", "camera:\n  width_px: 1024\n  height_px: 768\n")).find("camera.fov_x_deg"),
+            std::string::npos);
+}
+
+TEST_F(SensorConfigFile, VignettingIsOptional) {
+  EXPECT_DOUBLE_EQ(load_sensor_config(test::default_sensor_file()).optics.vignetting_exponent, 0.0);
+  const SensorConfig c = load_sensor_config(test::default_sensor_file(), {"optics.vignetting_exponent=4"});
+  EXPECT_DOUBLE_EQ(c.optics.vignetting_exponent, 4.0);
+  EXPECT_NE(to_yaml(c).find("vignetting_exponent: 4"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace starfix::config

@@ -141,6 +141,62 @@ TEST_F(FrameRendererTest, SignalSumsToTheTruthFlux) {
   EXPECT_LT(f.truth.front().vmag, 2.0);
 }
 
+TEST_F(FrameRendererTest, VignettingDimsByCosineToTheNOfTheFieldAngle) {
+  // A pinhole camera: the field angle at pixel (x, y) has cos = f / sqrt(f^2 + (x - cx)^2 + (y - cy)^2).
+  SensorConfig sensor;
+  sensor.camera.width_px = 1024;
+  sensor.camera.height_px = 768;
+  sensor.optics.vignetting_exponent = 6.0;
+  FrameRenderer r(sensor, *index_, make_cpu_rasterizer(1024, 768, sensor.optics.psf_sigma_px));
+  const double f = r.camera().focal_px(), cx = r.camera().cx(), cy = r.camera().cy();
+  RenderOptions o;
+  o.noise = false;
+  o.earth = false;
+  const RenderedFrame frame = r.render(orion_pose(), 5, o);
+  ASSERT_GT(frame.truth.size(), 10u);
+  double worst = 0.0;
+  for (const auto& t : frame.truth) {
+    if (t.flags & kTruthFalseStar) continue;
+    const double c = f / std::sqrt(f * f + std::pow(t.x_px - cx, 2) + std::pow(t.y_px - cy, 2));
+    worst = std::max(worst, std::abs(t.flux_e / (electrons_from_vmag(sensor, t.vmag) * std::pow(c, 6)) - 1.0));
+  }
+  EXPECT_LT(worst, 1e-9);
+  // The image holds the vignetted fluxes: what the truth says (stars inside the image).
+  double truth_flux = 0.0, partial = 0.0, image_flux = 0.0;
+  for (const auto& t : frame.truth) (t.flags & kTruthPartlyOutside ? partial : truth_flux) += t.flux_e;
+  for (float v : frame.signal.e) image_flux += v;
+  EXPECT_GE(image_flux, truth_flux * (1 - 1e-4));
+  EXPECT_LE(image_flux, (truth_flux + partial) * (1 + 1e-4));
+  // The corner, 7.4 deg off axis for the default 12 deg lens: cos^6 = 0.950.
+  const double corner = std::pow(f / std::sqrt(f * f + cx * cx + cy * cy), 6);
+  EXPECT_NEAR(r.vignetting({0.0, 0.0}), corner, 1e-12);
+  EXPECT_NEAR(corner, 0.9503, 1e-3);
+}
+
+TEST_F(FrameRendererTest, SkyBackgroundIsAPlaneOfTheGivenLevelAndGradient) {
+  const SensorConfig sensor;
+  FrameRenderer r(sensor, *index_, make_cpu_rasterizer(1024, 1024, sensor.optics.psf_sigma_px));
+  RenderOptions o;
+  o.noise = false;
+  o.earth = false;
+  o.mag_max = -5.0;  // no stars
+  o.sky_background_e = 300.0;
+  o.sky_gradient_e = 200.0;
+  const RenderedFrame f = r.render(orion_pose(), 5, o);
+  ASSERT_TRUE(f.truth.empty());
+  // Central differences of the plane: its gradient's norm is 200 e- per image width; its value at the principal
+  // point (the mean of the four pixels around 511.5, 511.5) is 300.
+  const double gx = (f.signal.at(1000, 500) - f.signal.at(20, 500)) / 980.0;
+  const double gy = (f.signal.at(500, 1000) - f.signal.at(500, 20)) / 980.0;
+  EXPECT_NEAR(std::hypot(gx, gy) * 1024.0, 200.0, 1e-3);
+  const double centre =
+      0.25 * (f.signal.at(511, 511) + f.signal.at(512, 511) + f.signal.at(511, 512) + f.signal.at(512, 512));
+  EXPECT_NEAR(centre, 300.0, 1e-3);
+  // Another frame seed turns the gradient another way.
+  const RenderedFrame g = r.render(orion_pose(), 6, o);
+  EXPECT_GT(std::abs(g.signal.at(1000, 500) - f.signal.at(1000, 500)), 1.0);
+}
+
 TEST_F(FrameRendererTest, SmearSpreadsTheStarAlongItsTrack) {
   const SensorConfig sensor;
   FrameRenderer r(sensor, *index_, make_cpu_rasterizer(1024, 1024, sensor.optics.psf_sigma_px));

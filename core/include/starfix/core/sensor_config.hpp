@@ -14,12 +14,19 @@ struct CameraConfig {
   double cy_px = -1.0;
   double k1 = 0.0, k2 = 0.0;  // radial distortion (normalised coordinates)
   double p1 = 0.0, p2 = 0.0;  // tangential distortion
+  // The field of view known only within +- this fraction (0: known): identification then fits the focal length.
+  double fov_tolerance = 0.0;
+  // A raw colour sensor (Bayer mosaic): images are reduced to luminance (R + 2G + B) / 4 before detection.
+  bool bayer = false;
 };
 
 struct OpticsConfig {
   double aperture_cm2 = 2.88;  // entrance pupil area (f = 26.8 mm, f/1.4)
   double transmission = 0.7;
   double psf_sigma_px = 0.8;  // Gaussian PSF (defocused)
+  // Illumination falls as cos^n of the field angle: 4 is a thin lens's natural vignetting, more with a lens
+  // barrel in the way; 0 is a flat field.
+  double vignetting_exponent = 0.0;
 };
 
 struct PhotometryConfig {
@@ -50,6 +57,10 @@ struct SensorConfig {
   PhotometryConfig photometry;
   DetectorConfig detector;
   std::uint64_t sensor_seed = 1;  // fixed patterns (DSNU, PRNU, hot pixels) come from this seed
+  // Only the camera's geometry is known (a real camera with no photometric data sheet): the optics, photometry and
+  // detector fields are placeholders, and the pipeline takes PSF width, saturation, the verification depth and the
+  // centroid noise scale from the images instead (docs/pipeline.md).
+  bool geometry_only = false;
 
   // Checks relations between fields that single-field ranges cannot (empty string when valid).
   std::string validate() const;

@@ -37,12 +37,17 @@ struct RenderOptions {
   double min_tangent_height_km = 10.0;  // stars whose rays graze lower are hidden (too dim, too refracted)
   double earth_disk_e = 300.0;          // night-side radiance, electrons per pixel per exposure
   double limb_glow_e = 150.0;           // airglow at the limb, falling off as exp(-h / 8 km) above it
+  // Sky background (scattered light, airglow, light pollution of a ground camera), electrons per pixel per
+  // exposure at the principal point, changing by sky_gradient_e per image width along a direction drawn from the
+  // frame seed (never below 0).
+  double sky_background_e = 0.0;
+  double sky_gradient_e = 0.0;
 };
 
 struct RenderedFrame {
   Pose pose;
   std::uint64_t frame_seed = 0;
-  ElectronImage signal;  // expected electrons from the sources (no background)
+  ElectronImage signal;  // expected electrons from the sources, sky and Earth (no dark current)
   DigitalImage image;
   std::vector<TruthStar> truth;
   NoiseReport noise;
@@ -60,6 +65,8 @@ class FrameRenderer {
   const CameraModel& camera() const { return camera_; }
   const SensorConfig& sensor() const { return sensor_; }
   const SensorNoise& noise() const { return noise_; }
+  // Relative illumination cos^n(field angle) at a pixel (1 without vignetting).
+  double vignetting(const Pixel& p) const;
   StarRasterizer& rasterizer() { return *rasterizer_; }
 
  private:
@@ -68,6 +75,9 @@ class FrameRenderer {
   const catalog::SkyIndex& index_;
   std::unique_ptr<StarRasterizer> rasterizer_;
   SensorNoise noise_;
+  // The sky background of RenderOptions, then the relative illumination over the whole image.
+  void add_sky_and_vignetting(ElectronImage& signal, const RenderOptions& o, std::uint64_t frame_seed) const;
+  std::vector<float> vignetting_;  // relative illumination per pixel (optics.vignetting_exponent); empty: flat
 };
 
 // The frame file header for a rendered frame (what write_frame_fits stores besides pixels and truth).
