@@ -24,7 +24,7 @@ struct CalibrateCameraOptions {
   std::vector<std::string> inputs, sets;
   std::string out, sensor, catalog, pattern_db, epoch;
   bool no_tangential = false;
-  double fov_tolerance = 0.0;
+  double fov_tolerance = -1.0;  // < 0: the sensor file's camera.fov_tolerance
 };
 
 // Identification with a floor under the centroid covariance: the camera model of the first pass is off by up to a
@@ -82,6 +82,7 @@ std::string fit_comments(const pipeline::CameraFit& fit) {
 
 int run_calibrate_camera(const CalibrateCameraOptions& o) {
   SensorConfig sensor = load_command_sensor(o.sensor, o.sets);
+  const double fov_tolerance = o.fov_tolerance >= 0.0 ? o.fov_tolerance : sensor.camera.fov_tolerance;
   const std::vector<std::string> images = pipeline::expand_image_list(o.inputs);
   std::optional<Epoch> epoch;
   if (!o.epoch.empty()) epoch = Epoch::parse_utc(o.epoch);
@@ -98,14 +99,15 @@ int run_calibrate_camera(const CalibrateCameraOptions& o) {
     const bool first = std::string(pass) == "pass 1";
     std::vector<double> focal;
     const auto solved =
-        solve_images(sensor, resources, images, epoch, pass, first ? o.fov_tolerance : 0.0, first ? &focal : nullptr);
-    if (first && o.fov_tolerance > 0.0 && !focal.empty()) {
+        solve_images(sensor, resources, images, epoch, pass, first ? fov_tolerance : 0.0, first ? &focal : nullptr);
+    if (first && fov_tolerance > 0.0 && !focal.empty()) {
       std::nth_element(focal.begin(), focal.begin() + static_cast<long>(focal.size() / 2), focal.end());
       sensor.camera.fov_x_deg = 2.0 * std::atan(0.5 * sensor.camera.width_px / focal[focal.size() / 2]) / kDeg;
     }
     fit = pipeline::fit_camera(sensor.camera, solved, fo);
     sensor.camera = fit.camera;
   }
+  sensor.camera.fov_tolerance = 0.0;  // the field of view is now measured
   write_text_atomic(o.out, fit_comments(fit) + config::to_yaml(sensor));
   std::cout << std::fixed << std::setprecision(4) << "calibrate-camera: " << fit.images << " images, " << fit.stars
             << " stars, residual RMS " << fit.rms_px << " px: fov_x_deg " << std::setprecision(6)
@@ -132,7 +134,8 @@ void add_calibrate_camera_command(CLI::App& parent, CommandList& out) {
   cmd->add_option("--pattern-db", o->pattern_db, "Pattern database file (built when missing or stale)");
   cmd->add_option("--epoch", o->epoch, "UTC epoch for images without a date of their own");
   cmd->add_option("--fov-tolerance", o->fov_tolerance,
-                  "The nominal field of view is known only within +- this fraction (e.g. 0.1)")
+                  "The nominal field of view is known only within +- this fraction (e.g. 0.1; default: the sensor's "
+                  "camera.fov_tolerance)")
       ->check(CLI::Range(0.0, 0.3));
   cmd->add_flag("--no-tangential", o->no_tangential, "Do not try the tangential terms p1, p2");
   out.push_back({cmd, [o] { return run_calibrate_camera(*o); }});

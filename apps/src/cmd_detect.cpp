@@ -10,6 +10,7 @@
 #include "starfix/pipeline/image_list.hpp"
 #include "starfix/pipeline/sensor_options.hpp"
 #include "starfix/starid/extract.hpp"
+#include "starfix/starid/image_file.hpp"
 
 namespace starfix::apps {
 
@@ -36,7 +37,8 @@ int run_detect(const DetectCliOptions& o) {
     const std::string name = std::filesystem::path(images[k]).filename().string();
     try {
       const starid::LoadedImage img = starid::load_image(images[k]);
-      const starid::ExtractResult r = extractor.extract(img.dn);
+      const starid::ExtractResult r =
+          extractor.extract(sensor.camera.bayer ? starid::luminance_from_bayer(img.dn) : img.dn);
       for (const auto& s : r.stars) {
         csv << name << "," << std::setprecision(4) << s.x << "," << s.y << "," << std::setprecision(1) << s.flux_dn
             << "," << std::setprecision(4) << std::sqrt(s.cov(0, 0)) << "," << std::sqrt(s.cov(1, 1)) << ","

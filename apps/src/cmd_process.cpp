@@ -28,7 +28,7 @@ struct ProcessCliOptions {
   std::string out, sensor, catalog, pattern_db, mode = "auto", stars_out, refraction_out, calibration, epoch;
   double track_sigma_deg = 0.5;
   int pattern_stars = 0, max_candidates = 0;
-  double fov_tolerance = 0.0;
+  double fov_tolerance = -1.0;  // < 0: the sensor file's camera.fov_tolerance
   int verify_stars = -1;
 };
 
@@ -39,7 +39,7 @@ int run_process(const ProcessCliOptions& o) {
   starid::IdentifyOptions io = pipeline::identify_options_for(sensor);
   if (o.pattern_stars > 0) io.pattern_stars = o.pattern_stars;
   if (o.max_candidates > 0) io.max_candidates = o.max_candidates;
-  io.scale_tolerance = o.fov_tolerance;
+  if (o.fov_tolerance >= 0.0) io.scale_tolerance = o.fov_tolerance;
   if (o.verify_stars >= 0) io.verify_stars = o.verify_stars;
   pipeline::AttitudePipeline pipe(
       sensor, pipeline::load_pipeline_resources(sensor, resolve_catalog(o.catalog), o.pattern_db, &std::cerr), io);
@@ -151,9 +151,11 @@ void add_process_command(CLI::App& parent, CommandList& out) {
   cmd->add_option("--verify-stars", o->verify_stars,
                   "Brightest detections matched in verification (default 40; 0: all, as dense fields want)")
       ->check(CLI::Range(0, 100000));
-  cmd->add_option("--fov-tolerance", o->fov_tolerance,
-                  "The sensor's field of view is known only within +- this fraction (e.g. 0.1): identification "
-                  "takes each pattern's scale, fits the focal length with the attitude and reports fov_x_deg")
+  cmd->add_option(
+         "--fov-tolerance", o->fov_tolerance,
+         "The sensor's field of view is known only within +- this fraction (e.g. 0.1): identification "
+         "takes each pattern's scale, fits the focal length with the attitude and reports fov_x_deg (default: the "
+         "sensor's camera.fov_tolerance)")
       ->check(CLI::Range(0.0, 0.3));
   cmd->add_option("--calibration", o->calibration,
                   "Dark and flat-field calibration FITS (starfix calibrate): applied to every frame first");

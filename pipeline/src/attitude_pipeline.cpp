@@ -1,5 +1,6 @@
 #include "starfix/pipeline/attitude_pipeline.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -76,6 +77,10 @@ AttitudePipeline::AttitudePipeline(const SensorConfig& sensor, PipelineResources
     throw std::invalid_argument("AttitudePipeline: catalogue, sky index and pattern database are all needed");
   identifier_ = std::make_unique<starid::StarIdentifier>(*resources_.index, *resources_.patterns, camera_,
                                                          identify.value_or(identify_options_for(sensor)));
+  if (sensor_.geometry_only) {
+    for (const auto& star : resources_.catalog->stars) sky_vmag_sorted_.push_back(star.vmag);
+    std::sort(sky_vmag_sorted_.begin(), sky_vmag_sorted_.end());
+  }
 }
 
 void AttitudePipeline::set_calibration(std::shared_ptr<const starid::DetectorCalibration> c) {
@@ -86,19 +91,29 @@ void AttitudePipeline::set_calibration(std::shared_ptr<const starid::DetectorCal
 }
 
 FrameResult AttitudePipeline::process(const cv::Mat& dn, const Epoch& t, const Vec3& v_i, const Vec3& r_i,
-                                      SolveMode mode, const std::optional<Quat>& prior_q_i_s, double prior_sigma_rad) {
+                                      SolveMode mode, const std::optional<Quat>& prior_q_i_s, double prior_sigma_rad,
+                                      double prior_focal_px) {
   FrameResult fr;
   auto t0 = std::chrono::steady_clock::now();
+  // Dark and flat apply to the raw pixels; a colour mosaic becomes luminance after them.
+  const cv::Mat* img = &dn;
   if (calibration_) {
     starid::apply_calibration(*calibration_, dn, corrected_);
-    last_ = extractor_.extract(corrected_);
-  } else {
-    last_ = extractor_.extract(dn);
+    img = &corrected_;
   }
+  if (sensor_.camera.bayer) {
+    luminance_ = starid::luminance_from_bayer(*img);
+    img = &luminance_;
+  }
+  last_ = extractor_.extract(*img);
   fr.detect_ms = ms_since(t0);
   if (floor_px_ > 0.0)
     for (auto& star : last_.stars) star.cov += Eigen::Matrix2d::Identity() * (floor_px_ * floor_px_);
   fr.n_detected = static_cast<int>(last_.stars.size());
+  if (sensor_.geometry_only) {
+    identifier_->set_verify_mag_max(
+        verify_mag_for_detections(sky_vmag_sorted_, camera_.fov_x_rad() * camera_.fov_y_rad(), fr.n_detected));
+  }
   t0 = std::chrono::steady_clock::now();
   const catalog::ApparentPlace ap(t, v_i, r_i);
   // Away from the geocentre the Earth may be in view: grazing stars are kept out of the attitude.
@@ -106,7 +121,7 @@ FrameResult AttitudePipeline::process(const cv::Mat& dn, const Epoch& t, const V
   if (r_i.norm() > wgs84::kA) geo = starid::ObserverGeometry{r_i, C_e_i(t)};
   const starid::ObserverGeometry* g = geo ? &*geo : nullptr;
   const bool tracking = mode != SolveMode::kLostInSpace && prior_q_i_s.has_value();
-  if (tracking) fr.solution = identifier_->track(last_.stars, ap, *prior_q_i_s, prior_sigma_rad, g);
+  if (tracking) fr.solution = identifier_->track(last_.stars, ap, *prior_q_i_s, prior_sigma_rad, g, prior_focal_px);
   if (!tracking || (fr.solution.status != starid::SolveStatus::kOk && mode == SolveMode::kAuto)) {
     fr.solution = identifier_->lost_in_space(last_.stars, ap, g);
   }

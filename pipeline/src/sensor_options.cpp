@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "starfix/core/sensor_config.hpp"
 #include "starfix/starid/crlb.hpp"
@@ -29,6 +30,13 @@ starid::IdentifyOptions identify_options_for(const SensorConfig& s) {
   in.read_noise_e = s.detector.read_noise_e;
   const double flux = starid::flux_for_snr(8.0, in);
   o.verify_mag_max = -2.5 * std::log10(flux / electrons_from_vmag(s, 0.0));
+  o.scale_tolerance = s.camera.fov_tolerance;
+  if (s.geometry_only) {
+    // No photometry to predict the depth from: the pipeline sets it per image (verify_mag_for_detections), and
+    // the centroid noise scale comes from the fit. Every detection takes part in verification.
+    o.scale_covariance_by_fit = true;
+    o.verify_stars = 0;
+  }
   return o;
 }
 
@@ -41,7 +49,23 @@ starid::ExtractOptions extract_options_for(const SensorConfig& s, const std::str
   o.centroid.gain_dn_per_e = s.detector.adc_gain_dn_per_e;
   o.centroid.prnu = s.detector.prnu;
   o.centroid.saturation_dn = o.detection.saturation_dn;
+  if (s.geometry_only) {
+    // The PSF width is fitted per star, the gain measured from the stars' pixel residuals, saturation read from
+    // each image; the PRNU is taken as none (a flat field, if the user has one, removes most of it anyway).
+    if (algorithm == "gauss") o.algorithm = "gauss_free";
+    o.centroid.prnu = 0.0;
+    o.gain_from_stars = o.algorithm == "gauss" || o.algorithm == "gauss_free";
+    o.saturation_from_image = true;
+  }
   return o;
+}
+
+double verify_mag_for_detections(const std::vector<double>& sky_vmag_sorted, double field_sr, int detections) {
+  if (sky_vmag_sorted.empty()) return 0.0;
+  // Count matching: as many catalogue stars, on the sky's average density, as the image has detections.
+  const double n = 2.0 * std::max(detections, 8) * 4.0 * std::numbers::pi / field_sr;
+  const auto count = static_cast<std::size_t>(std::max(1.0, std::round(n)));  // the count-th brightest star
+  return sky_vmag_sorted[std::min(count, sky_vmag_sorted.size()) - 1];
 }
 
 }  // namespace starfix::pipeline

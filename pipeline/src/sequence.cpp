@@ -35,13 +35,14 @@ SequenceFrame SequenceSolver::solve_file(const std::string& path) {
     }
     const Vec3 v = img.header ? img.header->v_i : Vec3::Zero();
     out.r_i = img.header ? img.header->r_i : Vec3::Zero();
-    out.result = pipeline_.process(img.dn, out.epoch, v, out.r_i, mode_, prior_, prior_sigma_rad_);
+    out.result = pipeline_.process(img.dn, out.epoch, v, out.r_i, mode_, prior_, prior_sigma_rad_, prior_focal_px_);
   } catch (const std::exception& e) {
     out.error = e.what();
     return out;
   }
   if (out.result.solution.status == starid::SolveStatus::kOk) {
     prior_ = out.result.solution.q_i_s;
+    prior_focal_px_ = out.result.solution.focal_px;
     prior_sigma_rad_ = track_sigma_rad_;
   } else if (mode_ == SolveMode::kAuto) {
     prior_.reset();

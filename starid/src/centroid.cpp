@@ -307,6 +307,33 @@ class GaussFitCentroider final : public Centroider {
     res.snr = p(2) / std::sqrt(cov(2, 2));
     res.fitted_sigma_px = kFreeSigma ? p(NP - 1) : o_.psf_sigma_px;
     res.iterations = it + 1;
+    {
+      // Photon transfer on the star's own pixels (residual variance against the model), for cameras of unknown
+      // gain. Each squared residual is divided by 1 - h (h: the pixel's leverage in the fit), which makes it an
+      // unbiased estimate of the pixel's variance; the bright central pixels have the most leverage.
+      const double s = kFreeSigma ? p(NP - 1) : o_.psf_sigma_px;
+      psf_axis(w.x0 - p(0), nx, s, ex, dex, kFreeSigma ? dsx : nullptr);
+      psf_axis(w.y0 - p(1), ny, s, ey, dey, kFreeSigma ? dsy : nullptr);
+      Vec J;
+      for (int j = 0; j < ny; ++j) {
+        const float* row = img.ptr<float>(w.y0 + j) + w.x0;
+        for (int i = 0; i < nx; ++i) {
+          if (row[i] >= o_.saturation_dn) continue;
+          const double star = p(2) * ex[i] * ey[j], r = row[i] - (star + p(3));
+          const double sp = std::max(0.0, star);
+          const double weight = 1.0 / std::max(rms2 + o_.gain_dn_per_e * sp + o_.prnu * o_.prnu * sp * sp, 1e-6);
+          J(0) = p(2) * dex[i] * ey[j];
+          J(1) = p(2) * ex[i] * dey[j];
+          J(2) = ex[i] * ey[j];
+          J(3) = 1.0;
+          if constexpr (kFreeSigma) J(4) = p(2) * (dsx[i] * ey[j] + ex[i] * dsy[j]);
+          const double h = weight * J.dot(cov * J);
+          if (h >= 0.95) continue;  // a pixel the fit passes through tells nothing of its noise
+          res.excess_var_dot_model += (r * r / (1.0 - h) - rms2) * sp;
+          res.model_squared += sp * sp;
+        }
+      }
+    }
     return res;
   }
   std::string name() const override { return kFreeSigma ? "gauss_free" : "gauss"; }

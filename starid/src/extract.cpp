@@ -1,6 +1,8 @@
 #include "starfix/starid/extract.hpp"
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <filesystem>
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
@@ -58,9 +60,47 @@ bool StarExtractor::find_extended(const cv::Mat& img) {
   return true;
 }
 
+double plateau_saturation_dn(const cv::Mat& img) {
+  double max_dn = 0.0;
+  cv::minMaxLoc(img, nullptr, &max_dn);
+  // An ADC's top code is 2^bits - 1: a maximum there is the clip level even when one pixel reaches it.
+  const double top = std::exp2(std::round(std::log2(max_dn + 1.0))) - 1.0;
+  const bool top_code = max_dn >= 255.0 && std::abs(max_dn - top) < 1e-3;
+  return top_code || cv::countNonZero(img >= max_dn) >= 2 ? max_dn : std::numeric_limits<double>::infinity();
+}
+
+double pooled_gain(const std::vector<std::array<double, 2>>& stars) {
+  // Each star's estimate is a / b; blends and clipped cores give wild ones. Pool the stars (sum a / sum b, the
+  // least-squares gain) whose estimate lies within 4 times the weighted median of the whole set.
+  if (stars.empty()) return 0.0;
+  std::vector<std::pair<double, double>> g;  // (estimate, weight)
+  double total = 0.0;
+  for (const auto& s : stars) g.emplace_back(s[0] / s[1], s[1]), total += s[1];
+  std::sort(g.begin(), g.end());
+  double acc = 0.0, median = g.back().first;
+  for (const auto& [est, w] : g)
+    if ((acc += w) >= 0.5 * total) {
+      median = est;
+      break;
+    }
+  if (!(median > 0.0)) return 0.0;
+  double a = 0.0, b = 0.0;
+  for (const auto& s : stars)
+    if (std::abs(s[0] / s[1]) <= 4.0 * median) a += s[0], b += s[1];
+  return b > 0.0 ? std::max(0.0, a / b) : 0.0;
+}
+
 ExtractResult StarExtractor::extract(const cv::Mat& img) {
   if (img.empty() || img.type() != CV_32F)
     throw std::invalid_argument("StarExtractor: expected a non-empty CV_32F image");
+  if (o_.saturation_from_image) {
+    const double level = plateau_saturation_dn(img);
+    if (level != o_.detection.saturation_dn) {
+      o_.detection.saturation_dn = o_.centroid.saturation_dn = level;
+      centroider_ = make_centroider(o_.algorithm, o_.centroid);
+      fallback_ = make_centroider("cog3", o_.centroid);
+    }
+  }
   ExtractResult r;
   const bool masked = o_.mask_extended && find_extended(img);
   if (masked) ws_.exclude = exclude_, ws_.exclude_shift = kBinShift;  // shares the buffer
@@ -74,30 +114,66 @@ ExtractResult StarExtractor::extract(const cv::Mat& img) {
   ws_.exclude.release();
   r.detection.rejected_extended += masked ? 1 : 0;
   r.detection.cleaned_pixels = cleaning.cleaned_pixels;
+  r.gain_dn_per_e = o_.centroid.gain_dn_per_e;
+  std::vector<std::optional<MeasuredStar>> measured;
+  if (o_.gain_from_stars) {
+    // Fixed point: fit with the gain so far (none at first), measure it from the residuals (this image's stars
+    // pooled with the earlier images'), refit with it; the leverage correction is exact once the weights are right.
+    CentroidOptions co = o_.centroid;
+    co.gain_dn_per_e = pooled_gain(ptc_);
+    std::vector<std::array<double, 2>> mine;
+    for (int pass = 0; pass < 4; ++pass) {
+      mine.clear();
+      measured = measure(img, cands, r.background, *make_centroider(o_.algorithm, co), &mine);
+      std::vector<std::array<double, 2>> all = ptc_;
+      all.insert(all.end(), mine.begin(), mine.end());
+      const double g = pooled_gain(all);
+      const bool converged = std::abs(g - co.gain_dn_per_e) <= 0.02 * g;
+      co.gain_dn_per_e = g;
+      if (converged) break;
+    }
+    ptc_.insert(ptc_.end(), mine.begin(), mine.end());
+    r.gain_dn_per_e = co.gain_dn_per_e;
+  } else {
+    measured = measure(img, cands, r.background, *centroider_);
+  }
+  for (const auto& m : measured)
+    if (m) r.stars.push_back(*m);
+  std::stable_sort(r.stars.begin(), r.stars.end(),
+                   [](const MeasuredStar& a, const MeasuredStar& b) { return a.flux_dn > b.flux_dn; });
+  return r;
+}
+
+std::vector<std::optional<MeasuredStar>> StarExtractor::measure(const cv::Mat& img, const std::vector<Candidate>& cands,
+                                                                const BackgroundMap& bg, const Centroider& fit,
+                                                                std::vector<std::array<double, 2>>* ptc) {
   // Candidates are independent: measure them in parallel into their own slots, then keep the good ones in order.
   std::vector<std::optional<MeasuredStar>> measured(cands.size());
+  std::vector<std::array<double, 2>> sums(cands.size(), {0.0, 0.0});
   cv::parallel_for_(cv::Range(0, static_cast<int>(cands.size())), [&](const cv::Range& range) {
     for (int k = range.start; k < range.end; ++k) {
       const Candidate& c = cands[static_cast<std::size_t>(k)];
-      CentroidResult m = centroider_->measure(clean_, r.background, c.x, c.y);
+      CentroidResult m = fit.measure(clean_, bg, c.x, c.y);
       std::uint32_t flags = c.flags;
       if (!m.ok) {
-        m = fallback_->measure(clean_, r.background, c.x, c.y);
+        m = fallback_->measure(clean_, bg, c.x, c.y);
         flags |= kStarFitFailed;
         if (!m.ok) continue;
       }
       // A fit that wandered off the image (sources cut by the edge) has no meaningful position.
       if (m.x < -0.5 || m.y < -0.5 || m.x > img.cols - 0.5 || m.y > img.rows - 0.5) continue;
       // A saturated star fitted on its wings, or one measured by the fallback, is worth at most 0.1 px.
-      if (flags & (kStarSaturated | kStarFitFailed)) m.cov = m.cov.cwiseMax(Eigen::Matrix2d::Identity() * 0.01);
+      if (flags & (kStarSaturated | kStarFitFailed))
+        m.cov = m.cov.cwiseMax(Eigen::Matrix2d::Identity() * 0.01);
+      else
+        sums[static_cast<std::size_t>(k)] = {m.excess_var_dot_model, m.model_squared};
       measured[static_cast<std::size_t>(k)] = MeasuredStar{m.x, m.y, m.flux_dn, m.cov, m.snr, flags};
     }
   });
-  for (const auto& m : measured)
-    if (m) r.stars.push_back(*m);
-  std::stable_sort(r.stars.begin(), r.stars.end(),
-                   [](const MeasuredStar& a, const MeasuredStar& b) { return a.flux_dn > b.flux_dn; });
-  return r;
+  if (ptc)  // in candidate order: the same estimate every run
+    for (const auto& s : sums)
+      if (s[1] > 0.0) ptc->push_back(s);
+  return measured;
 }
 
 ExtractResult extract_stars(const cv::Mat& img, const ExtractOptions& o) {

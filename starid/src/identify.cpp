@@ -67,7 +67,6 @@ StarIdentifier::StarIdentifier(const catalog::SkyIndex& index, const PatternData
   for (std::size_t k = 0; k < index_.size(); ++k) {
     const auto row = static_cast<std::int32_t>(k);
     const double v = index_.vmag(row);
-    if (v > o_.verify_mag_max) continue;
     for (const auto& f : index_.cone(index_.motion(row).p0, radius, v + o_.companion_delta_mag)) {
       if (f.index != row) {
         has_companion_[k] = 1;
@@ -190,7 +189,20 @@ Solution StarIdentifier::finish(const std::vector<MeasuredStar>& stars, const ca
   sol.detection_index = v.detection_index;
   sol.residuals_px = est.residuals_px;
   sol.focal_px = cam.focal_px();
+  scale_by_fit(sol, 3);
   return sol;
+}
+
+void StarIdentifier::scale_by_fit(Solution& s, int parameters) const {
+  if (!o_.scale_covariance_by_fit) return;
+  double chi2 = 0.0;
+  for (std::size_t k = 0; k < s.matches.size(); ++k)
+    chi2 += s.residuals_px[k].dot(s.matches[k].cov_px.inverse() * s.residuals_px[k]);
+  const int dof = 2 * static_cast<int>(s.matches.size()) - parameters;
+  if (dof <= 0) return;
+  const double factor = std::max(1.0, chi2 / dof);
+  s.P *= factor;
+  s.focal_sigma_px *= std::sqrt(factor);
 }
 
 Solution StarIdentifier::lost_in_space(const std::vector<MeasuredStar>& stars, const catalog::ApparentPlace& ap,
@@ -292,6 +304,21 @@ ScaledAttitude fit_attitude_and_focal(const std::vector<StarMatch>& m, const Cam
 
 }  // namespace
 
+void StarIdentifier::fit_focal(Solution& s, const CameraModel& cam) const {
+  // The final joint fit: the attitude covariance holds the focal length's uncertainty.
+  const ScaledAttitude last = fit_attitude_and_focal(s.matches, cam, s.C_s_i, cam.focal_px());
+  const CameraModel final_cam = camera_.with_focal(last.focal_px);
+  s.C_s_i = last.C_s_i;
+  s.q_i_s = quat_from_dcm(last.C_s_i.transpose());
+  s.P = last.covariance.topLeftCorner<3, 3>();
+  s.focal_px = last.focal_px;
+  s.focal_sigma_px = std::sqrt(last.covariance(3, 3));
+  for (std::size_t q = 0; q < s.matches.size(); ++q)
+    if (const auto p = final_cam.project(last.C_s_i * s.matches[q].r_i))
+      s.residuals_px[q] = Eigen::Vector2d(s.matches[q].p.x - p->x, s.matches[q].p.y - p->y);
+  scale_by_fit(s, 4);
+}
+
 Solution StarIdentifier::lost_in_space_unknown_scale(const std::vector<MeasuredStar>& stars,
                                                      const catalog::ApparentPlace& ap,
                                                      const ObserverGeometry* geo) const {
@@ -337,17 +364,7 @@ Solution StarIdentifier::lost_in_space_unknown_scale(const std::vector<MeasuredS
       if (v2.matched < o_.min_matches) continue;
       Solution s = finish(stars, ap, std::move(v2), "lis", tried, geo, fitted);
       if (s.status != SolveStatus::kOk) continue;
-      // The final joint fit: the attitude covariance holds the focal length's uncertainty.
-      const ScaledAttitude last = fit_attitude_and_focal(s.matches, fitted, s.C_s_i, first.focal_px);
-      const CameraModel final_cam = camera_.with_focal(last.focal_px);
-      s.C_s_i = last.C_s_i;
-      s.q_i_s = quat_from_dcm(last.C_s_i.transpose());
-      s.P = last.covariance.topLeftCorner<3, 3>();
-      s.focal_px = last.focal_px;
-      s.focal_sigma_px = std::sqrt(last.covariance(3, 3));
-      for (std::size_t q = 0; q < s.matches.size(); ++q)
-        if (const auto p = final_cam.project(last.C_s_i * s.matches[q].r_i))
-          s.residuals_px[q] = Eigen::Vector2d(s.matches[q].p.x - p->x, s.matches[q].p.y - p->y);
+      fit_focal(s, fitted);
       found = std::move(s);
       return true;
     }
@@ -359,9 +376,12 @@ Solution StarIdentifier::lost_in_space_unknown_scale(const std::vector<MeasuredS
 }
 
 Solution StarIdentifier::track(const std::vector<MeasuredStar>& stars, const catalog::ApparentPlace& ap,
-                               const Quat& q_i_s_prior, double sigma_prior_rad, const ObserverGeometry* geo) const {
+                               const Quat& q_i_s_prior, double sigma_prior_rad, const ObserverGeometry* geo,
+                               double focal_px) const {
   Solution fail;
   fail.mode = "track";
+  const bool scaled = o_.scale_tolerance > 0.0;
+  const CameraModel cam = scaled && focal_px > 0.0 ? camera_.with_focal(focal_px) : camera_;
   if (stars.size() < 4) {
     fail.status = SolveStatus::kTooFewStars;
     return fail;
@@ -370,19 +390,21 @@ Solution StarIdentifier::track(const std::vector<MeasuredStar>& stars, const cat
   // Shrinking gates: match each detection to its nearest prediction within the prior's 3-sigma radius, solve,
   // and repeat with a quarter of the radius until the verification radius is reached (the nearest neighbours are
   // mostly right as long as the prior error is small against the spacing of the stars).
-  double radius = o_.match_radius_px + 3.0 * std::max(sigma_prior_rad, o_.track_sigma_floor_rad) * camera_.focal_px();
+  double radius = o_.match_radius_px + 3.0 * std::max(sigma_prior_rad, o_.track_sigma_floor_rad) * cam.focal_px();
   int stages = 0;
   while (radius > o_.match_radius_px * 1.01 && stages++ < 6) {
-    const Verified coarse = verify(stars, ap, C, radius, false, 0, geo, camera_);
+    const Verified coarse = verify(stars, ap, C, radius, false, 0, geo, cam);
     if (coarse.matched < 4) return fail;
     std::vector<VectorPair> pairs;
-    for (const auto& m : coarse.matches) pairs.push_back({camera_.unproject(m.p), m.r_i, 1.0});
+    for (const auto& m : coarse.matches) pairs.push_back({cam.unproject(m.p), m.r_i, 1.0});
     C = quest(pairs);
     radius = std::max(o_.match_radius_px, radius / 4.0);
   }
-  Verified v = verify(stars, ap, C, o_.match_radius_px, false, 0, geo, camera_);
+  Verified v = verify(stars, ap, C, o_.match_radius_px, false, 0, geo, cam);
   if (v.matched < o_.min_matches || v.false_probability >= o_.false_probability) return fail;
-  return finish(stars, ap, std::move(v), "track", 1, geo, camera_);
+  Solution s = finish(stars, ap, std::move(v), "track", 1, geo, cam);
+  if (scaled && s.status == SolveStatus::kOk) fit_focal(s, cam);
+  return s;
 }
 
 bool StarIdentifier::grazes(const ObserverGeometry& geo, const Vec3& u_i) const {

@@ -143,4 +143,11 @@ LoadedImage load_image(const std::string& path, bool with_truth) {
   return out;
 }
 
+cv::Mat luminance_from_bayer(const cv::Mat& mosaic) {
+  const cv::Mat k = (cv::Mat_<float>(3, 1) << 0.25f, 0.5f, 0.25f);
+  cv::Mat out;
+  cv::sepFilter2D(mosaic, out, CV_32F, k, k, cv::Point(-1, -1), 0.0, cv::BORDER_REFLECT_101);
+  return out;
+}
+
 }  // namespace starfix::starid

@@ -8,4 +8,4 @@ starfix_add_test(starid_centroid_test centroid_test.cpp LINKS starfix::starid st
 starfix_add_test(starid_detect_test detect_test.cpp LINKS starfix::starid starfix::render opencv_imgcodecs)
 starfix_add_bench(starid_bench starid_bench.cpp LINKS starfix::starid starfix::render)
 starfix_add_bench(identify_bench identify_bench.cpp LINKS starfix::starid starfix::render)
-starfix_add_test(starid_image_file_test image_file_test.cpp LINKS starfix::starid PkgConfig::TIFF opencv_imgcodecs)
+starfix_add_test(starid_image_file_test image_file_test.cpp LINKS starfix::starid PkgConfig::TIFF opencv_imgcodecs opencv_imgproc)

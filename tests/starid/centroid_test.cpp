@@ -2,15 +2,16 @@
 
 #include <gtest/gtest.h>
 
-#include <string>
-
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <string>
 
 #include "starfix/render/noise.hpp"
 #include "starfix/render/rasterizer.hpp"
 #include "starfix/starid/crlb.hpp"
+#include "starfix/starid/extract.hpp"
 
 namespace starfix::starid {
 namespace {
@@ -176,9 +177,61 @@ TEST(Centroiders, ReportedCovarianceMatchesScatter) {
       n += 2;
     }
     // Mean normalised squared error ~1 (+-0.07 for 800 samples). The CoG S-curve adds to cog5, and IWC keeps a
-    // little of its own: measured 0.97 / 1.14 / 1.12 (gauss / cog5 / iwc; iwc was 1.26 with ERRX2WIN's D = sum w I / 2).
+    // little of its own: measured 0.97 / 1.14 / 1.12 (gauss / cog5 / iwc; iwc was 1.26 with ERRX2WIN's D = sum w I /
+    // 2).
     EXPECT_NEAR(z2 / n, 1.0, std::string(name) == "cog5" ? 0.25 : 0.15) << name;
   }
+}
+
+TEST(GaussFit, PhotonTransferOnTheStarsMeasuresTheGain) {
+  // Stars fitted with weights from an assumed gain: their pixel residuals, corrected for each pixel's leverage,
+  // grow as gain * signal. Starting from no shot noise at all, the estimate fed back into the weights converges on
+  // the detector's gain (the leverage correction is exact once the weights are right).
+  for (double gain : {0.3, 1.2}) {
+    SensorConfig c = small_sensor(0.9);
+    c.detector.adc_gain_dn_per_e = gain;
+    c.detector.full_well_e = 1e6;
+    c.detector.adc_bits = 16;
+    const Field f = noisy_field(c, grid_spots(20000.0, 43), 9);
+    const BackgroundMap bg = estimate_background(f.img);
+    for (const char* name : {"gauss", "gauss_free"}) {
+      CentroidOptions o = options_for(c);
+      o.gain_dn_per_e = 0.0;
+      for (int pass = 0; pass < 3; ++pass) {
+        const auto fit = make_centroider(name, o);
+        std::vector<std::array<double, 2>> sums;
+        for (const auto& s : f.truth) {
+          const CentroidResult r =
+              fit->measure(f.img, bg, static_cast<int>(std::lround(s.x_px)), static_cast<int>(std::lround(s.y_px)));
+          ASSERT_TRUE(r.ok);
+          sums.push_back({r.excess_var_dot_model, r.model_squared});
+        }
+        o.gain_dn_per_e = pooled_gain(sums);
+      }
+      // 400 stars of ~50 pixels: the estimate's own scatter is ~2 %. The fixed point sits 5-6 % low (0.282-0.283
+      // for 0.30, 1.129-1.133 for 1.2; the first pass, with no shot noise in the weights, 18-22 % low).
+      EXPECT_NEAR(o.gain_dn_per_e, gain, 0.08 * gain) << name << " gain " << gain;
+      EXPECT_LT(o.gain_dn_per_e, gain) << name << " gain " << gain;
+    }
+  }
+}
+
+TEST(GaussFit, PooledGainLeavesOutWildStars) {
+  std::vector<std::array<double, 2>> sums(20, {3.0, 10.0});  // 0.3 each
+  sums.push_back({500.0, 10.0});                             // a blend: 50
+  EXPECT_NEAR(pooled_gain(sums), 0.3, 1e-12);
+  EXPECT_EQ(pooled_gain({}), 0.0);
+  EXPECT_EQ(pooled_gain({{-1.0, 10.0}}), 0.0);  // no excess at all: no shot noise measured
+}
+
+TEST(Saturation, ReadFromTheImage) {
+  cv::Mat img(64, 64, CV_32F, cv::Scalar(100.0f));
+  img.at<float>(10, 10) = 3000.0f;  // one unsaturated peak
+  EXPECT_TRUE(std::isinf(plateau_saturation_dn(img)));
+  img.at<float>(10, 11) = 3000.0f;  // a flat top
+  EXPECT_EQ(plateau_saturation_dn(img), 3000.0);
+  img.at<float>(30, 30) = 4095.0f;  // one pixel at a 12-bit ADC's top code
+  EXPECT_EQ(plateau_saturation_dn(img), 4095.0);
 }
 
 TEST(Centroiders, UnknownNameIsRejected) {

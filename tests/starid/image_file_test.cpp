@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 namespace starfix::starid {
 namespace {
@@ -121,6 +122,32 @@ TEST(ImageFile, TiffDateTimeGivesTheEpoch) {
   EXPECT_NEAR(img.epoch->seconds_since(Epoch::parse_utc("2026-12-15T01:02:03")), 0.0, 1e-6);
   EXPECT_NE(img.epoch_source.find("DateTime"), std::string::npos);
   fs::remove(path);
+}
+
+TEST(ImageFile, BayerMosaicBecomesLuminanceWithoutAShift) {
+  // A flat scene of colour (R, G, B) = (a, b, c) under each of the four mosaic layouts: (a + 2b + c) / 4 everywhere.
+  const float a = 400.0f, b = 1000.0f, c = 250.0f;
+  for (int layout = 0; layout < 4; ++layout) {
+    cv::Mat m(32, 32, CV_32F);
+    for (int y = 0; y < m.rows; ++y)
+      for (int x = 0; x < m.cols; ++x) {
+        const int px = (x + layout) & 1, py = (y + layout / 2) & 1;
+        m.at<float>(y, x) = px == py ? b : (py == 0 ? a : c);  // G on the diagonal, R and B off it
+      }
+    const cv::Mat y = luminance_from_bayer(m);
+    double worst = 0.0;
+    for (float v : std::vector<float>(y.begin<float>(), y.end<float>()))
+      worst = std::max(worst, std::abs(v - (a + 2 * b + c) / 4.0));
+    EXPECT_LT(worst, 1e-3) << "layout " << layout;
+  }
+  // A point at (10, 7) stays centred there: the filter is symmetric.
+  cv::Mat p(21, 21, CV_32F, cv::Scalar(0.0f));
+  p.at<float>(7, 10) = 16.0f;
+  const cv::Moments mo = cv::moments(luminance_from_bayer(p));
+  EXPECT_NEAR(mo.m10 / mo.m00, 10.0, 1e-9);
+  EXPECT_NEAR(mo.m01 / mo.m00, 7.0, 1e-9);
+  // Its variance grows by 0.5 px^2 per axis.
+  EXPECT_NEAR(mo.mu20 / mo.m00, 0.5, 1e-9);
 }
 
 TEST(ImageFile, ExifDateTimeText) {

@@ -16,6 +16,7 @@
 #include "starfix/starid/calibration.hpp"
 #include "starfix/starid/extract.hpp"
 #include "starfix/starid/identify.hpp"
+#include "starfix/starid/image_file.hpp"
 #include "starfix/starid/pattern_db.hpp"
 #include "starfix/starid/refraction.hpp"
 
@@ -61,9 +62,9 @@ class AttitudePipeline {
   const starid::DetectorCalibration* calibration() const { return calibration_.get(); }
 
   // One frame: extraction, then identification (track from the prior when given and asked for, lost-in-space
-  // otherwise or as the fallback in auto mode).
+  // otherwise or as the fallback in auto mode). prior_focal_px: the focal length the prior fitted (fov tolerance).
   FrameResult process(const cv::Mat& dn, const Epoch& t, const Vec3& v_i, const Vec3& r_i, SolveMode mode,
-                      const std::optional<Quat>& prior_q_i_s, double prior_sigma_rad);
+                      const std::optional<Quat>& prior_q_i_s, double prior_sigma_rad, double prior_focal_px = 0.0);
 
   // Adds floor_px^2 to every detection's covariance before identification (0: off). Camera calibration uses it: a
   // camera model still off by a few tenths of a pixel must not prune the bright stars that show it.
@@ -84,8 +85,9 @@ class AttitudePipeline {
   std::unique_ptr<starid::StarIdentifier> identifier_;
   starid::ExtractResult last_;
   std::shared_ptr<const starid::DetectorCalibration> calibration_;
-  cv::Mat corrected_;
+  cv::Mat corrected_, luminance_;
   double floor_px_ = 0.0;
+  std::vector<double> sky_vmag_sorted_;  // geometry-only sensors: for the verification depth of each image
 };
 
 }  // namespace starfix::pipeline

@@ -39,6 +39,7 @@ class SequenceSolver {
   std::optional<Epoch> epoch_;
   std::optional<Quat> prior_;
   double prior_sigma_rad_ = 0.0;
+  double prior_focal_px_ = 0.0;  // the last solution's (fitted) focal length
 };
 
 }  // namespace starfix::pipeline

@@ -31,6 +31,11 @@ struct CentroidResult {
   double snr = 0.0;                                   // flux over its standard deviation
   double fitted_sigma_px = 0.0;                       // Gaussian fits only
   int iterations = 0;
+  // Gaussian fits: the photon-transfer sums of the fit's pixels, sum (r^2/(1-h) - rms^2) m and sum m^2 (r the
+  // residual, h its leverage, m the star model): their ratio estimates the gain in DN per electron (the residual
+  // variance beyond the background's grows as gain * signal).
+  double excess_var_dot_model = 0.0;
+  double model_squared = 0.0;
 };
 
 class Centroider {

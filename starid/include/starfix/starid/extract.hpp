@@ -1,6 +1,7 @@
 #pragma once
 // From an image to measured stars: background, detection, centroiding. Works on any image: a starfix FITS frame
 // or a real 8/16-bit PNG/TIFF/FITS (values in DN).
+#include <array>
 #include <cstdint>
 #include <opencv2/core.hpp>
 #include <optional>
@@ -41,12 +42,28 @@ struct ExtractOptions {
   bool mask_extended = true;
   int mask_dilation_px = 3;
   int masked_band_px = 14;
+  // Saturation unknown (a camera without a data sheet): each image's own level, plateau_saturation_dn.
+  bool saturation_from_image = false;
+  // Gain unknown: each image's stars are fitted without shot noise, the gain is measured from their pixel
+  // residuals (CentroidResult's photon-transfer sums, pooled over every image this extractor has seen: the gain is
+  // the camera's), and they are fitted again with it (Gaussian fits only).
+  bool gain_from_stars = false;
 };
+
+// The level at which an image saturates, read from its pixels: its maximum when it is an ADC's top code
+// (2^bits - 1, 8 bits or more) or when at least 2 pixels share it (a saturated star is flat-topped; an unsaturated
+// peak is one pixel), else none (+infinity).
+double plateau_saturation_dn(const cv::Mat& img);
+
+// The gain (DN per electron) from the stars' photon-transfer sums {a, b} (CentroidResult): sum a / sum b over the
+// stars whose own a / b is within 4 times the b-weighted median (blends and clipped cores left out); 0 when none.
+double pooled_gain(const std::vector<std::array<double, 2>>& stars);
 
 struct ExtractResult {
   std::vector<MeasuredStar> stars;  // brightest first
   DetectionStats detection;
   BackgroundMap background;
+  double gain_dn_per_e = 0.0;  // the gain the centroids were weighted with (measured with gain_from_stars)
 };
 
 // Background, cosmetic cleaning, detection and centroiding, with buffers kept between frames.
@@ -62,7 +79,12 @@ class StarExtractor {
   // The extended objects of img, found on the binned copy, as binned masks: dilated_ (the objects, widened by
   // mask_dilation_px) and exclude_ (also the band); false if there are none.
   bool find_extended(const cv::Mat& img);
+  // Centroids of the candidates, in order (empty where no fit succeeded); photon-transfer sums added to *ptc.
+  std::vector<std::optional<MeasuredStar>> measure(const cv::Mat& img, const std::vector<Candidate>& cands,
+                                                   const BackgroundMap& bg, const Centroider& fit,
+                                                   std::vector<std::array<double, 2>>* ptc = nullptr);
   cv::Mat clean_, dilated_, exclude_, binned_;
+  std::vector<std::array<double, 2>> ptc_;  // gain_from_stars: every star's photon-transfer sums so far
   DetectionWorkspace ws_;
 };
 

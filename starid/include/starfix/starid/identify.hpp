@@ -44,6 +44,9 @@ struct IdentifyOptions {
   // pattern's scale from its largest edge, verifies with that camera, and fits the focal length with the attitude;
   // the attitude covariance is the attitude block of the joint (attitude, focal length) covariance.
   double scale_tolerance = 0.0;
+  // The centroid covariances hold an unknown scale (a camera of unknown gain: geometry-only sensors): the
+  // attitude covariance is multiplied by the fit's chi-square per degree of freedom when that exceeds 1.
+  bool scale_covariance_by_fit = false;
 };
 
 enum class SolveStatus { kOk, kTooFewStars, kNoMatch };
@@ -73,9 +76,14 @@ class StarIdentifier {
   // stars: brightest first (as extract_stars returns them).
   Solution lost_in_space(const std::vector<MeasuredStar>& stars, const catalog::ApparentPlace& ap,
                          const ObserverGeometry* geo = nullptr) const;
+  // focal_px: with scale_tolerance, the focal length the prior solution fitted (0: the camera's); the focal
+  // length is fitted again with the attitude.
   Solution track(const std::vector<MeasuredStar>& stars, const catalog::ApparentPlace& ap, const Quat& q_i_s_prior,
-                 double sigma_prior_rad, const ObserverGeometry* geo = nullptr) const;
+                 double sigma_prior_rad, const ObserverGeometry* geo = nullptr, double focal_px = 0.0) const;
   const IdentifyOptions& options() const { return o_; }
+  // The faintest catalogue stars verification predicts, per frame (a sensor that knows no photometry sets it from
+  // each image's detections). Companions are flagged down to the catalogue's depth, so any value is valid.
+  void set_verify_mag_max(double vmag) { o_.verify_mag_max = vmag; }
 
  private:
   struct Verified {
@@ -93,6 +101,10 @@ class StarIdentifier {
                   const std::string& mode, int tried, const ObserverGeometry* geo, const CameraModel& cam) const;
   Solution lost_in_space_unknown_scale(const std::vector<MeasuredStar>& stars, const catalog::ApparentPlace& ap,
                                        const ObserverGeometry* geo) const;
+  // The attitude and focal length fitted jointly to a solution's matches (cam: the camera it was found with).
+  void fit_focal(Solution& s, const CameraModel& cam) const;
+  // scale_covariance_by_fit: P (and the focal sigma) times max(1, chi^2 / dof) of the residuals.
+  void scale_by_fit(Solution& s, int parameters) const;
 
   bool grazes(const ObserverGeometry& geo, const Vec3& u_i) const;
 

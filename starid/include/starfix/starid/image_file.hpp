@@ -30,6 +30,11 @@ struct LoadedImage {
 // Throws std::runtime_error naming the file for a missing, unreadable or non-2-D image.
 LoadedImage load_image(const std::string& path, bool with_truth = false);
 
+// A raw colour-filter-array image (a Bayer mosaic of any of the four layouts) as luminance (R + 2G + B) / 4 at every
+// pixel, without a shift: the symmetric 3 x 3 binomial filter weighs the colours so wherever it is centred. It widens
+// the PSF by 0.5 px^2 in variance per axis (sigma^2 + 0.5). Borders are reflected.
+cv::Mat luminance_from_bayer(const cv::Mat& mosaic);
+
 // "YYYY:MM:DD HH:MM:SS" (TIFF/EXIF) as an epoch, taken as UTC; none for any other text.
 std::optional<Epoch> parse_exif_datetime(const std::string& text);
 
