@@ -40,7 +40,6 @@ std::vector<pipeline::CalibrationImage> solve_images(const SensorConfig& sensor,
                                                      double fov_tolerance, std::vector<double>* focal_px) {
   starid::IdentifyOptions io = pipeline::identify_options_for(sensor);
   io.scale_tolerance = fov_tolerance;
-  io.verify_stars = 0;  // every detection that matches: the edges and corners carry the distortion
   pipeline::AttitudePipeline pipe(sensor, resources, io);
   pipe.set_identification_floor_px(kIdentificationFloorPx);
   pipeline::SequenceSolver sequence(pipe, pipeline::SolveMode::kLostInSpace, 0.0, epoch);

@@ -56,6 +56,8 @@ int run_process(const ProcessCliOptions& o) {
   pipeline::SequenceSolver sequence(pipe, mode, o.track_sigma_deg * std::numbers::pi / 180.0, epoch);
   bool warned_epoch = false;
   std::set<std::string> notes;
+  if (sensor.camera.bayer)
+    std::cerr << "process: camera.bayer: each image is a colour mosaic, reduced to luminance (R + 2G + B) / 4\n";
 
   std::ostringstream csv, stars;
   csv << "frame,status,mode,n_detected,n_matched,qw,qx,qy,qz,sigma_cross_arcsec,sigma_roll_arcsec,"
@@ -149,7 +151,7 @@ void add_process_command(CLI::App& parent, CommandList& out) {
   cmd->add_option("--pattern-stars", o->pattern_stars, "Brightest detections that form lost-in-space patterns");
   cmd->add_option("--max-candidates", o->max_candidates, "Patterns verified before a frame is given up");
   cmd->add_option("--verify-stars", o->verify_stars,
-                  "Brightest detections matched in verification (default 40; 0: all, as dense fields want)")
+                  "Brightest detections matched in verification (default 0: all of them)")
       ->check(CLI::Range(0, 100000));
   cmd->add_option(
          "--fov-tolerance", o->fov_tolerance,

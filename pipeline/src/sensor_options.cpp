@@ -33,9 +33,8 @@ starid::IdentifyOptions identify_options_for(const SensorConfig& s) {
   o.scale_tolerance = s.camera.fov_tolerance;
   if (s.geometry_only) {
     // No photometry to predict the depth from: the pipeline sets it per image (verify_mag_for_detections), and
-    // the centroid noise scale comes from the fit. Every detection takes part in verification.
+    // the centroid noise scale comes from the fit.
     o.scale_covariance_by_fit = true;
-    o.verify_stars = 0;
   }
   return o;
 }
@@ -54,6 +53,7 @@ starid::ExtractOptions extract_options_for(const SensorConfig& s, const std::str
     // each image; the PRNU is taken as none (a flat field, if the user has one, removes most of it anyway).
     if (algorithm == "gauss") o.algorithm = "gauss_free";
     o.centroid.prnu = 0.0;
+    o.centroid.gain_dn_per_e = 0.0;  // unknown until measured (the fallback centroider weighs by the background alone)
     o.gain_from_stars = o.algorithm == "gauss" || o.algorithm == "gauss_free";
     o.saturation_from_image = true;
   }

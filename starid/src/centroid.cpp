@@ -307,7 +307,7 @@ class GaussFitCentroider final : public Centroider {
     res.snr = p(2) / std::sqrt(cov(2, 2));
     res.fitted_sigma_px = kFreeSigma ? p(NP - 1) : o_.psf_sigma_px;
     res.iterations = it + 1;
-    {
+    if (o_.photon_transfer) {
       // Photon transfer on the star's own pixels (residual variance against the model), for cameras of unknown
       // gain. Each squared residual is divided by 1 - h (h: the pixel's leverage in the fit), which makes it an
       // unbiased estimate of the pixel's variance; the bright central pixels have the most leverage.

@@ -121,6 +121,7 @@ ExtractResult StarExtractor::extract(const cv::Mat& img) {
     // pooled with the earlier images'), refit with it; the leverage correction is exact once the weights are right.
     CentroidOptions co = o_.centroid;
     co.gain_dn_per_e = pooled_gain(ptc_);
+    co.photon_transfer = true;
     std::vector<std::array<double, 2>> mine;
     for (int pass = 0; pass < 4; ++pass) {
       mine.clear();
@@ -133,6 +134,9 @@ ExtractResult StarExtractor::extract(const cv::Mat& img) {
       if (converged) break;
     }
     ptc_.insert(ptc_.end(), mine.begin(), mine.end());
+    // The most recent stars only: enough for a 1 % estimate, and the cost per image stays bounded.
+    constexpr std::size_t kPool = 4000;
+    if (ptc_.size() > kPool) ptc_.erase(ptc_.begin(), ptc_.end() - static_cast<std::ptrdiff_t>(kPool));
     r.gain_dn_per_e = co.gain_dn_per_e;
   } else {
     measured = measure(img, cands, r.background, *centroider_);

@@ -129,13 +129,74 @@ StarIdentifier::Verified StarIdentifier::verify(const std::vector<MeasuredStar>&
   return v;
 }
 
+namespace {
+
+// The attitude and focal length that fit the matches best, and their joint covariance: Gauss-Newton on the
+// whitened pixel residuals p - project(exp(-[phi x]) C u; f) over (phi, f), central-difference Jacobian.
+struct ScaledAttitude {
+  Mat3 C_s_i;
+  double focal_px = 0.0;
+  Eigen::Matrix4d covariance = Eigen::Matrix4d::Identity();  // (phi_x, phi_y, phi_z [rad], f [px])
+};
+ScaledAttitude fit_attitude_and_focal(const std::vector<StarMatch>& m, const CameraModel& cam, const Mat3& C0,
+                                      double f0) {
+  std::vector<Eigen::Matrix2d> whiten;
+  for (const auto& s : m) whiten.push_back(Eigen::Matrix2d(s.cov_px.llt().matrixL()).inverse());
+  const int rows = 2 * static_cast<int>(m.size());
+  auto residuals = [&](const Eigen::Vector4d& x) {
+    const Mat3 C = dcm_from_rotvec(-x.head<3>()) * C0;
+    const CameraModel c = cam.with_focal(x(3));
+    Eigen::VectorXd r(rows);
+    for (std::size_t k = 0; k < m.size(); ++k) {
+      const auto p = c.project(C * m[k].r_i);
+      const Eigen::Vector2d e = p ? Eigen::Vector2d(m[k].p.x - p->x, m[k].p.y - p->y) : Eigen::Vector2d(1e3, 1e3);
+      r.segment<2>(2 * static_cast<int>(k)) = whiten[k] * e;
+    }
+    return r;
+  };
+  Eigen::Vector4d x(0.0, 0.0, 0.0, f0);
+  Eigen::MatrixXd J(rows, 4);
+  const double h[4] = {1e-8, 1e-8, 1e-8, 1e-4};
+  for (int it = 0; it < 6; ++it) {
+    const Eigen::VectorXd r = residuals(x);
+    for (int c = 0; c < 4; ++c) {
+      Eigen::Vector4d xp = x, xm = x;
+      xp(c) += h[c];
+      xm(c) -= h[c];
+      J.col(c) = (residuals(xp) - residuals(xm)) / (2.0 * h[c]);
+    }
+    const Eigen::Vector4d dx = (J.transpose() * J).ldlt().solve(-J.transpose() * r);
+    x += dx;
+    if (std::abs(dx(3)) < 1e-6 * x(3) && dx.head<3>().norm() < 1e-10) break;
+  }
+  ScaledAttitude out;
+  out.C_s_i = dcm_from_rotvec(-x.head<3>()) * C0;
+  out.focal_px = x(3);
+  out.covariance = (J.transpose() * J).inverse();
+  return out;
+}
+
+}  // namespace
+
 Solution StarIdentifier::finish(const std::vector<MeasuredStar>& stars, const catalog::ApparentPlace& ap, Verified v,
-                                const std::string& mode, int tried, const ObserverGeometry* geo,
-                                const CameraModel& cam) const {
+                                const std::string& mode, int tried, const ObserverGeometry* geo, const CameraModel& cam,
+                                bool fit_scale) const {
   Solution sol;
   sol.mode = mode;
   sol.candidates_tried = tried;
   sol.false_probability = v.false_probability;
+  CameraModel cur = cam;
+  // With the scale free, each refinement fits the focal length with the attitude first: the edge stars that a
+  // scale error pushes out of the gate come back as it converges.
+  auto refit = [&](const std::vector<StarMatch>& m, const Mat3& C0) {
+    Mat3 C = C0;
+    if (fit_scale && static_cast<int>(m.size()) >= o_.min_matches) {
+      const ScaledAttitude sa = fit_attitude_and_focal(m, cur, C0, cur.focal_px());
+      cur = camera_.with_focal(sa.focal_px);
+      C = sa.C_s_i;
+    }
+    return refine_attitude(m, cur, C);
+  };
   auto quest_of = [&](const std::vector<StarMatch>& m) {
     std::vector<VectorPair> pairs;
     for (const auto& s : m) {
@@ -160,17 +221,17 @@ Solution StarIdentifier::finish(const std::vector<MeasuredStar>& stars, const ca
       if (worst_z2 <= kGate || static_cast<int>(m.size()) <= o_.min_matches) return worst_z2 <= kGate;
       m.erase(m.begin() + static_cast<std::ptrdiff_t>(worst));
       idx.erase(idx.begin() + static_cast<std::ptrdiff_t>(worst));
-      e = refine_attitude(m, cam, e.C_s_i);
+      e = refit(m, e.C_s_i);
     }
   };
-  AttitudeEstimate est = refine_attitude(v.matches, cam, quest_of(v.matches));
+  AttitudeEstimate est = refit(v.matches, quest_of(v.matches));
   prune(v.matches, v.detection_index, est);
   bool clean = false;
   for (int pass = 0; pass < 2; ++pass) {
     // Re-match every detection with the tight gate around the refined prediction.
-    Verified tight = verify(stars, ap, est.C_s_i, 0.0, true, 0, geo, cam);
+    Verified tight = verify(stars, ap, est.C_s_i, 0.0, true, 0, geo, cur);
     if (tight.matched < o_.min_matches) break;
-    est = refine_attitude(tight.matches, cam, est.C_s_i);
+    est = refit(tight.matches, est.C_s_i);
     clean = prune(tight.matches, tight.detection_index, est);
     v.matches = std::move(tight.matches);
     v.detection_index = std::move(tight.detection_index);
@@ -188,7 +249,7 @@ Solution StarIdentifier::finish(const std::vector<MeasuredStar>& stars, const ca
   sol.matches = v.matches;
   sol.detection_index = v.detection_index;
   sol.residuals_px = est.residuals_px;
-  sol.focal_px = cam.focal_px();
+  sol.focal_px = cur.focal_px();
   scale_by_fit(sol, 3);
   return sol;
 }
@@ -256,52 +317,8 @@ Solution StarIdentifier::lost_in_space(const std::vector<MeasuredStar>& stars, c
 }
 
 namespace {
-
-// The attitude and focal length that fit the matches best, and their joint covariance: Gauss-Newton on the
-// whitened pixel residuals p - project(exp(-[phi x]) C u; f) over (phi, f), central-difference Jacobian.
-struct ScaledAttitude {
-  Mat3 C_s_i;
-  double focal_px = 0.0;
-  Eigen::Matrix4d covariance = Eigen::Matrix4d::Identity();  // (phi_x, phi_y, phi_z [rad], f [px])
-};
-ScaledAttitude fit_attitude_and_focal(const std::vector<StarMatch>& m, const CameraModel& cam, const Mat3& C0,
-                                      double f0) {
-  std::vector<Eigen::Matrix2d> whiten;
-  for (const auto& s : m) whiten.push_back(Eigen::Matrix2d(s.cov_px.llt().matrixL()).inverse());
-  const int rows = 2 * static_cast<int>(m.size());
-  auto residuals = [&](const Eigen::Vector4d& x) {
-    const Mat3 C = dcm_from_rotvec(-x.head<3>()) * C0;
-    const CameraModel c = cam.with_focal(x(3));
-    Eigen::VectorXd r(rows);
-    for (std::size_t k = 0; k < m.size(); ++k) {
-      const auto p = c.project(C * m[k].r_i);
-      const Eigen::Vector2d e = p ? Eigen::Vector2d(m[k].p.x - p->x, m[k].p.y - p->y) : Eigen::Vector2d(1e3, 1e3);
-      r.segment<2>(2 * static_cast<int>(k)) = whiten[k] * e;
-    }
-    return r;
-  };
-  Eigen::Vector4d x(0.0, 0.0, 0.0, f0);
-  Eigen::MatrixXd J(rows, 4);
-  const double h[4] = {1e-8, 1e-8, 1e-8, 1e-4};
-  for (int it = 0; it < 6; ++it) {
-    const Eigen::VectorXd r = residuals(x);
-    for (int c = 0; c < 4; ++c) {
-      Eigen::Vector4d xp = x, xm = x;
-      xp(c) += h[c];
-      xm(c) -= h[c];
-      J.col(c) = (residuals(xp) - residuals(xm)) / (2.0 * h[c]);
-    }
-    const Eigen::Vector4d dx = (J.transpose() * J).ldlt().solve(-J.transpose() * r);
-    x += dx;
-    if (std::abs(dx(3)) < 1e-6 * x(3) && dx.head<3>().norm() < 1e-10) break;
-  }
-  ScaledAttitude out;
-  out.C_s_i = dcm_from_rotvec(-x.head<3>()) * C0;
-  out.focal_px = x(3);
-  out.covariance = (J.transpose() * J).inverse();
-  return out;
-}
-
+// Brightest detections whose matches give the first focal length (unknown scale).
+constexpr int kScaleFitStars = 40;
 }  // namespace
 
 void StarIdentifier::fit_focal(Solution& s, const CameraModel& cam) const {
@@ -357,14 +374,20 @@ Solution StarIdentifier::lost_in_space_unknown_scale(const std::vector<MeasuredS
       if (!consistent) continue;
       Verified v = verify(stars, ap, C, o_.match_radius_px, false, 4, geo, cam);
       if (v.matched < o_.min_matches || v.false_probability >= o_.false_probability) continue;
-      // Focal length and attitude from every verified star, then the usual refinement with that camera.
-      const ScaledAttitude first = fit_attitude_and_focal(v.matches, cam, C, cam.focal_px());
+      // Focal length and attitude from the verified stars among the brightest detections, then the usual
+      // refinement with that camera. The loose gate over every faint detection also takes chance neighbours, and
+      // one at the edge pulls the focal length off by more than the gate (then only central stars survive).
+      std::vector<StarMatch> bright;
+      for (std::size_t k = 0; k < v.matches.size(); ++k)
+        if (v.detection_index[k] < kScaleFitStars) bright.push_back(v.matches[k]);
+      const ScaledAttitude first = fit_attitude_and_focal(
+          static_cast<int>(bright.size()) >= o_.min_matches ? bright : v.matches, cam, C, cam.focal_px());
       const CameraModel fitted = camera_.with_focal(first.focal_px);
       Verified v2 = verify(stars, ap, first.C_s_i, o_.match_radius_px, false, 4, geo, fitted);
       if (v2.matched < o_.min_matches) continue;
-      Solution s = finish(stars, ap, std::move(v2), "lis", tried, geo, fitted);
+      Solution s = finish(stars, ap, std::move(v2), "lis", tried, geo, fitted, /*fit_scale=*/true);
       if (s.status != SolveStatus::kOk) continue;
-      fit_focal(s, fitted);
+      fit_focal(s, camera_.with_focal(s.focal_px));
       found = std::move(s);
       return true;
     }
@@ -402,8 +425,8 @@ Solution StarIdentifier::track(const std::vector<MeasuredStar>& stars, const cat
   }
   Verified v = verify(stars, ap, C, o_.match_radius_px, false, 0, geo, cam);
   if (v.matched < o_.min_matches || v.false_probability >= o_.false_probability) return fail;
-  Solution s = finish(stars, ap, std::move(v), "track", 1, geo, cam);
-  if (scaled && s.status == SolveStatus::kOk) fit_focal(s, cam);
+  Solution s = finish(stars, ap, std::move(v), "track", 1, geo, cam, scaled);
+  if (scaled && s.status == SolveStatus::kOk) fit_focal(s, camera_.with_focal(s.focal_px));
   return s;
 }
 

@@ -89,6 +89,33 @@ TEST(UnknownScale, SolvesWithTheFieldOfView7PercentWideOr6PercentNarrow) {
   }
 }
 
+TEST(UnknownScale, ADenseFieldKeepsItsEdgeStars) {
+  // Frame 220 of `render --random 500 --seed 41`: 245 detections. Told 6 % narrow, the first focal-length fit from
+  // every loosely verified star was pulled off by a chance neighbour at the edge, and the refinement kept 6 central
+  // stars (roll 100" off). The scale now comes from the brightest stars and is refitted at every refinement step:
+  // the solution keeps as many stars as with the scale known and its error stays within its covariance.
+  const Frames& f = frames();
+  const render::Pose pose = sim::random_poses(500, 41, Epoch::parse_utc("2015-01-01T00:00:00"))[220];
+  render::FrameRenderer r(f.truth, *f.resources.index,
+                          render::make_osmesa_rasterizer(1024, 1024, f.truth.optics.psf_sigma_px));
+  const auto rf = r.render(pose, 41 * 1000003ULL + 220);
+  cv::Mat dn;
+  cv::Mat(1024, 1024, CV_16U, const_cast<std::uint16_t*>(rf.image.dn.data())).convertTo(dn, CV_32F);
+  AttitudePipeline known(f.truth, f.resources);
+  const FrameResult k = known.process(dn, pose.t, Vec3::Zero(), Vec3::Zero(), SolveMode::kLostInSpace, {}, 0.0);
+  ASSERT_EQ(k.solution.status, starid::SolveStatus::kOk);
+  ASSERT_GT(k.n_detected, 200);
+  SensorConfig told = f.truth;
+  told.camera.fov_x_deg *= 0.94;
+  told.camera.fov_tolerance = 0.1;
+  AttitudePipeline pipe(told, f.resources);
+  const FrameResult u = pipe.process(dn, pose.t, Vec3::Zero(), Vec3::Zero(), SolveMode::kLostInSpace, {}, 0.0);
+  ASSERT_EQ(u.solution.status, starid::SolveStatus::kOk);
+  EXPECT_GE(u.solution.matches.size(), k.solution.matches.size() * 9 / 10);
+  const Vec3 theta = -rotvec_from_dcm(pose.q_i_s.toRotationMatrix().transpose() * u.solution.C_s_i.transpose());
+  EXPECT_LT(theta.dot(u.solution.P.inverse() * theta), 16.3);  // chi^2(3 dof) at 1e-3
+}
+
 TEST(UnknownScale, TheWrongCameraWithoutToleranceIdentifiesNothing) {
   const Outcome o = solve_all(1.07, 0.0);
   EXPECT_EQ(o.solved - o.wrong, 0);

@@ -197,6 +197,7 @@ TEST(GaussFit, PhotonTransferOnTheStarsMeasuresTheGain) {
     for (const char* name : {"gauss", "gauss_free"}) {
       CentroidOptions o = options_for(c);
       o.gain_dn_per_e = 0.0;
+      o.photon_transfer = true;
       for (int pass = 0; pass < 3; ++pass) {
         const auto fit = make_centroider(name, o);
         std::vector<std::array<double, 2>> sums;

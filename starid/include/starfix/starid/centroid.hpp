@@ -19,7 +19,8 @@ struct CentroidOptions {
   double gain_dn_per_e = 0.30;   // for the shot noise of the star itself in the weights and covariances
   double prnu = 0.0;             // pixel response non-uniformity (rms fraction): noise (prnu * star)^2 per pixel
   int max_iterations = 30;
-  double saturation_dn = 1e30;  // pixels at or above are left out of fits (their value is not the model's)
+  double saturation_dn = 1e30;   // pixels at or above are left out of fits (their value is not the model's)
+  bool photon_transfer = false;  // Gaussian fits also return the photon-transfer sums (CentroidResult), ~+30 %
 };
 
 struct CentroidResult {

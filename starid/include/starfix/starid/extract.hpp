@@ -45,8 +45,8 @@ struct ExtractOptions {
   // Saturation unknown (a camera without a data sheet): each image's own level, plateau_saturation_dn.
   bool saturation_from_image = false;
   // Gain unknown: each image's stars are fitted without shot noise, the gain is measured from their pixel
-  // residuals (CentroidResult's photon-transfer sums, pooled over every image this extractor has seen: the gain is
-  // the camera's), and they are fitted again with it (Gaussian fits only).
+  // residuals (CentroidResult's photon-transfer sums, pooled over the last 4000 stars of the images this extractor
+  // has seen: the gain is the camera's), and they are fitted again with it (Gaussian fits only).
   bool gain_from_stars = false;
 };
 

@@ -30,7 +30,7 @@ struct IdentifyOptions {
   double final_gate_sigma = 5.0;   // after refinement: matches within this many sigma (at least min_gate_px)
   double min_gate_px = 1.5;
   double verify_mag_max = 7.0;      // catalogue stars predicted in the field
-  int verify_stars = 40;            // brightest detections used in verification (0: all)
+  int verify_stars = 0;             // brightest detections used in verification (0: all of them)
   double false_probability = 1e-9;  // accept when random matches this good are less likely than this
   int min_matches = 6;
   int max_candidates = 2000;  // patterns verified before giving up (bounds the worst-case time)
@@ -96,9 +96,10 @@ class StarIdentifier {
   Verified verify(const std::vector<MeasuredStar>& stars, const catalog::ApparentPlace& ap, const Mat3& C_s_i,
                   double radius_px, bool sigma_gate, int n_prior, const ObserverGeometry* geo,
                   const CameraModel& cam) const;
-  // Refine, re-match with the tight gate, refine again.
+  // Refine, re-match with the tight gate, refine again; fit_scale: the focal length is fitted in each refinement.
   Solution finish(const std::vector<MeasuredStar>& stars, const catalog::ApparentPlace& ap, Verified v,
-                  const std::string& mode, int tried, const ObserverGeometry* geo, const CameraModel& cam) const;
+                  const std::string& mode, int tried, const ObserverGeometry* geo, const CameraModel& cam,
+                  bool fit_scale = false) const;
   Solution lost_in_space_unknown_scale(const std::vector<MeasuredStar>& stars, const catalog::ApparentPlace& ap,
                                        const ObserverGeometry* geo) const;
   // The attitude and focal length fitted jointly to a solution's matches (cam: the camera it was found with).
