@@ -21,9 +21,11 @@ function(starfix_add_library module)
     set_property(GLOBAL APPEND PROPERTY STARFIX_LIBRARIES starfix_${module})
   endif()
 endfunction()
-# starfix_add_test(<name> <source> LINKS ...): one GoogleTest executable, registered with ctest test by test.
+# starfix_add_test(<name> <source> LINKS ... [ONE_PROCESS]): one GoogleTest executable, registered with ctest test by
+# test; ONE_PROCESS registers it as a single ctest instead, for suites whose tests share an expensive fixture (built
+# once per process: test by test, every test would build it again).
 function(starfix_add_test name source)
-  cmake_parse_arguments(ARG "" "" "LINKS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "ONE_PROCESS" "" "LINKS;LABELS" ${ARGN})
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE ${ARG_LINKS} GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
@@ -36,7 +38,12 @@ function(starfix_add_test name source)
   # test sources only drive the libraries (built -O3); it compiles them a third faster, for the same results.
   target_compile_options(${name} PRIVATE -Wno-conversion -O1)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
+  if(ARG_ONE_PROCESS)
+    add_test(NAME ${name} COMMAND ${name})
+    set_tests_properties(${name} PROPERTIES LABELS "${ARG_LABELS}")
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
+  endif()
 endfunction()
 
 # starfix_add_bench(<name> <source> LINKS ...): a Google Benchmark executable (run by `make bench`, not ctest).

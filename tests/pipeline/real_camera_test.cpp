@@ -15,6 +15,7 @@
 #include "starfix/render/rasterizer.hpp"
 #include "starfix/sim/poses.hpp"
 #include "support/default_files.hpp"
+#include "support/frame_images.hpp"
 
 namespace starfix::pipeline {
 namespace {
@@ -54,10 +55,7 @@ const Frames& frames() {
     ro.sky_background_e = 300.0;
     ro.sky_gradient_e = 300.0;
     for (std::size_t k = 0; k < fr.poses.size(); ++k) {
-      const auto rf = r.render(fr.poses[k], 500 + k, ro);
-      cv::Mat dn;
-      cv::Mat(kH, kW, CV_16U, const_cast<std::uint16_t*>(rf.image.dn.data())).convertTo(dn, CV_32F);
-      fr.images.push_back(dn);
+      fr.images.push_back(test_support::dn_image(r.render(fr.poses[k], 500 + k, ro)));
     }
     return fr;
   }();
@@ -79,8 +77,7 @@ Outcome solve_all(const SensorConfig& told) {
     out.gain = pipe.last_extraction().gain_dn_per_e;
     if (r.solution.status != starid::SolveStatus::kOk) continue;
     ++out.solved;
-    const Mat3 C_true = f.poses[k].q_i_s.toRotationMatrix().transpose();
-    const Vec3 theta = -rotvec_from_dcm(C_true * r.solution.C_s_i.transpose());
+    const Vec3 theta = test_support::attitude_error_rad(f.poses[k].q_i_s, r.solution.C_s_i);
     if (theta.norm() > 60.0 * kArcsec) {
       ++out.wrong;
       continue;
@@ -141,7 +138,7 @@ TEST(RealCamera, TrackingStartsFromTheFittedFocalLengthAndFitsItAgain) {
   EXPECT_GT(tr.solution.focal_sigma_px, 0.0);
   const double fov = 2.0 * std::atan(0.5 * kW / tr.solution.focal_px) / kDeg;
   EXPECT_LT(std::abs(fov / 11.4 - 1.0), 2e-4);
-  const Vec3 theta = -rotvec_from_dcm(f.poses[0].q_i_s.toRotationMatrix().transpose() * tr.solution.C_s_i.transpose());
+  const Vec3 theta = test_support::attitude_error_rad(f.poses[0].q_i_s, tr.solution.C_s_i);
   EXPECT_LT(theta.head<2>().norm(), 5.0 * std::sqrt(tr.solution.P(0, 0) + tr.solution.P(1, 1)));
   // Without the fitted focal length (the nominal, 7 % off) the same tracking fails.
   const FrameResult nominal =

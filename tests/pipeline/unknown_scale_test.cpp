@@ -13,6 +13,7 @@
 #include "starfix/render/rasterizer.hpp"
 #include "starfix/sim/poses.hpp"
 #include "support/default_files.hpp"
+#include "support/frame_images.hpp"
 
 namespace starfix::pipeline {
 namespace {
@@ -33,10 +34,7 @@ const Frames& frames() {
     render::FrameRenderer r(fr.truth, *fr.resources.index,
                             render::make_osmesa_rasterizer(1024, 1024, fr.truth.optics.psf_sigma_px));
     for (std::size_t k = 0; k < fr.poses.size(); ++k) {
-      const auto rf = r.render(fr.poses[k], 100 + k);
-      cv::Mat dn;
-      cv::Mat(1024, 1024, CV_16U, const_cast<std::uint16_t*>(rf.image.dn.data())).convertTo(dn, CV_32F);
-      fr.images.push_back(dn);
+      fr.images.push_back(test_support::dn_image(r.render(fr.poses[k], 100 + k)));
     }
     return fr;
   }();
@@ -62,8 +60,7 @@ Outcome solve_all(double fov_factor, double tolerance) {
         pipe.process(f.images[k], f.poses[k].t, Vec3::Zero(), Vec3::Zero(), SolveMode::kLostInSpace, {}, 0.0);
     if (r.solution.status != starid::SolveStatus::kOk) continue;
     ++out.solved;
-    const Mat3 C_true = f.poses[k].q_i_s.toRotationMatrix().transpose();
-    const Vec3 theta = -rotvec_from_dcm(C_true * r.solution.C_s_i.transpose());
+    const Vec3 theta = test_support::attitude_error_rad(f.poses[k].q_i_s, r.solution.C_s_i);
     if (theta.norm() > 60.0 * kArcsec) {
       ++out.wrong;
       continue;
@@ -98,9 +95,7 @@ TEST(UnknownScale, ADenseFieldKeepsItsEdgeStars) {
   const render::Pose pose = sim::random_poses(500, 41, Epoch::parse_utc("2015-01-01T00:00:00"))[220];
   render::FrameRenderer r(f.truth, *f.resources.index,
                           render::make_osmesa_rasterizer(1024, 1024, f.truth.optics.psf_sigma_px));
-  const auto rf = r.render(pose, 41 * 1000003ULL + 220);
-  cv::Mat dn;
-  cv::Mat(1024, 1024, CV_16U, const_cast<std::uint16_t*>(rf.image.dn.data())).convertTo(dn, CV_32F);
+  const cv::Mat dn = test_support::dn_image(r.render(pose, 41 * 1000003ULL + 220));
   AttitudePipeline known(f.truth, f.resources);
   const FrameResult k = known.process(dn, pose.t, Vec3::Zero(), Vec3::Zero(), SolveMode::kLostInSpace, {}, 0.0);
   ASSERT_EQ(k.solution.status, starid::SolveStatus::kOk);
@@ -112,7 +107,7 @@ TEST(UnknownScale, ADenseFieldKeepsItsEdgeStars) {
   const FrameResult u = pipe.process(dn, pose.t, Vec3::Zero(), Vec3::Zero(), SolveMode::kLostInSpace, {}, 0.0);
   ASSERT_EQ(u.solution.status, starid::SolveStatus::kOk);
   EXPECT_GE(u.solution.matches.size(), k.solution.matches.size() * 9 / 10);
-  const Vec3 theta = -rotvec_from_dcm(pose.q_i_s.toRotationMatrix().transpose() * u.solution.C_s_i.transpose());
+  const Vec3 theta = test_support::attitude_error_rad(pose.q_i_s, u.solution.C_s_i);
   EXPECT_LT(theta.dot(u.solution.P.inverse() * theta), 16.3);  // chi^2(3 dof) at 1e-3
 }
 

@@ -1,6 +1,6 @@
 starfix_add_test(sim_poses_test poses_test.cpp LINKS starfix::sim)
 starfix_add_test(sim_calibration_frames_test calibration_frames_test.cpp LINKS starfix::sim)
 starfix_add_test(sim_centroid_tune_test centroid_tune_test.cpp LINKS starfix::sim)
-starfix_add_test(sim_image_loop_test image_loop_test.cpp LINKS starfix::sim)
+starfix_add_test(sim_image_loop_test image_loop_test.cpp LINKS starfix::sim ONE_PROCESS)
 starfix_add_bench(e2e_bench e2e_bench.cpp LINKS starfix::sim)
 starfix_add_test(sim_render_batch_test render_batch_test.cpp LINKS starfix::sim)
