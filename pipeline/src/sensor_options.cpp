@@ -48,6 +48,12 @@ starid::ExtractOptions extract_options_for(const SensorConfig& s, const std::str
   o.centroid.gain_dn_per_e = s.detector.adc_gain_dn_per_e;
   o.centroid.prnu = s.detector.prnu;
   o.centroid.saturation_dn = o.detection.saturation_dn;
+  if (s.camera.bayer) {
+    // The luminance filter widens the PSF (variance + 0.5 px^2) and correlates the noise.
+    o.detection.binomial_prefiltered = true;
+    o.background.noise_scale = starid::binomial_noise_scale();
+    o.detection.psf_sigma_px = o.centroid.psf_sigma_px = std::sqrt(s.optics.psf_sigma_px * s.optics.psf_sigma_px + 0.5);
+  }
   if (s.geometry_only) {
     // The PSF width is fitted per star, the gain measured from the stars' pixel residuals, saturation read from
     // each image; the PRNU is taken as none (a flat field, if the user has one, removes most of it anyway).

@@ -204,7 +204,7 @@ BackgroundMap estimate_background(const cv::Mat& img, const cv::Mat& ignore, int
           }
         }
         level.at<double>(r, c) = clipped_stats(v, o).first;
-        rms.at<double>(r, c) = clipped_stats(d, o).second / std::sqrt(20.0);
+        rms.at<double>(r, c) = clipped_stats(d, o).second / std::sqrt(20.0) * o.noise_scale;
       }
     }
   });
@@ -214,6 +214,21 @@ BackgroundMap estimate_background(const cv::Mat& img, const cv::Mat& ignore, int
   const int mesh_px = img.cols / mesh_cols;
   return BackgroundMap(median_filter(level, o.median_filter), median_filter(rms, o.median_filter), img.cols, img.rows,
                        mesh_px);
+}
+
+double binomial_noise_scale() {
+  // The 5 x 5 kernel of the Laplacian applied after the binomial, by direct convolution.
+  const double b[3] = {0.25, 0.5, 0.25};
+  double lb[5][5] = {};
+  const int L[3][3] = {{0, 1, 0}, {1, -4, 1}, {0, 1, 0}};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int u = 0; u < 3; ++u)
+        for (int v = 0; v < 3; ++v) lb[i + u][j + v] += L[i][j] * b[u] * b[v];
+  double sum = 0.0;
+  for (const auto& row : lb)
+    for (double x : row) sum += x * x;
+  return 0.375 / std::sqrt(sum / 20.0);
 }
 
 }  // namespace starfix::starid

@@ -92,7 +92,7 @@ struct MatchedFilter {
   cv::Mat k1;
   double noise_gain = 0.0;
 };
-MatchedFilter matched_filter(double psf_sigma_px) {
+MatchedFilter matched_filter(double psf_sigma_px, bool binomial_prefiltered) {
   MatchedFilter m;
   m.ksize = 2 * static_cast<int>(std::ceil(3.0 * psf_sigma_px)) + 1;
   m.k1 = cv::getGaussianKernel(m.ksize, psf_sigma_px, CV_32F);
@@ -100,6 +100,21 @@ MatchedFilter matched_filter(double psf_sigma_px) {
   for (int i = 0; i < m.ksize; ++i)
     for (int j = 0; j < m.ksize; ++j) sum_g2 += std::pow(m.k1.at<float>(i) * m.k1.at<float>(j), 2);
   m.noise_gain = std::sqrt(sum_g2);
+  if (binomial_prefiltered) {
+    // The noise reaching the output went through the binomial [1 2 1]/4 first: the measured pixel rms is the white
+    // noise times 3/8 (the root of sum b^2 in 2-D), and the output is the white noise times sqrt(sum (g * b)^2),
+    // separable: the 1-D sum of (g * b)^2.
+    std::vector<double> c(static_cast<std::size_t>(m.ksize) + 2, 0.0);
+    for (int i = 0; i < m.ksize; ++i) {
+      const double g = m.k1.at<float>(i);
+      c[static_cast<std::size_t>(i)] += 0.25 * g;
+      c[static_cast<std::size_t>(i) + 1] += 0.5 * g;
+      c[static_cast<std::size_t>(i) + 2] += 0.25 * g;
+    }
+    double sum_c2 = 0.0;
+    for (double ci : c) sum_c2 += ci * ci;
+    m.noise_gain = sum_c2 / 0.375;
+  }
   return m;
 }
 
@@ -319,7 +334,7 @@ std::vector<Candidate> detect_sources(const cv::Mat& img, const BackgroundMap& b
   DetectionWorkspace& ws = workspace ? *workspace : local;
   if (ws.level.size() != img.size()) render_background(bg, img.cols, img.rows, ws);
   DetectionStats st;
-  const MatchedFilter mf = matched_filter(o.psf_sigma_px);
+  const MatchedFilter mf = matched_filter(o.psf_sigma_px, o.binomial_prefiltered);
   const double sharp_limit = sharpness_limit(o);
   // The image must be finite here (clean_sharp_pixels replaces NaNs by the background).
   const cv::Mat& clean = img;

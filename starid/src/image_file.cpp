@@ -3,6 +3,7 @@
 #include <tiffio.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
@@ -143,10 +144,52 @@ LoadedImage load_image(const std::string& path, bool with_truth) {
   return out;
 }
 
+int clean_bayer_hot_pixels(cv::Mat& m, double threshold_sigma) {
+  if (m.type() != CV_32F || m.rows < 5 || m.cols < 5) return 0;
+  // Excess over the median of the 8 same-colour neighbours (2 px away), and its robust spread (MAD).
+  const int W = m.cols, H = m.rows;
+  cv::Mat excess(H, W, CV_32F, cv::Scalar(0.0f)), level(H, W, CV_32F, cv::Scalar(0.0f));
+  std::vector<float> sample;
+  sample.reserve(static_cast<std::size_t>((W / 7 + 1) * (H / 7 + 1)));
+  for (int y = 2; y < H - 2; ++y)
+    for (int x = 2; x < W - 2; ++x) {
+      float n[8] = {m.at<float>(y - 2, x - 2), m.at<float>(y - 2, x),    m.at<float>(y - 2, x + 2),
+                    m.at<float>(y, x - 2),     m.at<float>(y, x + 2),    m.at<float>(y + 2, x - 2),
+                    m.at<float>(y + 2, x),     m.at<float>(y + 2, x + 2)};
+      std::nth_element(n, n + 4, n + 8);
+      level.at<float>(y, x) = n[4];
+      excess.at<float>(y, x) = m.at<float>(y, x) - n[4];
+      if (x % 7 == 0 && y % 7 == 0) sample.push_back(std::abs(excess.at<float>(y, x)));
+    }
+  if (sample.empty()) return 0;
+  std::nth_element(sample.begin(), sample.begin() + static_cast<long>(sample.size() / 2), sample.end());
+  const double sigma = 1.4826 * sample[sample.size() / 2];
+  if (!(sigma > 0.0)) return 0;
+  int cleaned = 0;
+  cv::Mat out = m.clone();
+  for (int y = 2; y < H - 2; ++y)
+    for (int x = 2; x < W - 2; ++x) {
+      const float e = excess.at<float>(y, x);
+      if (e < threshold_sigma * sigma) continue;
+      // A star lights its adjacent pixels (other colours, 1 px away) too: at least a tenth of its peak's excess.
+      float adjacent = -INFINITY;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+          if (dx || dy) adjacent = std::max(adjacent, excess.at<float>(y + dy, x + dx));
+      if (adjacent >= 0.1f * e) continue;
+      out.at<float>(y, x) = level.at<float>(y, x);
+      ++cleaned;
+    }
+  m = out;
+  return cleaned;
+}
+
 cv::Mat luminance_from_bayer(const cv::Mat& mosaic) {
+  cv::Mat raw = mosaic.clone();
+  clean_bayer_hot_pixels(raw);
   const cv::Mat k = (cv::Mat_<float>(3, 1) << 0.25f, 0.5f, 0.25f);
   cv::Mat out;
-  cv::sepFilter2D(mosaic, out, CV_32F, k, k, cv::Point(-1, -1), 0.0, cv::BORDER_REFLECT_101);
+  cv::sepFilter2D(raw, out, CV_32F, k, k, cv::Point(-1, -1), 0.0, cv::BORDER_REFLECT_101);
   return out;
 }
 

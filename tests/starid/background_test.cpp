@@ -9,6 +9,7 @@
 
 #include "starfix/core/psf.hpp"
 #include "starfix/starid/extract.hpp"
+#include "starfix/starid/image_file.hpp"
 
 namespace starfix::starid {
 namespace {
@@ -50,6 +51,24 @@ TEST(Background, FlatSkyLevelAndNoise) {
   EXPECT_LT(worst_level, 1.0);
   EXPECT_LT(worst_rms, 0.10);
   EXPECT_NEAR(sum_rms / n, 1.0, 0.025);
+}
+
+TEST(Background, SmoothedImageNoiseIsItsPixelRms) {
+  // White noise of 10 DN smoothed by the binomial (a Bayer luminance): its pixel rms is 3.75 DN, which the
+  // Laplacian alone underestimates; with binomial_noise_scale the map gives the pixel rms (measured directly).
+  std::mt19937 rng(11);
+  std::normal_distribution<float> noise(0.0f, 10.0f);
+  cv::Mat white(512, 512, CV_32F);
+  for (auto it = white.begin<float>(); it != white.end<float>(); ++it) *it = 100.0f + noise(rng);
+  const cv::Mat smooth = luminance_from_bayer(white);
+  cv::Scalar mean, stddev;
+  cv::meanStdDev(smooth(cv::Rect(8, 8, 496, 496)), mean, stddev);
+  EXPECT_NEAR(stddev[0], 3.75, 0.05);
+  BackgroundOptions o;
+  EXPECT_LT(estimate_background(smooth, o).rms(256, 256), 0.6 * stddev[0]);  // uncorrected: far too small
+  o.noise_scale = binomial_noise_scale();
+  // The clipped estimate keeps ~0.985 of a normal spread (docs/starid.md).
+  EXPECT_NEAR(estimate_background(smooth, o).rms(256, 256) / stddev[0], 0.985, 0.03);
 }
 
 TEST(Background, NoiseOnTheLimbGlowIsThePixelNoise) {

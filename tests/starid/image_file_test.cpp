@@ -10,6 +10,7 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <random>
 
 namespace starfix::starid {
 namespace {
@@ -148,6 +149,41 @@ TEST(ImageFile, BayerMosaicBecomesLuminanceWithoutAShift) {
   EXPECT_NEAR(mo.m01 / mo.m00, 7.0, 1e-9);
   // Its variance grows by 0.5 px^2 per axis.
   EXPECT_NEAR(mo.mu20 / mo.m00, 0.5, 1e-9);
+}
+
+TEST(ImageFile, BayerHotPixelsAreCleanedAndStarsKept) {
+  // An RGGB mosaic: sky 100 DN with 3 DN noise, 40 hot pixels (+600 DN, alone), 12 stars (Gaussian, sigma 1 px,
+  // peak 2000 DN, seen through the filters at R 0.6, G 1, B 0.4).
+  std::mt19937 rng(3);
+  std::normal_distribution<float> noise(0.0f, 3.0f);
+  cv::Mat m(128, 128, CV_32F);
+  for (int y = 0; y < m.rows; ++y)
+    for (int x = 0; x < m.cols; ++x) m.at<float>(y, x) = 100.0f + noise(rng);
+  auto colour = [](int x, int y) { return (x & 1) != (y & 1) ? 1.0f : ((y & 1) == 0 ? 0.6f : 0.4f); };
+  std::vector<cv::Point2f> stars;
+  for (int k = 0; k < 12; ++k) stars.emplace_back(12.3f + 30.0f * (k % 4), 14.7f + 35.0f * (k / 4));
+  for (const auto& c : stars)
+    for (int y = 0; y < m.rows; ++y)
+      for (int x = 0; x < m.cols; ++x) {
+        const float d2 = (x - c.x) * (x - c.x) + (y - c.y) * (y - c.y);
+        if (d2 < 36.0f) m.at<float>(y, x) += 2000.0f * std::exp(-0.5f * d2) * colour(x, y);
+      }
+  std::vector<cv::Point> hot;
+  for (int k = 0; k < 40; ++k) hot.emplace_back(4 + (k * 37) % 120, 27 + (k * 13) % 10 + 40 * (k % 2));
+  const cv::Mat before = m.clone();
+  for (const auto& p : hot) m.at<float>(p) += 600.0f;
+  cv::Mat cleaned = m.clone();
+  const int n = clean_bayer_hot_pixels(cleaned);
+  for (const auto& p : hot) EXPECT_NEAR(cleaned.at<float>(p), 100.0f, 15.0f) << p;
+  // Every star pixel is as it was (none of them is taken for a hot pixel).
+  for (const auto& c : stars)
+    for (int dy = -2; dy <= 2; ++dy)
+      for (int dx = -2; dx <= 2; ++dx) {
+        const cv::Point p(static_cast<int>(std::lround(c.x)) + dx, static_cast<int>(std::lround(c.y)) + dy);
+        EXPECT_EQ(cleaned.at<float>(p), m.at<float>(p)) << p;
+      }
+  EXPECT_GE(n, 40);
+  EXPECT_LE(n, 42);  // at 8 sigma, sky noise alone cleans nothing in 16k pixels
 }
 
 TEST(ImageFile, ExifDateTimeText) {

@@ -14,7 +14,14 @@ struct BackgroundOptions {
   double clip_sigma = 3.0;
   int clip_iterations = 5;
   int median_filter = 3;  // mesh-grid median filter size (odd; 1 = none)
+  // The noise is measured on the discrete Laplacian (x sqrt 20 for white noise); an image smoothed before (a Bayer
+  // mosaic's luminance) has correlated noise, and this factor turns the Laplacian's spread into its pixel rms.
+  double noise_scale = 1.0;
 };
+
+// noise_scale for an image smoothed by the 3 x 3 binomial [1 2 1]/4 x [1 2 1]/4: its pixel rms (3/8 of the white
+// noise) over what the Laplacian of it reads as rms (sqrt(sum (L * b)^2 / 20) of the white noise).
+double binomial_noise_scale();
 
 class BackgroundMap {
  public:

@@ -25,6 +25,9 @@ struct DetectionOptions {
   double deblend_min_separation_px = 2.0;
   // Hot pixels and cosmic-ray hits are sharper than any star: a peak that exceeds the mean of its 8 neighbours
   // by more than sharpness_factor times what a pixel-centred star of the PSF would is rejected.
+  // The image was smoothed by the 3 x 3 binomial (a Bayer mosaic's luminance): its noise is correlated, and the
+  // filtered noise is larger than the white-noise formula gives.
+  bool binomial_prefiltered = false;
   bool reject_hot_pixels = true;
   double sharpness_factor = 2.0;
   // Cosmic-ray tracks: elongated and narrower than the PSF across (a blended pair or a smeared star is

@@ -30,9 +30,15 @@ struct LoadedImage {
 // Throws std::runtime_error naming the file for a missing, unreadable or non-2-D image.
 LoadedImage load_image(const std::string& path, bool with_truth = false);
 
+// Hot pixels of a raw Bayer mosaic (CV_32F), replaced by the median of their 8 same-colour neighbours (2 px away):
+// a pixel above that median by threshold_sigma times the image's robust spread of such excesses, whose 8 adjacent
+// pixels (other colours) all stay below a tenth of its excess (a star lights them too). Returns how many.
+int clean_bayer_hot_pixels(cv::Mat& mosaic, double threshold_sigma = 8.0);
+
 // A raw colour-filter-array image (a Bayer mosaic of any of the four layouts) as luminance (R + 2G + B) / 4 at every
-// pixel, without a shift: the symmetric 3 x 3 binomial filter weighs the colours so wherever it is centred. It widens
-// the PSF by 0.5 px^2 in variance per axis (sigma^2 + 0.5). Borders are reflected.
+// pixel, without a shift: hot pixels cleaned first (clean_bayer_hot_pixels: the filter would spread them into
+// star-like blobs), then the symmetric 3 x 3 binomial filter, which weighs the colours so wherever it is centred. It
+// widens the PSF by 0.5 px^2 in variance per axis (sigma^2 + 0.5). Borders are reflected.
 cv::Mat luminance_from_bayer(const cv::Mat& mosaic);
 
 // "YYYY:MM:DD HH:MM:SS" (TIFF/EXIF) as an epoch, taken as UTC; none for any other text.
