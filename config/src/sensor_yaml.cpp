@@ -84,6 +84,7 @@ SensorConfig load_sensor_config(const std::string& path, const std::vector<std::
 
 std::string to_yaml(const SensorConfig& c) {
   YAML::Emitter out;
+  out.SetDoublePrecision(15);  // 12.2 prints as 12.2, not 12.199999999999999; 15 digits keep any fitted value
   out << YAML::BeginMap;
   out << YAML::Key << "camera" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "width_px" << YAML::Value << c.camera.width_px;
