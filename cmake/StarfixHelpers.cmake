@@ -67,7 +67,7 @@ endfunction()
 # that the output matches the regex (usage errors exit 2, runtime errors 1, both with a message naming the fault).
 # SETUP / REQUIRES name ctest fixtures (a test that renders frames for another to read; REQUIRES "a;b" for two).
 function(starfix_add_cli_test name)
-  cmake_parse_arguments(ARG "" "RC;REGEX;SETUP;REQUIRES" "ARGS" ${ARGN})
+  cmake_parse_arguments(ARG "" "RC;REGEX;SETUP" "REQUIRES;ARGS" ${ARGN})  # REQUIRES: a list (ARGN splits "a;b")
   add_test(NAME cli.${name}
     COMMAND ${PROJECT_SOURCE_DIR}/tests/apps/expect_cli.sh ${ARG_RC} ${ARG_REGEX} -- $<TARGET_FILE:starfix> ${ARG_ARGS})
   if(ARG_SETUP)
