@@ -1,9 +1,13 @@
 #include "starfix/core/frame_file.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <numbers>
+#include <type_traits>
 
 #include "starfix/core/fits.hpp"
 #include "starfix/core/sky_direction.hpp"
@@ -21,14 +25,6 @@ void key(fitsfile* f, int type, const char* name, const void* value, const char*
   fits_write_key(f, type, name, const_cast<void*>(value), comment, &status);
 }
 
-// The TRUTH table after its ID column (TLONGLONG): one list for the writer and the reader.
-struct TruthColumn {
-  const char* name;
-  const char* form;
-  const char* unit;
-  double (*get)(const TruthStar&);
-  void (*set)(TruthStar&, double);
-};
 const std::array<TruthColumn, 10> kTruthColumns{{
     {"X", "1D", "px", [](const TruthStar& t) { return t.x_px; }, [](TruthStar& t, double v) { t.x_px = v; }},
     {"Y", "1D", "px", [](const TruthStar& t) { return t.y_px; }, [](TruthStar& t, double v) { t.y_px = v; }},
@@ -53,7 +49,137 @@ double dec_of(const Vec3& u) {
   return dec_deg_of(u);
 }
 
+// Writes one keyword with the cfitsio type of its value.
+void write_keyword(fitsfile* f, const FitsKeyword& k, int& status) {
+  if (k.name == "COMMENT") {
+    fits_write_comment(f, std::get<std::string>(k.value).c_str(), &status);
+    return;
+  }
+  std::visit(
+      [&](const auto& v) {
+        using T = std::decay_t<decltype(v)>;
+        if constexpr (std::is_same_v<T, bool>) {
+          int b = v ? 1 : 0;
+          key(f, TLOGICAL, k.name.c_str(), &b, k.comment.c_str(), status);
+        } else if constexpr (std::is_same_v<T, std::int64_t>) {
+          auto x = static_cast<LONGLONG>(v);
+          key(f, TLONGLONG, k.name.c_str(), &x, k.comment.c_str(), status);
+        } else if constexpr (std::is_same_v<T, std::uint64_t>) {
+          auto x = static_cast<ULONGLONG>(v);
+          key(f, TULONGLONG, k.name.c_str(), &x, k.comment.c_str(), status);
+        } else if constexpr (std::is_same_v<T, double>) {
+          key(f, TDOUBLE, k.name.c_str(), &v, k.comment.c_str(), status);
+        } else {
+          key(f, TSTRING, k.name.c_str(), v.c_str(), k.comment.c_str(), status);
+        }
+      },
+      k.value);
+}
+
+// The primary HDU's keywords as typed values (structural keywords and comment cards left out).
+std::vector<FitsKeyword> read_keywords(fitsfile* f, const std::string& path) {
+  static const char* structural[] = {"SIMPLE", "BITPIX", "EXTEND", "BZERO", "BSCALE", "END"};
+  int n = 0, more = 0, status = 0;
+  fits_get_hdrspace(f, &n, &more, &status);
+  check(status, path, "header");
+  std::vector<FitsKeyword> out;
+  for (int i = 1; i <= n; ++i) {
+    char name[FLEN_KEYWORD] = "", value[FLEN_VALUE] = "", comment[FLEN_COMMENT] = "";
+    fits_read_keyn(f, i, name, value, comment, &status);
+    check(status, path, "header card " + std::to_string(i));
+    const std::string nm = name;
+    if (nm.empty() || nm == "COMMENT" || nm == "HISTORY" || nm.rfind("NAXIS", 0) == 0 ||
+        std::find(std::begin(structural), std::end(structural), nm) != std::end(structural) || value[0] == '\0')
+      continue;
+    FitsKeyword k{nm, std::string(), comment};
+    char type = 'C';
+    int ts = 0;
+    fits_get_keytype(value, &type, &ts);
+    if (type == 'L') {
+      k.value = value[0] == 'T';
+    } else if (type == 'I') {
+      if (value[0] == '-') {
+        k.value = static_cast<std::int64_t>(std::strtoll(value, nullptr, 10));
+      } else {
+        const unsigned long long u = std::strtoull(value, nullptr, 10);
+        if (u <= static_cast<unsigned long long>(INT64_MAX))
+          k.value = static_cast<std::int64_t>(u);
+        else
+          k.value = static_cast<std::uint64_t>(u);
+      }
+    } else if (type == 'F') {
+      std::string v = value;
+      std::replace(v.begin(), v.end(), 'D', 'E');  // FITS allows Fortran exponents
+      k.value = std::strtod(v.c_str(), nullptr);
+    } else {
+      char text[FLEN_VALUE] = "";
+      int s2 = 0;
+      fits_read_key(f, TSTRING, name, text, nullptr, &s2);
+      k.value = std::string(s2 == 0 ? text : value);
+    }
+    out.push_back(std::move(k));
+  }
+  return out;
+}
+
 }  // namespace
+
+const std::array<TruthColumn, 10>& truth_columns() {
+  return kTruthColumns;
+}
+
+std::vector<FitsKeyword> frame_keywords(const FrameHeader& h, const CameraModel& cam, int n_truth) {
+  // WCS (TAN): (xi, eta) standard coordinates = CD (p - CRPIX). With M the 2x2 map from (east, north) at the
+  // boresight to the sensor's (x, y) axes, pixel offsets are f M (xi, eta), so CD = (deg/rad) / f * M^T.
+  const Mat3 C_i_s = h.q_i_s.normalized().toRotationMatrix();
+  const Vec3 s_x = C_i_s.col(0), s_y = C_i_s.col(1), b = C_i_s.col(2);
+  const double a0 = std::atan2(b.y(), b.x()), d0 = std::asin(std::clamp(b.z(), -1.0, 1.0));
+  const Vec3 east(-std::sin(a0), std::cos(a0), 0.0);
+  const Vec3 north(-std::sin(d0) * std::cos(a0), -std::sin(d0) * std::sin(a0), std::cos(d0));
+  Eigen::Matrix2d M;
+  M << s_x.dot(east), s_x.dot(north), s_y.dot(east), s_y.dot(north);
+  const Eigen::Matrix2d CD = (kRadToDeg / cam.focal_px()) * M.transpose();
+  using I = std::int64_t;
+  using S = std::string;
+  std::vector<FitsKeyword> k{
+      {"WCSAXES", I{2}, ""},
+      {"CTYPE1", S("RA---TAN"), "gnomonic projection"},
+      {"CTYPE2", S("DEC--TAN"), ""},
+      {"CUNIT1", S("deg"), ""},
+      {"CUNIT2", S("deg"), ""},
+      {"CRPIX1", cam.cx() + 1.0, "principal point (1-based)"},  // 0-based pixel convention -> FITS 1-based
+      {"CRPIX2", cam.cy() + 1.0, ""},
+      {"CRVAL1", ra_of(b), "[deg] apparent RA of the boresight"},
+      {"CRVAL2", dec_of(b), "[deg] apparent Dec of the boresight"},
+      {"CD1_1", CD(0, 0), ""},
+      {"CD1_2", CD(0, 1), ""},
+      {"CD2_1", CD(1, 0), ""},
+      {"CD2_2", CD(1, 1), ""},
+      {"RADESYS", S("ICRS"), "apparent places, ICRS axes"},
+  };
+  if (cam.has_distortion()) k.push_back({"COMMENT", S("Camera distortion is not represented in this WCS."), ""});
+  k.push_back({"DATE-OBS", h.t_mid.plus_seconds(-0.5 * h.exposure_s).iso8601_utc(6), "UTC, start of exposure"});
+  k.push_back({"DATE-AVG", h.t_mid.iso8601_utc(6), "UTC, mid-exposure (the pose epoch)"});
+  k.push_back({"TIMESYS", S("UTC"), ""});
+  k.push_back({"EXPTIME", h.exposure_s, "[s]"});
+  k.push_back({"QW", h.q_i_s.w(), "attitude q_i_s (Hamilton), scalar part"});
+  k.push_back({"QX", h.q_i_s.x(), "q_i_s vector part x"});
+  k.push_back({"QY", h.q_i_s.y(), "q_i_s vector part y"});
+  k.push_back({"QZ", h.q_i_s.z(), "q_i_s vector part z"});
+  const char* pos[] = {"POS_X", "POS_Y", "POS_Z"};
+  const char* vel[] = {"VEL_X", "VEL_Y", "VEL_Z"};
+  for (int j = 0; j < 3; ++j) {
+    k.push_back({pos[j], h.r_i[j], "[m] sensor position, inertial (GCRS axes)"});
+    k.push_back({vel[j], h.v_i[j], "[m/s] sensor velocity, inertial"});
+  }
+  k.push_back({"SENSSEED", h.sensor_seed, "sensor seed (fixed patterns)"});
+  k.push_back({"FRAMSEED", h.frame_seed, "frame seed (temporal noise)"});
+  k.push_back({"PSFSIGMA", h.psf_sigma_px, "[px] Gaussian PSF sigma"});
+  k.push_back({"NCOSMIC", I{h.cosmic_ray_hits}, "cosmic-ray hits"});
+  k.push_back({"NTRUTH", I{n_truth}, "rows of the TRUTH table"});
+  k.push_back({"COMMENT", S("starfix frame: pixel (x, y) 0-based = FITS pixel (x+1, y+1)."), ""});
+  return k;
+}
 
 void write_frame_fits(const std::string& path, const FrameHeader& h, const CameraModel& cam,
                       const std::vector<std::uint16_t>& dn, const std::vector<TruthStar>& truth) {
@@ -66,60 +192,7 @@ void write_frame_fits(const std::string& path, const FrameHeader& h, const Camer
     long naxes[2] = {w, ht};
     fits_create_img(ff.f, USHORT_IMG, 2, naxes, &status);  // BITPIX 16, BZERO 32768
 
-    // WCS (TAN): (xi, eta) standard coordinates = CD (p - CRPIX). With M the 2x2 map from (east, north) at the
-    // boresight to the sensor's (x, y) axes, pixel offsets are f M (xi, eta), so CD = (deg/rad) / f * M^T.
-    const Mat3 C_i_s = h.q_i_s.normalized().toRotationMatrix();
-    const Vec3 s_x = C_i_s.col(0), s_y = C_i_s.col(1), b = C_i_s.col(2);
-    const double a0 = std::atan2(b.y(), b.x()), d0 = std::asin(std::clamp(b.z(), -1.0, 1.0));
-    const Vec3 east(-std::sin(a0), std::cos(a0), 0.0);
-    const Vec3 north(-std::sin(d0) * std::cos(a0), -std::sin(d0) * std::sin(a0), std::cos(d0));
-    Eigen::Matrix2d M;
-    M << s_x.dot(east), s_x.dot(north), s_y.dot(east), s_y.dot(north);
-    const Eigen::Matrix2d CD = (kRadToDeg / cam.focal_px()) * M.transpose();
-    const double crpix1 = cam.cx() + 1.0, crpix2 = cam.cy() + 1.0;  // 0-based pixel convention -> FITS 1-based
-    const double crval1 = ra_of(b), crval2 = dec_of(b);
-    const int wcsaxes = 2;
-    key(ff.f, TINT, "WCSAXES", &wcsaxes, "", status);
-    key(ff.f, TSTRING, "CTYPE1", "RA---TAN", "gnomonic projection", status);
-    key(ff.f, TSTRING, "CTYPE2", "DEC--TAN", "", status);
-    key(ff.f, TSTRING, "CUNIT1", "deg", "", status);
-    key(ff.f, TSTRING, "CUNIT2", "deg", "", status);
-    key(ff.f, TDOUBLE, "CRPIX1", &crpix1, "principal point (1-based)", status);
-    key(ff.f, TDOUBLE, "CRPIX2", &crpix2, "", status);
-    key(ff.f, TDOUBLE, "CRVAL1", &crval1, "[deg] apparent RA of the boresight", status);
-    key(ff.f, TDOUBLE, "CRVAL2", &crval2, "[deg] apparent Dec of the boresight", status);
-    const double cd11 = CD(0, 0), cd12 = CD(0, 1), cd21 = CD(1, 0), cd22 = CD(1, 1);
-    key(ff.f, TDOUBLE, "CD1_1", &cd11, "", status);
-    key(ff.f, TDOUBLE, "CD1_2", &cd12, "", status);
-    key(ff.f, TDOUBLE, "CD2_1", &cd21, "", status);
-    key(ff.f, TDOUBLE, "CD2_2", &cd22, "", status);
-    key(ff.f, TSTRING, "RADESYS", "ICRS", "apparent places, ICRS axes", status);
-    if (cam.has_distortion()) fits_write_comment(ff.f, "Camera distortion is not represented in this WCS.", &status);
-
-    const std::string date_obs = h.t_mid.plus_seconds(-0.5 * h.exposure_s).iso8601_utc(6);
-    const std::string date_avg = h.t_mid.iso8601_utc(6);
-    key(ff.f, TSTRING, "DATE-OBS", date_obs.c_str(), "UTC, start of exposure", status);
-    key(ff.f, TSTRING, "DATE-AVG", date_avg.c_str(), "UTC, mid-exposure (the pose epoch)", status);
-    key(ff.f, TSTRING, "TIMESYS", "UTC", "", status);
-    key(ff.f, TDOUBLE, "EXPTIME", &h.exposure_s, "[s]", status);
-    key(ff.f, TDOUBLE, "QW", &h.q_i_s.w(), "attitude q_i_s (Hamilton), scalar part", status);
-    key(ff.f, TDOUBLE, "QX", &h.q_i_s.x(), "q_i_s vector part x", status);
-    key(ff.f, TDOUBLE, "QY", &h.q_i_s.y(), "q_i_s vector part y", status);
-    key(ff.f, TDOUBLE, "QZ", &h.q_i_s.z(), "q_i_s vector part z", status);
-    const char* pos[] = {"POS_X", "POS_Y", "POS_Z"};
-    const char* vel[] = {"VEL_X", "VEL_Y", "VEL_Z"};
-    for (int k = 0; k < 3; ++k) {
-      key(ff.f, TDOUBLE, pos[k], &h.r_i[k], "[m] sensor position, inertial (GCRS axes)", status);
-      key(ff.f, TDOUBLE, vel[k], &h.v_i[k], "[m/s] sensor velocity, inertial", status);
-    }
-    const auto sseed = static_cast<ULONGLONG>(h.sensor_seed), fseed = static_cast<ULONGLONG>(h.frame_seed);
-    key(ff.f, TULONGLONG, "SENSSEED", &sseed, "sensor seed (fixed patterns)", status);
-    key(ff.f, TULONGLONG, "FRAMSEED", &fseed, "frame seed (temporal noise)", status);
-    key(ff.f, TDOUBLE, "PSFSIGMA", &h.psf_sigma_px, "[px] Gaussian PSF sigma", status);
-    key(ff.f, TINT, "NCOSMIC", &h.cosmic_ray_hits, "cosmic-ray hits", status);
-    const int ntruth = static_cast<int>(truth.size());
-    key(ff.f, TINT, "NTRUTH", &ntruth, "rows of the TRUTH table", status);
-    fits_write_comment(ff.f, "starfix frame: pixel (x, y) 0-based = FITS pixel (x+1, y+1).", &status);
+    for (const FitsKeyword& k : frame_keywords(h, cam, static_cast<int>(truth.size()))) write_keyword(ff.f, k, status);
     check(status, tmp, "primary header");
     fits_write_img(ff.f, TUSHORT, 1, static_cast<LONGLONG>(dn.size()), const_cast<std::uint16_t*>(dn.data()), &status);
     check(status, tmp, "pixels");
@@ -171,6 +244,7 @@ FrameFile read_frame_fits(const std::string& path, bool with_truth, bool with_pi
   }
   FrameFile out;
   out.path = path;
+  out.keywords = read_keywords(ff.f, path);
   out.width = static_cast<int>(naxes[0]);
   out.height = static_cast<int>(naxes[1]);
   int anynul = 0;

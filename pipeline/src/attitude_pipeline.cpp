@@ -36,10 +36,19 @@ std::string default_pattern_db_path(const std::string& catalog_path, const stari
 PipelineResources load_pipeline_resources(const SensorConfig& sensor, const std::string& catalog_path,
                                           const std::string& pattern_db_path, std::ostream* log) {
   if (catalog_path.empty()) throw std::invalid_argument("no catalogue file given");
-  PipelineResources r;
   auto catalog = std::make_shared<const catalog::Catalog>(catalog::read_catalog_fits(catalog_path));
+  auto index = std::make_shared<const catalog::SkyIndex>(*catalog);
+  return load_pipeline_resources(sensor, std::move(catalog), std::move(index), catalog_path, pattern_db_path, log);
+}
+
+PipelineResources load_pipeline_resources(const SensorConfig& sensor, std::shared_ptr<const catalog::Catalog> catalog,
+                                          std::shared_ptr<const catalog::SkyIndex> index,
+                                          const std::string& catalog_path, const std::string& pattern_db_path,
+                                          std::ostream* log) {
+  if (!catalog || !index) throw std::invalid_argument("load_pipeline_resources: no catalogue given");
+  PipelineResources r;
   r.catalog = catalog;
-  r.index = std::make_shared<const catalog::SkyIndex>(*catalog);
+  r.index = std::move(index);
   const starid::PatternDbOptions po = pattern_db_options_for(sensor);
   const std::string path = pattern_db_path.empty() ? default_pattern_db_path(catalog_path, po) : pattern_db_path;
   if (std::filesystem::exists(path)) {

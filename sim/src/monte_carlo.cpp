@@ -1,10 +1,12 @@
 #include "starfix/sim/monte_carlo.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
 #include <numbers>
 #include <sstream>
+#include <variant>
 
 #include "starfix/catalog/apparent.hpp"
 #include "starfix/catalog/io.hpp"
@@ -129,29 +131,71 @@ std::string row_name(nav::Case c, bool constraint) {
 }
 }  // namespace
 
+std::vector<SummaryField> summary_fields(const SummaryRow& r) {
+  const auto& m = r.mc;
+  const auto p = paper_row(m.c, m.constraint);
+  const auto [lo, hi] = nees_interval(nav::kNavStates, std::max(1, m.trials));
+  // An empty row (for the header alone) has no series.
+  const auto last = [](const std::vector<double>& v) { return v.empty() ? std::nan("") : v.back(); };
+  return {{"mode", r.mode},
+          {"case", nav::to_string(m.c)},
+          {"constraint", constraint_name(m.constraint)},
+          {"trials", m.trials},
+          {"pos_rmse_m", last(m.pos_rmse_m)},
+          {"vel_rmse_mps", last(m.vel_rmse_mps)},
+          {"att_rmse_arcsec", last(m.att_rmse_rad) / kArcsec},
+          {"pos_3sigma_m", last(m.pos_sigma3_m)},
+          {"vel_3sigma_mps", last(m.vel_sigma3_mps)},
+          {"att_3sigma_arcsec", last(m.att_sigma3_rad) / kArcsec},
+          {"nees_mean", mean(m.nees_final)},
+          {"nees_lo95", lo},
+          {"nees_hi95", hi},
+          {"consistent_fraction", m.consistent_fraction},
+          {"component_within_fraction", m.component_within_fraction},
+          {"constraint_fused", m.constraint_counts.fused},
+          {"constraint_rejected", m.constraint_counts.rejected},
+          {"attitude_fused", m.attitude_counts.fused},
+          {"attitude_rejected", m.attitude_counts.rejected},
+          {"refraction_fused", m.refraction_counts.fused},
+          {"refraction_rejected", m.refraction_counts.rejected},
+          {"frames_failed", m.frames_failed},
+          {"paper_pos_m", p->pos_m},
+          {"paper_vel_mps", p->vel_mps},
+          {"paper_att_arcsec", p->att_arcsec},
+          {"twin_consistent_fraction", m.twin_consistent_fraction},
+          {"twin_nees_mean", m.twin_nees_mean},
+          {"expected_consistent_fraction", m.expected_consistent_fraction},
+          {"seconds", m.seconds}};
+}
+
 std::string summary_csv(const std::vector<SummaryRow>& rows) {
   std::ostringstream os;
-  os << "mode,case,constraint,trials,pos_rmse_m,vel_rmse_mps,att_rmse_arcsec,pos_3sigma_m,vel_3sigma_mps,"
-        "att_3sigma_arcsec,nees_mean,nees_lo95,nees_hi95,consistent_fraction,component_within_fraction,constraint_"
-        "fused,constraint_rejected,"
-        "attitude_fused,attitude_rejected,refraction_fused,refraction_rejected,frames_failed,paper_pos_m,"
-        "paper_vel_mps,paper_att_arcsec,twin_consistent_fraction,twin_nees_mean,expected_consistent_fraction,seconds\n";
-  os << std::setprecision(6);
+  const std::vector<SummaryField> names = summary_fields(rows.empty() ? SummaryRow{"simulated", {}} : rows.front());
+  for (std::size_t k = 0; k < names.size(); ++k) os << (k ? "," : "") << names[k].name;
+  os << '\n' << std::setprecision(6);
   for (const auto& r : rows) {
-    const auto& m = r.mc;
-    const auto p = paper_row(m.c, m.constraint);
-    const auto [lo, hi] = nees_interval(nav::kNavStates, m.trials);
-    os << r.mode << ',' << nav::to_string(m.c) << ',' << constraint_name(m.constraint) << ',' << m.trials << ','
-       << m.pos_rmse_m.back() << ',' << m.vel_rmse_mps.back() << ',' << m.att_rmse_rad.back() / kArcsec << ','
-       << m.pos_sigma3_m.back() << ',' << m.vel_sigma3_mps.back() << ',' << m.att_sigma3_rad.back() / kArcsec << ','
-       << mean(m.nees_final) << ',' << lo << ',' << hi << ',' << m.consistent_fraction << ','
-       << m.component_within_fraction << ',' << m.constraint_counts.fused << ',' << m.constraint_counts.rejected << ','
-       << m.attitude_counts.fused << ',' << m.attitude_counts.rejected << ',' << m.refraction_counts.fused << ','
-       << m.refraction_counts.rejected << ',' << m.frames_failed << ',' << p->pos_m << ',' << p->vel_mps << ','
-       << p->att_arcsec << ',' << m.twin_consistent_fraction << ',' << m.twin_nees_mean << ','
-       << m.expected_consistent_fraction << ',' << m.seconds << '\n';
+    const std::vector<SummaryField> fields = summary_fields(r);
+    for (std::size_t k = 0; k < fields.size(); ++k) {
+      if (k) os << ',';
+      std::visit([&](const auto& v) { os << v; }, fields[k].value);
+    }
+    os << '\n';
   }
   return os.str();
+}
+
+std::vector<SeriesColumn> series_columns(const nav::MonteCarloResult& mc) {
+  auto arcsec = [](std::vector<double> v) {
+    for (double& x : v) x /= kArcsec;
+    return v;
+  };
+  return {{"t_s", mc.t},
+          {"pos_rmse_m", mc.pos_rmse_m},
+          {"pos_3sigma_m", mc.pos_sigma3_m},
+          {"vel_rmse_mps", mc.vel_rmse_mps},
+          {"vel_3sigma_mps", mc.vel_sigma3_mps},
+          {"att_rmse_arcsec", arcsec(mc.att_rmse_rad)},
+          {"att_3sigma_arcsec", arcsec(mc.att_sigma3_rad)}};
 }
 
 std::string summary_table(const std::vector<SummaryRow>& rows) {
@@ -185,11 +229,13 @@ std::string summary_table(const std::vector<SummaryRow>& rows) {
 
 void write_series(const std::string& dir, const std::string& stem, const nav::MonteCarloResult& mc) {
   std::ostringstream ts;
-  ts << "t_s,pos_rmse_m,pos_3sigma_m,vel_rmse_mps,vel_3sigma_mps,att_rmse_arcsec,att_3sigma_arcsec\n"
-     << std::setprecision(7);
-  for (std::size_t j = 0; j < mc.t.size(); ++j)
-    ts << mc.t[j] << ',' << mc.pos_rmse_m[j] << ',' << mc.pos_sigma3_m[j] << ',' << mc.vel_rmse_mps[j] << ','
-       << mc.vel_sigma3_mps[j] << ',' << mc.att_rmse_rad[j] / kArcsec << ',' << mc.att_sigma3_rad[j] / kArcsec << '\n';
+  const std::vector<SeriesColumn> columns = series_columns(mc);
+  for (std::size_t c = 0; c < columns.size(); ++c) ts << (c ? "," : "") << columns[c].name;
+  ts << '\n' << std::setprecision(7);
+  for (std::size_t j = 0; j < mc.t.size(); ++j) {
+    for (std::size_t c = 0; c < columns.size(); ++c) ts << (c ? "," : "") << columns[c].values[j];
+    ts << '\n';
+  }
   write_text_atomic(dir + "/timeseries_" + stem + ".csv", ts.str());
   std::ostringstream ne;
   ne << "trial,nees_final\n" << std::setprecision(6);

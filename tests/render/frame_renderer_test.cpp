@@ -107,6 +107,26 @@ TEST_F(FrameRendererTest, FrameFileRoundTrip) {
   }
   EXPECT_EQ(false_stars, 5);
   EXPECT_EQ(read_frame_truth_count(path), static_cast<int>(f.truth.size()));
+
+  // The header read back keyword by keyword, typed: what frame_keywords says was written.
+  std::vector<FitsKeyword> written;
+  for (const FitsKeyword& k : frame_keywords(frame_header(f, sensor, 1), r.camera(), static_cast<int>(f.truth.size())))
+    if (k.name != "COMMENT") written.push_back(k);
+  ASSERT_EQ(back.keywords.size(), written.size());
+  for (std::size_t k = 0; k < written.size(); ++k) {
+    SCOPED_TRACE(written[k].name);
+    EXPECT_EQ(back.keywords[k].name, written[k].name);
+    EXPECT_EQ(back.keywords[k].comment, written[k].comment);
+    if (const auto* d = std::get_if<double>(&written[k].value)) {
+      ASSERT_TRUE(std::holds_alternative<double>(back.keywords[k].value));
+      EXPECT_NEAR(std::get<double>(back.keywords[k].value), *d, 1e-14 * std::max(1.0, std::abs(*d)));
+    } else if (const auto* u = std::get_if<std::uint64_t>(&written[k].value)) {
+      ASSERT_TRUE(std::holds_alternative<std::int64_t>(back.keywords[k].value));  // small seeds read as int64
+      EXPECT_EQ(static_cast<std::uint64_t>(std::get<std::int64_t>(back.keywords[k].value)), *u);
+    } else {
+      EXPECT_EQ(back.keywords[k].value, written[k].value);
+    }
+  }
 }
 
 TEST_F(FrameRendererTest, DeterministicAndOsmesaMatchesCpu) {

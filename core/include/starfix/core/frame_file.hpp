@@ -2,11 +2,13 @@
 // The star-sensor frame file (FITS): 16-bit unsigned pixels (BZERO = 32768), a TAN WCS that maps apparent RA/Dec
 // to pixels, the pose and seeds as keywords, and a binary table TRUTH with one row per drawn source. Written by
 // render, read by starid and the apps; the 0-based pixel convention becomes FITS's 1-based one only here.
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "starfix/core/camera.hpp"
@@ -51,6 +53,28 @@ struct FrameHeader {
   int cosmic_ray_hits = 0;
 };
 
+// One keyword of a FITS header. name "COMMENT" is a comment card (its text in value).
+struct FitsKeyword {
+  std::string name;
+  std::variant<bool, std::int64_t, std::uint64_t, double, std::string> value;
+  std::string comment;
+};
+
+// The primary header of a frame file, in file order: the TAN WCS, dates, pose, seeds and counts. What
+// write_frame_fits writes, here for those who want the header without a file (the Python module).
+std::vector<FitsKeyword> frame_keywords(const FrameHeader& h, const CameraModel& camera, int n_truth);
+
+// The TRUTH table's columns after ID (TLONGLONG), in file order: one list for the writer, the reader and the
+// Python module.
+struct TruthColumn {
+  const char* name;
+  const char* form;
+  const char* unit;
+  double (*get)(const TruthStar&);
+  void (*set)(TruthStar&, double);
+};
+const std::array<TruthColumn, 10>& truth_columns();
+
 struct FrameFile {
   std::string path;
   int width = 0;
@@ -58,6 +82,9 @@ struct FrameFile {
   std::vector<std::uint16_t> dn;      // dn[y * width + x]
   std::optional<FrameHeader> header;  // present for files written by starfix (or carrying the same keywords)
   std::vector<TruthStar> truth;
+  // Every keyword of the primary header but the structural ones (SIMPLE, BITPIX, NAXISn, EXTEND, BZERO, BSCALE),
+  // COMMENT and HISTORY cards left out.
+  std::vector<FitsKeyword> keywords;
 };
 
 // Writes atomically (temporary file, then rename). The WCS is exact for a distortion-free camera.

@@ -49,6 +49,12 @@ std::string default_pattern_db_path(const std::string& catalog_path, const stari
 // on what was built go to `log` when given. Throws std::runtime_error naming the file at fault.
 PipelineResources load_pipeline_resources(const SensorConfig& sensor, const std::string& catalog_path,
                                           const std::string& pattern_db_path, std::ostream* log = nullptr);
+// The same for a catalogue already read and indexed; catalog_path (where it was read from) names the default
+// pattern database.
+PipelineResources load_pipeline_resources(const SensorConfig& sensor, std::shared_ptr<const catalog::Catalog> catalog,
+                                          std::shared_ptr<const catalog::SkyIndex> index,
+                                          const std::string& catalog_path, const std::string& pattern_db_path,
+                                          std::ostream* log = nullptr);
 
 class AttitudePipeline {
  public:

@@ -5,6 +5,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "starfix/config/scenario.hpp"
@@ -56,7 +57,19 @@ struct SummaryRow {
   std::string mode;  // "simulated" or "images"
   nav::MonteCarloResult mc;
 };
+// One summary.csv column of a row: its name and value (the same list writes the CSV and the Python dict).
+struct SummaryField {
+  std::string name;
+  std::variant<std::string, int, double> value;
+};
+std::vector<SummaryField> summary_fields(const SummaryRow& row);
 std::string summary_csv(const std::vector<SummaryRow>& rows);
+// The time series of a row (the timeseries_*.csv columns: t_s, RMSE and mean 3 sigma, attitude in arcsec).
+struct SeriesColumn {
+  std::string name;
+  std::vector<double> values;
+};
+std::vector<SeriesColumn> series_columns(const nav::MonteCarloResult& mc);
 // The table printed on the terminal and in report.md, with the paper's values beside.
 std::string summary_table(const std::vector<SummaryRow>& rows);
 // Time series (RMSE and mean 3 sigma), per-trial NEES, and the first trial's per-axis errors with 3 sigma.
