@@ -15,6 +15,9 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(STARFIX_BUILD_TESTS "Build the tests and benchmarks" ON)
+option(STARFIX_PYTHON "Build the Python module (needs pybind11-dev and python3-dev)" ON)
+set(STARFIX_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING
+  "Where `cmake --install` puts the Python package, relative to the prefix (Debian's layout)")
 
 include(GNUInstallDirs)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
@@ -22,6 +25,19 @@ include(StarfixHelpers)
 include(StarfixDependencies)  # the libraries' own dependencies; starfixConfig.cmake finds the same ones
 
 find_package(CLI11 REQUIRED)
+if(STARFIX_PYTHON)
+  # Debian's interpreter, which sees python3-numpy and python3-pytest (another python3 may come first on PATH).
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(Python 3.9 COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 2.6 CONFIG)
+  if(NOT Python_FOUND OR NOT pybind11_FOUND)
+    message(STATUS "starfix: Python module off (pybind11-dev or python3-dev not found)")
+    set(STARFIX_PYTHON OFF)
+  endif()
+endif()
 if(STARFIX_BUILD_TESTS)
   find_package(GTest REQUIRED)
   find_package(benchmark REQUIRED)
@@ -40,6 +56,9 @@ add_subdirectory(pipeline)
 add_subdirectory(config)
 add_subdirectory(sim)
 add_subdirectory(apps)
+if(STARFIX_PYTHON)
+  add_subdirectory(python)
+endif()
 
 # The command finds its files relative to itself: <prefix>/share/starfix when installed, and the same layout in the
 # build tree (links to the source tree's assets and scripts), so build/bin/starfix and an installed one search alike.

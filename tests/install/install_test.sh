@@ -27,4 +27,23 @@ cd "$work"
 env -u STARFIX_CATALOG -u STARFIX_ASSETS -u STARFIX_SCRIPTS "$prefix/bin/starfix" info | grep -q "TT-UTC = 67.184 s"
 env -u STARFIX_CATALOG -u STARFIX_ASSETS -u STARFIX_SCRIPTS "$prefix/bin/starfix" nav --case sins --constraint on \
   --trials 1 --out "$work/nav" | grep "constrained SINS | 1 |"
+# The installed Python module, from the prefix alone (not the build tree's), renders and solves a frame.
+if [ -d "$build/python/starfix" ]; then
+  site=$prefix/lib/python3/dist-packages
+  [ -e "$site/starfix/__init__.pyi" ] || { echo "install_test: $site/starfix/__init__.pyi was not installed"; exit 1; }
+  env -u STARFIX_CATALOG -u STARFIX_ASSETS PYTHONPATH="$site" STARFIX_TEST_DB="$db" /usr/bin/python3 - "$prefix" <<'PY'
+import os, sys
+import starfix
+prefix = sys.argv[1]
+assert starfix.__file__.startswith(prefix), starfix.__file__
+sensor, catalog = starfix.Sensor(), starfix.Catalog()
+assert sensor.path.startswith(prefix) and catalog.path.startswith(prefix), (sensor.path, catalog.path)
+q = starfix.random_poses(1, 2, "2015-01-01T00:00:00")["q_i_s"][0]
+frame = starfix.render(sensor, catalog, q, None, None, "2015-01-01T00:00:00", seed=3)
+solution = starfix.Pipeline(sensor, catalog, pattern_db=os.environ["STARFIX_TEST_DB"] or None).process(frame)
+error = starfix.attitude_error_arcsec(solution.q_i_s, q)
+assert solution.ok and abs(error).max() < 5, (solution.status, error)
+print("install_test: python module from", os.path.dirname(starfix.__file__), "solved a frame")
+PY
+fi
 echo "install_test: installed, consumer built and solved, installed command ran from $work"
