@@ -83,3 +83,17 @@ def test_threads_sharing_a_pipeline_get_the_sequential_solutions(renderer, pipel
         t.join()
     for a, b in zip(sequential, parallel):
         np.testing.assert_array_equal(a, b)
+
+
+def test_tracking_from_the_previous_solution(renderer, pipeline):
+    q = starfix.random_poses(1, 31, EPOCH)["q_i_s"][0]
+    step = np.radians(0.05) * np.array([0.6, -0.8, 0.0])  # a slew between frames, inside the 0.5 deg prior
+    dq = np.concatenate([[np.cos(np.linalg.norm(step) / 2)], np.sin(np.linalg.norm(step) / 2) * step / np.linalg.norm(step)])
+    previous = None
+    for k in range(5):
+        solution = pipeline.process(renderer.render(q, None, None, EPOCH, seed=200 + k), mode="track", prior=previous)
+        assert solution.ok and solution.mode == ("lis" if k == 0 else "track"), (k, solution)
+        e = error_arcsec(solution.q_i_s, q)
+        sigma = np.degrees(np.sqrt(np.diag(solution.covariance))) * 3600
+        assert np.all(np.abs(e) < 4 * sigma), (k, e, sigma)
+        previous, q = solution, quat_mult(q, dq)
