@@ -7,7 +7,8 @@ starfix_add_library(apps
   src/cmd_calibrate.cpp src/cmd_calibrate_camera.cpp src/cmd_nav.cpp src/cmd_e2e.cpp
   PUBLIC_LINKS starfix::sim starfix::pipeline starfix::config CLI11::CLI11
   PRIVATE_LINKS opencv_imgproc opencv_imgcodecs
-  NO_INSTALL)
+  NO_INSTALL NO_PCH)
+starfix_precompile(starfix_apps HEADERS <CLI/CLI.hpp> <iomanip> <iostream>)
 
 add_executable(starfix src/main.cpp)
 target_link_libraries(starfix PRIVATE starfix::apps)

@@ -8,6 +8,7 @@ target_link_libraries(starfix_python PRIVATE starfix::sim starfix::pipeline star
 starfix_warnings(starfix_python)
 # pybind11's headers are system headers; its casts trip -Wshadow/-Wconversion in our own lambdas.
 target_compile_options(starfix_python PRIVATE -Wno-shadow -Wno-conversion)
+starfix_precompile(starfix_python HEADERS <pybind11/pybind11.h> <pybind11/numpy.h> <pybind11/stl.h>)
 set(package_dir ${CMAKE_BINARY_DIR}/python/starfix)
 set_target_properties(starfix_python PROPERTIES OUTPUT_NAME _starfix LIBRARY_OUTPUT_DIRECTORY ${package_dir})
 

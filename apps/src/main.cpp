@@ -1,5 +1,5 @@
-#include "starfix/apps/commands.hpp"
 #include "starfix/apps/io_util.hpp"
+#include "starfix/apps/run_cli.hpp"
 
 int main(int argc, char** argv) {
   starfix::apps::keep_freed_memory();

@@ -8,7 +8,7 @@
 #include <map>
 #include <sstream>
 
-#include "starfix/apps/commands.hpp"
+#include "starfix/apps/run_cli.hpp"
 #include "starfix/core/frame_file.hpp"
 
 namespace starfix::apps {

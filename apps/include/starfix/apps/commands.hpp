@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "starfix/apps/run_cli.hpp"
+
 namespace starfix::apps {
 
 struct Command {
@@ -31,10 +33,5 @@ void add_demo_command(CLI::App& parent, CommandList& out);
 
 // The core self-check printed by `starfix info` and the demo: launch site in the inertial frame and C_i_e.
 void print_core_selfcheck(std::ostream& os);
-
-// Runs the whole command line; returns the process exit code (0 ok, 1 runtime error, 2 usage error).
-int run_cli(int argc, char** argv);
-// The same from a list of arguments (without the program name): for the demo and the tests.
-int run_cli(std::vector<std::string> args);
 
 }  // namespace starfix::apps
