@@ -16,6 +16,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(STARFIX_BUILD_TESTS "Build the tests and benchmarks" ON)
 option(STARFIX_PYTHON "Build the Python module (needs pybind11-dev and python3-dev)" ON)
+option(STARFIX_MPI "Run the command's trials and frames over MPI ranks (needs libopenmpi-dev)" ON)
 set(STARFIX_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING
   "Where `cmake --install` puts the Python package, relative to the prefix (Debian's layout)")
 
@@ -25,6 +26,13 @@ include(StarfixHelpers)
 include(StarfixDependencies)  # the libraries' own dependencies; starfixConfig.cmake finds the same ones
 
 find_package(CLI11 REQUIRED)
+if(STARFIX_MPI)
+  find_package(MPI COMPONENTS CXX)
+  if(NOT MPI_CXX_FOUND)
+    message(STATUS "starfix: MPI off (libopenmpi-dev not found): the command runs on one machine")
+    set(STARFIX_MPI OFF)
+  endif()
+endif()
 if(STARFIX_PYTHON)
   # Debian's interpreter, which sees python3-numpy and python3-pytest (another python3 may come first on PATH).
   if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
@@ -55,6 +63,7 @@ add_subdirectory(nav)
 add_subdirectory(pipeline)
 add_subdirectory(config)
 add_subdirectory(sim)
+add_subdirectory(cluster)
 add_subdirectory(apps)
 if(STARFIX_PYTHON)
   add_subdirectory(python)

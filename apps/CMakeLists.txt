@@ -4,8 +4,8 @@
 starfix_add_library(apps
   SOURCES src/cli.cpp src/cli_checks.cpp src/paths.cpp src/io_util.cpp src/study_cli.cpp src/cmd_info.cpp src/cmd_demo.cpp
   src/cmd_catalog.cpp src/cmd_render.cpp src/cmd_detect.cpp src/cmd_tune.cpp src/cmd_process.cpp src/cmd_score.cpp
-  src/cmd_calibrate.cpp src/cmd_calibrate_camera.cpp src/cmd_nav.cpp src/cmd_e2e.cpp
-  PUBLIC_LINKS starfix::sim starfix::pipeline starfix::config CLI11::CLI11
+  src/cmd_calibrate.cpp src/cmd_calibrate_camera.cpp src/cmd_nav.cpp src/cmd_e2e.cpp src/job.cpp
+  PUBLIC_LINKS starfix::sim starfix::pipeline starfix::config starfix::cluster CLI11::CLI11
   PRIVATE_LINKS opencv_imgproc opencv_imgcodecs
   NO_INSTALL NO_PCH)
 starfix_precompile(starfix_apps HEADERS <CLI/CLI.hpp> <iomanip> <iostream>)

@@ -4,6 +4,7 @@
 #include "starfix/apps/cli_checks.hpp"
 #include "starfix/apps/commands.hpp"
 #include "starfix/apps/io_util.hpp"
+#include "starfix/apps/job.hpp"
 #include "starfix/apps/paths.hpp"
 #include "starfix/apps/study_cli.hpp"
 #include "starfix/config/sensor_yaml.hpp"
@@ -30,7 +31,10 @@ int run_e2e(const E2eOptions& o) {
   std::cerr << "e2e: solving the trajectory (" << sc.path << ")\n";
   const sim::StudySetup setup = sim::prepare_study(std::move(sc), sensor, resolve_catalog(o.catalog));
   std::cerr << "e2e: " << sim::window_summary(setup.truth) << "\n";
-  const sim::E2eStudyResult r = sim::run_e2e_study(setup, o.study, terminal_observer());
+  sim::E2eStudyOptions study = o.study;
+  study.queue = job_queue();
+  const sim::E2eStudyResult r = sim::run_e2e_study(setup, study, terminal_observer());
+  if (!job_root()) return 0;
   std::cout << "\n"
             << r.table << "\n"
             << r.frames_report << "\n"

@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include "starfix/apps/commands.hpp"
+#include "starfix/apps/job.hpp"
 #include "starfix/apps/paths.hpp"
 #include "starfix/apps/study_cli.hpp"
 #include "starfix/config/sensor_yaml.hpp"
@@ -44,6 +45,9 @@ void add_info_command(CLI::App& parent, CommandList& out) {
   CLI::App* cmd = parent.add_subcommand("info", "Print the core self-check (time scales, Earth orientation)");
   out.push_back({cmd, [] {
                    print_core_selfcheck(std::cout);
+                   std::cout << "MPI: " << cluster::mpi_summary();
+                   if (const auto* j = job()) std::cout << "; this job: " << j->size() << " ranks";
+                   std::cout << "\n";
                    return 0;
                  }});
 }

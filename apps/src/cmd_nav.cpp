@@ -5,6 +5,7 @@
 #include "starfix/apps/cli_checks.hpp"
 #include "starfix/apps/commands.hpp"
 #include "starfix/apps/io_util.hpp"
+#include "starfix/apps/job.hpp"
 #include "starfix/apps/paths.hpp"
 #include "starfix/apps/study_cli.hpp"
 #include "starfix/config/sensor_yaml.hpp"
@@ -47,7 +48,10 @@ int run_nav(const NavOptions& o) {
               << cal.constrained_vel_mps << " m/s (paper 1712.02 m, 1.1354 m/s)\n";
     return 0;
   }
-  const sim::StudyResult r = sim::run_nav_study(setup, o.study, terminal_observer());
+  sim::NavStudyOptions study = o.study;
+  study.queue = job_queue();
+  const sim::StudyResult r = sim::run_nav_study(setup, study, terminal_observer());
+  if (!job_root()) return 0;
   std::cout << "\n" << r.table << "\n" << plot_nav(o.study.out_dir) << "; outputs in " << o.study.out_dir << "/\n";
   return 0;
 }

@@ -11,6 +11,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "starfix/core/bytes.hpp"
 #include "starfix/core/parallel.hpp"
 #include "starfix/core/units.hpp"
 #include "starfix/nav/information_filter.hpp"
@@ -309,8 +310,69 @@ TrialResult run_trial(const Trajectory& truth, const NavConfig& cfg, Case c, boo
   return Trial(truth, cfg, c, constraint, seed, source).run(seed);
 }
 
+namespace {
+// State vectors travel as their doubles (an Eigen vector is not trivially copyable as a type).
+void put_states(ByteWriter& w, const std::vector<StateVec>& v) {
+  std::vector<double> flat;
+  flat.reserve(v.size() * kStates);
+  for (const StateVec& x : v) flat.insert(flat.end(), x.data(), x.data() + kStates);
+  w.put_vector(flat);
+}
+std::vector<StateVec> get_states(ByteReader& in) {
+  const std::vector<double> flat = in.get_vector<double>();
+  if (flat.size() % kStates) throw std::runtime_error("trial result: state vectors cut short");
+  std::vector<StateVec> v(flat.size() / kStates);
+  for (std::size_t k = 0; k < v.size(); ++k) v[k] = Eigen::Map<const StateVec>(flat.data() + k * kStates);
+  return v;
+}
+}  // namespace
+
+std::string encode_trial(const TrialResult& r) {
+  ByteWriter w;
+  w.put_vector(r.t);
+  put_states(w, r.error);
+  put_states(w, r.sigma);
+  w.put_vector(r.nees_window_end);
+  w.put_vector(r.outside_3sigma_window_end);
+  w.put_vector(r.twin_outside_3sigma_window_end);
+  w.put(r.twin_nees_final);
+  w.put(r.expected_consistent);
+  for (const SourceCounts* n : {&r.constraint, &r.attitude, &r.refraction}) w.put(*n);
+  w.put(r.frames_failed);
+  w.put(r.nees_final);
+  put_states(w, {r.error_final});
+  return w.take();
+}
+
+TrialResult decode_trial(std::string_view bytes) {
+  ByteReader in(bytes);
+  TrialResult r;
+  r.t = in.get_vector<double>();
+  r.error = get_states(in);
+  r.sigma = get_states(in);
+  r.nees_window_end = in.get_vector<double>();
+  r.outside_3sigma_window_end = in.get_vector<std::uint32_t>();
+  r.twin_outside_3sigma_window_end = in.get_vector<std::uint32_t>();
+  r.twin_nees_final = in.get<double>();
+  r.expected_consistent = in.get<double>();
+  for (SourceCounts* n : {&r.constraint, &r.attitude, &r.refraction}) *n = in.get<SourceCounts>();
+  r.frames_failed = in.get<int>();
+  r.nees_final = in.get<double>();
+  const std::vector<StateVec> last = get_states(in);
+  if (last.size() != 1) throw std::runtime_error("trial result: no final error");
+  r.error_final = last.front();
+  if (!in.done()) throw std::runtime_error("trial result: trailing bytes");
+  return r;
+}
+
 MonteCarloResult run_monte_carlo(const Trajectory& truth, const NavConfig& cfg, Case c, bool constraint, int trials,
                                  std::uint64_t seed, const SourceFactory& factory, int threads,
+                                 const std::function<void(int done)>& progress) {
+  return run_monte_carlo(truth, cfg, c, constraint, trials, seed, factory, *make_thread_queue(threads), progress);
+}
+
+MonteCarloResult run_monte_carlo(const Trajectory& truth, const NavConfig& cfg, Case c, bool constraint, int trials,
+                                 std::uint64_t seed, const SourceFactory& factory, WorkQueue& queue,
                                  const std::function<void(int done)>& progress) {
   const auto t0 = std::chrono::steady_clock::now();
   MonteCarloResult mc;
@@ -323,8 +385,8 @@ MonteCarloResult run_monte_carlo(const Trajectory& truth, const NavConfig& cfg, 
   double twin_nees_sum = 0.0, expected_sum = 0.0;
   long outside_total = 0;
 
-  // Trials run in any order on the pool; each is folded into the sums in trial order, so the result depends on
-  // the seed and the trial count only, never on the thread count or which trial finished first.
+  // Trials run in any order, anywhere in the job; each is folded into the sums in trial order, so the result
+  // depends on the seed and the trial count only, never on the layout or which trial finished first.
   auto fold = [&](int i, TrialResult& r) {
     if (pos2.empty()) {
       mc.t = r.t;
@@ -368,21 +430,29 @@ MonteCarloResult run_monte_carlo(const Trajectory& truth, const NavConfig& cfg, 
     mc.frames_failed += r.frames_failed;
     if (i == 0) mc.examples.push_back(std::move(r));
   };
-  std::mutex mutex;
   std::vector<std::optional<TrialResult>> finished(static_cast<std::size_t>(trials));
   int folded = 0, done = 0;
-  parallel_for(trials, threads, [&](int, int i) {
-    const std::uint64_t s = trial_seed(seed, static_cast<std::uint64_t>(i));
-    TrialResult r = run_trial(truth, cfg, c, constraint, s, factory(s));
-    std::lock_guard lock(mutex);
-    finished[static_cast<std::size_t>(i)] = std::move(r);
-    while (folded < trials && finished[static_cast<std::size_t>(folded)]) {
-      fold(folded, *finished[static_cast<std::size_t>(folded)]);
-      finished[static_cast<std::size_t>(folded)].reset();
-      ++folded;
-    }
-    if (progress) progress(++done);
-  });
+  std::string first_error;
+  queue.run(
+      trials,
+      [&](int, int i) {
+        const std::uint64_t s = trial_seed(seed, static_cast<std::uint64_t>(i));
+        return encode_trial(run_trial(truth, cfg, c, constraint, s, factory(s)));
+      },
+      [&](int i, std::string bytes) {
+        finished[static_cast<std::size_t>(i)] = decode_trial(bytes);
+        while (folded < trials && finished[static_cast<std::size_t>(folded)]) {
+          fold(folded, *finished[static_cast<std::size_t>(folded)]);
+          finished[static_cast<std::size_t>(folded)].reset();
+          ++folded;
+        }
+        if (progress) progress(++done);
+      },
+      [&](int i, const std::string& message) {
+        if (first_error.empty()) first_error = "trial " + std::to_string(i) + ": " + message;
+      });
+  if (!first_error.empty()) throw std::runtime_error(first_error);
+  if (!queue.is_root()) return MonteCarloResult{};
 
   const double N = trials;
   for (std::size_t j = 0; j < mc.t.size(); ++j) {

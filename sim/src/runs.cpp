@@ -108,17 +108,19 @@ StudySetup prepare_study(config::Scenario scenario, const SensorConfig& sensor, 
 
 StudyResult run_nav_study(const StudySetup& setup, const NavStudyOptions& o, const RunObserver& observer) {
   const config::Scenario& sc = setup.scenario;
-  fs::create_directories(o.out_dir);
+  const std::unique_ptr<WorkQueue> threads = o.queue ? nullptr : make_thread_queue(worker_count(o.threads, o.trials));
+  WorkQueue& queue = o.queue ? *o.queue : *threads;
+  if (queue.is_root()) fs::create_directories(o.out_dir);
   const nav::SourceFactory factory = simulated_sensor_factory(setup.truth, setup.stars, sc, setup.sensor);
-  const int threads = worker_count(o.threads, o.trials);
   StudyResult out;
   for (const auto& [c, con] : table_rows(o.case_name, o.constraint)) {
     const std::string stem = row_stem(c, con);
     auto progress = progress_of(observer, "nav " + stem, static_cast<std::size_t>(o.trials));
     nav::NavConfig cfg = sc.nav;
     cfg.linear_twin = o.linear_twin;
-    nav::MonteCarloResult mc = nav::run_monte_carlo(setup.truth, cfg, c, con, o.trials, o.seed, factory, threads,
+    nav::MonteCarloResult mc = nav::run_monte_carlo(setup.truth, cfg, c, con, o.trials, o.seed, factory, queue,
                                                     [&](int done) { progress->step(static_cast<std::size_t>(done)); });
+    if (!queue.is_root()) continue;  // the root writes
     std::ostringstream note;
     note << std::setprecision(3) << mc.seconds << " s";
     progress->finish(note.str());
@@ -127,6 +129,7 @@ StudyResult run_nav_study(const StudySetup& setup, const NavStudyOptions& o, con
     // Rewritten after every row, so an interrupted run keeps what it finished.
     write_text_atomic(o.out_dir + "/summary.csv", summary_csv(out.summary));
   }
+  if (!queue.is_root()) return out;
   write_truth_csv(o.out_dir + "/truth.csv", setup.truth, 10.0);
   out.table = summary_table(out.summary);
   std::ostringstream report;
@@ -175,49 +178,66 @@ void resume_image_trials(ImageTrials& t, E2eStudyResult& out) {
   }
 }
 
-// Renders and processes the missing trials on the pool: one catalogue, sky index, pattern database and calibration
-// for the run, a renderer and pipeline per worker; each trial is saved as it finishes.
-void render_image_trials(ImageTrials& t, const StudySetup& setup, const E2eStudyOptions& o, const std::string& png_dir,
-                         const RunObserver& observer, ProgressSink& progress, std::size_t done) {
+// Renders and processes the missing trials on the queue: one catalogue, sky index, pattern database and
+// calibration per process, a renderer and pipeline per worker; each trial is saved by the process that ran it, as it
+// finishes (a shared folder under MPI). Failed trials are reported and counted; the others go on.
+int render_image_trials(ImageTrials& t, const StudySetup& setup, const E2eStudyOptions& o, const std::string& png_dir,
+                        WorkQueue& queue, const RunObserver& observer, ProgressSink& progress, std::size_t done) {
   std::vector<int> todo;
   for (std::size_t i = 0; i < t.images.size(); ++i)
     if (!t.images[i]) todo.push_back(static_cast<int>(i));
-  if (todo.empty()) return;
+  if (todo.empty()) return 0;
   std::ostringstream notes;
   const ImageLoopResources shared =
       load_image_loop_resources(setup.sensor, setup.catalog_path, o.pattern_db_path, setup.scenario, &notes);
   std::istringstream lines(notes.str());
   for (std::string line; std::getline(lines, line);) say(observer, line);
-  std::vector<std::unique_ptr<ImageLoop>> loops(static_cast<std::size_t>(worker_count(o.threads, int(todo.size()))));
-  std::mutex mutex;
-  parallel_for(static_cast<int>(todo.size()), o.threads, [&](int worker, int item) {
-    auto& loop = loops[static_cast<std::size_t>(worker)];
-    if (!loop) loop = std::make_unique<ImageLoop>(setup.sensor, shared, setup.truth, setup.scenario);
-    const auto i = static_cast<std::size_t>(todo[static_cast<std::size_t>(item)]);
-    auto images = std::make_shared<TrialImages>(
-        loop->run(static_cast<int>(i), t.seeds[i], static_cast<int>(i) < o.png_trials ? png_dir : std::string()));
-    save_trial_images(t.files[i], *images, t.run_keys[i]);
-    std::lock_guard lock(mutex);
-    t.images[i] = images;
-    progress.step(++done);
-  });
+  std::vector<std::unique_ptr<ImageLoop>> loops(static_cast<std::size_t>(queue.workers()));
+  int failed = 0;
+  queue.run(
+      static_cast<int>(todo.size()),
+      [&](int worker, int item) {
+        auto& loop = loops[static_cast<std::size_t>(worker)];
+        if (!loop) loop = std::make_unique<ImageLoop>(setup.sensor, shared, setup.truth, setup.scenario);
+        const auto i = static_cast<std::size_t>(todo[static_cast<std::size_t>(item)]);
+        const TrialImages images =
+            loop->run(static_cast<int>(i), t.seeds[i], static_cast<int>(i) < o.png_trials ? png_dir : std::string());
+        save_trial_images(t.files[i], images, t.run_keys[i]);
+        return std::string();  // the trial file is the result: the root reads it
+      },
+      [&](int, std::string) { progress.step(++done); },
+      [&](int item, const std::string& message) {
+        say(observer, "e2e: trial " + std::to_string(todo[static_cast<std::size_t>(item)]) + " failed on " + message);
+        ++failed;
+      });
+  return failed;
+}
+
+// The images of trial i: in memory, or from its file (written by whichever process ran it).
+std::shared_ptr<const TrialImages> trial_images(const ImageTrials& t, std::size_t i) {
+  if (t.images[i]) return t.images[i];
+  auto images = load_trial_images(t.files[i], t.run_keys[i]);
+  if (!images) throw std::runtime_error(t.files[i] + ": trial images missing or of another run");
+  return std::make_shared<const TrialImages>(std::move(*images));
 }
 
 // The filter on every row, with the images and with simulated measurements of the same trials.
-void run_filter_rows(const ImageTrials& t, const StudySetup& setup, const E2eStudyOptions& o,
+void run_filter_rows(const ImageTrials& t, const StudySetup& setup, const E2eStudyOptions& o, WorkQueue& queue,
                      const RunObserver& observer, E2eStudyResult& out) {
   const config::Scenario& sc = setup.scenario;
-  std::map<std::uint64_t, std::shared_ptr<const TrialImages>> by_seed;
-  for (std::size_t i = 0; i < t.seeds.size(); ++i) by_seed[t.seeds[i]] = t.images[i];
-  nav::SourceFactory from_images = [&](std::uint64_t s) { return ImageLoop::replay(by_seed.at(s), setup.truth, sc); };
+  std::map<std::uint64_t, std::size_t> by_seed;
+  for (std::size_t i = 0; i < t.seeds.size(); ++i) by_seed[t.seeds[i]] = i;
+  nav::SourceFactory from_images = [&](std::uint64_t s) {
+    return ImageLoop::replay(trial_images(t, by_seed.at(s)), setup.truth, sc);
+  };
   const nav::SourceFactory simulated = simulated_sensor_factory(setup.truth, setup.stars, sc, setup.sensor);
-  const int threads = worker_count(o.threads, o.trials);
   for (const auto& [c, con] : table_rows(o.case_name, o.constraint)) {
     const std::string stem = row_stem(c, con);
     for (const std::string mode : {"images", "simulated"}) {
       if (mode == "simulated" && !o.simulated) continue;
       nav::MonteCarloResult mc = nav::run_monte_carlo(setup.truth, sc.nav, c, con, o.trials, o.seed,
-                                                      mode == "images" ? from_images : simulated, threads);
+                                                      mode == "images" ? from_images : simulated, queue);
+      if (!queue.is_root()) continue;
       std::ostringstream note;
       note << "e2e " << mode << " " << stem << ": " << std::setprecision(3) << mc.seconds << " s";
       say(observer, note.str());
@@ -251,9 +271,11 @@ std::string e2e_report(const StudySetup& setup, const E2eStudyOptions& o, const 
 }  // namespace
 
 E2eStudyResult run_e2e_study(const StudySetup& setup, const E2eStudyOptions& o, const RunObserver& observer) {
+  const std::unique_ptr<WorkQueue> threads = o.queue ? nullptr : make_thread_queue(worker_count(o.threads, o.trials));
+  WorkQueue& queue = o.queue ? *o.queue : *threads;
   const auto epochs = star_epochs(setup.truth, setup.scenario.nav.star_rate_hz);
   const std::string trial_dir = o.out_dir + "/trials", png_dir = o.out_dir + "/frames";
-  fs::create_directories(trial_dir);
+  fs::create_directories(trial_dir);  // every process: the folder may be shared, or each machine's own
   fs::create_directories(png_dir);
   E2eStudyResult out;
 
@@ -265,14 +287,27 @@ E2eStudyResult run_e2e_study(const StudySetup& setup, const E2eStudyOptions& o, 
                       " trial files of another run (sensor, poses, calibration or seed differ) are rendered again");
   auto progress = progress_of(observer, "e2e images (" + std::to_string(epochs.size()) + " frames per trial)",
                               trials.images.size());
-  render_image_trials(trials, setup, o, png_dir, observer, *progress, static_cast<std::size_t>(out.resumed));
+  const int failed =
+      render_image_trials(trials, setup, o, png_dir, queue, observer, *progress, static_cast<std::size_t>(out.resumed));
   progress->finish(std::to_string(out.resumed) + " resumed");
-  write_text_atomic(o.out_dir + "/frames.csv", frames_csv(trials.images));
-  for (const auto& t : trials.images)
-    for (const auto& f : t->frames) out.failed_frames += f.status == "ok" ? 0 : 1;
+  // Every process decides alike from the files: a trial that failed anywhere left none.
+  int missing = 0;
+  for (std::size_t i = 0; i < trials.files.size(); ++i)
+    missing += trials.images[i] || fs::exists(trials.files[i]) ? 0 : 1;
+  if (failed > 0 || missing > 0)
+    throw FailedTrials(std::to_string(std::max(failed, missing)) + " of " + std::to_string(o.trials) +
+                       " image trials failed (reported above); the others are saved in " + trial_dir +
+                       ": run the same command with --resume to complete the set");
+  if (queue.is_root()) {
+    for (std::size_t i = 0; i < trials.images.size(); ++i) trials.images[i] = trial_images(trials, i);
+    write_text_atomic(o.out_dir + "/frames.csv", frames_csv(trials.images));
+    for (const auto& t : trials.images)
+      for (const auto& f : t->frames) out.failed_frames += f.status == "ok" ? 0 : 1;
+  }
 
   // 2. The filter on every row.
-  run_filter_rows(trials, setup, o, observer, out);
+  run_filter_rows(trials, setup, o, queue, observer, out);
+  if (!queue.is_root()) return out;
   write_truth_csv(o.out_dir + "/truth.csv", setup.truth, 10.0);
 
   // 3. Report.

@@ -8,9 +8,11 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "starfix/core/atmosphere.hpp"
+#include "starfix/core/work_queue.hpp"
 #include "starfix/nav/error_model.hpp"
 #include "starfix/nav/imu.hpp"
 #include "starfix/nav/refraction_height.hpp"
@@ -123,6 +125,16 @@ struct MonteCarloResult {
 MonteCarloResult run_monte_carlo(const Trajectory& truth, const NavConfig& cfg, Case c, bool constraint, int trials,
                                  std::uint64_t seed, const SourceFactory& factory, int threads,
                                  const std::function<void(int done)>& progress = {});
+// The same on a work queue (an MPI job's processes): every process calls it; the root's result is the run's (the
+// same, digit for digit, as on threads: trials are folded in trial order), the others' is empty. A trial that
+// throws stops the run with that error, on the root, after the rest have finished.
+MonteCarloResult run_monte_carlo(const Trajectory& truth, const NavConfig& cfg, Case c, bool constraint, int trials,
+                                 std::uint64_t seed, const SourceFactory& factory, WorkQueue& queue,
+                                 const std::function<void(int done)>& progress = {});
+
+// A trial's result as bytes and back (what a process sends the root), bit for bit.
+std::string encode_trial(const TrialResult& r);
+TrialResult decode_trial(std::string_view bytes);
 
 std::uint64_t trial_seed(std::uint64_t seed, std::uint64_t trial);
 

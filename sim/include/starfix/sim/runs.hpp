@@ -7,11 +7,13 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "starfix/config/scenario.hpp"
 #include "starfix/core/sensor_config.hpp"
+#include "starfix/core/work_queue.hpp"
 #include "starfix/sim/monte_carlo.hpp"
 
 namespace starfix::sim {
@@ -49,6 +51,9 @@ struct StudyOptions {
   int trials = 100;
   int threads = 0;  // 0: all cores
   std::uint64_t seed = 1;
+  // Where the trials run (an MPI job's ranks): every process of the job calls the study, the root writes the
+  // outputs. nullptr: this process's `threads`.
+  WorkQueue* queue = nullptr;
 };
 
 struct NavStudyOptions : StudyOptions {
@@ -73,6 +78,11 @@ struct E2eStudyOptions : StudyOptions {
 struct E2eStudyResult : StudyResult {
   std::string frames_report;  // what the image pipeline delivered against what the simulator assumes
   int resumed = 0, stale = 0, failed_frames = 0;
+};
+// Thrown by run_e2e_study when image trials failed (each was reported to the observer as it failed, with the rank
+// and host that ran it): the other trials are saved, `--resume` runs the missing ones.
+struct FailedTrials : std::runtime_error {
+  using std::runtime_error::runtime_error;
 };
 
 // starfix e2e: images of every trial (resumable, one file per trial), then the filter on every row.

@@ -1,0 +1,4 @@
+# MPI jobs (built with MPI only): outputs on 3 ranks as one process's, and a killed job resumed on another rank count.
+add_test(NAME cluster.mpi_jobs
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_jobs.sh $<TARGET_FILE:starfix> ${CMAKE_BINARY_DIR}/cluster_test)
+set_tests_properties(cluster.mpi_jobs PROPERTIES PASS_REGULAR_EXPRESSION "resumed on 3 ranks alike" TIMEOUT 900)
