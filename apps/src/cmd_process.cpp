@@ -8,11 +8,15 @@
 #include <set>
 #include <sstream>
 
+#include "starfix/apps/cli_checks.hpp"
 #include "starfix/apps/commands.hpp"
 #include "starfix/apps/io_util.hpp"
+#include "starfix/apps/job.hpp"
 #include "starfix/apps/paths.hpp"
 #include "starfix/apps/study_cli.hpp"
+#include "starfix/core/bytes.hpp"
 #include "starfix/core/units.hpp"
+#include "starfix/core/work_queue.hpp"
 #include "starfix/pipeline/attitude_pipeline.hpp"
 #include "starfix/pipeline/calibration_file.hpp"
 #include "starfix/pipeline/image_list.hpp"
@@ -54,38 +58,24 @@ int run_process(const ProcessCliOptions& o) {
   std::optional<Epoch> epoch;
   if (!o.epoch.empty()) epoch = Epoch::parse_utc(o.epoch);
   pipeline::SequenceSolver sequence(pipe, mode, o.track_sigma_deg * std::numbers::pi / 180.0, epoch);
-  bool warned_epoch = false;
-  std::set<std::string> notes;
   if (sensor.camera.bayer)
     std::cerr << "process: camera.bayer: each image is a colour mosaic, reduced to luminance (R + 2G + B) / 4\n";
 
-  std::ostringstream csv, stars;
-  csv << "frame,status,mode,n_detected,n_matched,qw,qx,qy,qz,sigma_cross_arcsec,sigma_roll_arcsec,"
-         "cov_xx_arcsec2,cov_xy_arcsec2,cov_xz_arcsec2,cov_yy_arcsec2,cov_yz_arcsec2,cov_zz_arcsec2,"
-         "false_probability,candidates,detect_ms,solve_ms,fov_x_deg,fov_x_sigma_deg\n";
-  stars << "frame,id,x,y,residual_x_px,residual_y_px\n";
-  std::ostringstream refr;
-  refr << "frame,id,refraction_arcsec,sigma_arcsec,h_g_km,predicted_arcsec,h_a_km,x,y,ux,uy,uz\n";
-  Progress progress("process", images.size());
-  std::size_t solved = 0, failed_io = 0;
-  for (std::size_t k = 0; k < images.size(); ++k) {
-    const std::string name = std::filesystem::path(images[k]).filename().string();
-    const pipeline::SequenceFrame frame = sequence.solve_file(images[k]);
-    progress.step(k + 1);
+  // One frame's rows of the three CSV files, and what the command says about it.
+  struct FrameRows {
+    std::string csv, stars, refraction, error, note;
+    bool solved = false, fallback_epoch = false;
+  };
+  auto rows_of = [&](const std::string& name, const pipeline::SequenceFrame& frame) {
+    FrameRows out;
+    std::ostringstream csv, stars, refr;
     if (!frame.error.empty()) {
-      std::cerr << "\nprocess: " << frame.error << "\n";
-      csv << name << ",error,,,,,,,,,,,,,,,,,,,,,\n";
-      ++failed_io;
-      continue;
+      out.error = frame.error;
+      out.csv = name + ",error,,,,,,,,,,,,,,,,,,,,,\n";
+      return out;
     }
-    if (frame.fallback_epoch && !warned_epoch) {
-      std::cerr << "\nprocess: warning: " << name << " has no date (FITS DATE-AVG/DATE-OBS, TIFF/EXIF date) and no "
-                << "--epoch was given: apparent places use " << pipeline::kFallbackEpochUtc
-                << " UTC, which can put the attitude off by up to 41\" (annual aberration); give --epoch\n";
-      warned_epoch = true;
-    }
-    if (!frame.note.empty() && notes.insert(frame.note).second)
-      std::cerr << "\nprocess: " << name << ": " << frame.note << "\n";
+    out.fallback_epoch = frame.fallback_epoch;
+    out.note = frame.note;
     const pipeline::FrameResult& fr = frame.result;
     const starid::Solution& s = fr.solution;
     csv << name << "," << starid::to_string(s.status) << "," << s.mode << "," << fr.n_detected << ","
@@ -96,7 +86,7 @@ int run_process(const ProcessCliOptions& o) {
           << "," << std::setprecision(5) << std::sqrt(0.5 * (P(0, 0) + P(1, 1))) << "," << std::sqrt(P(2, 2)) << ","
           << P(0, 0) << "," << P(0, 1) << "," << P(0, 2) << "," << P(1, 1) << "," << P(1, 2) << "," << P(2, 2) << ","
           << s.false_probability;
-      ++solved;
+      out.solved = true;
       for (const auto& m : fr.refraction) {
         refr << name << "," << m.id << "," << std::setprecision(6) << m.refraction_rad / kArcsec << ","
              << m.sigma_rad / kArcsec << "," << m.tangent_height_m / 1000.0 << "," << m.predicted_rad / kArcsec << ","
@@ -120,6 +110,79 @@ int run_process(const ProcessCliOptions& o) {
       csv << ",";
     }
     csv << "\n";
+    out.csv = csv.str();
+    out.stars = stars.str();
+    out.refraction = refr.str();
+    return out;
+  };
+
+  // Frames in order on one process (each frame tracks from the one before); spread over the ranks of an MPI job,
+  // where each frame is solved alone (lost in space), so that the rows do not depend on the layout.
+  if (job_queue() && job_queue()->processes() > 1 && mode != pipeline::SolveMode::kLostInSpace)
+    throw UsageError("on " + std::to_string(job_queue()->processes()) +
+                     " MPI ranks, process solves each frame alone: give --mode lis (tracking chains every frame on "
+                     "the one before, which one process does in order)");
+  std::unique_ptr<WorkQueue> own = job_queue() ? nullptr : make_thread_queue(1);
+  WorkQueue& queue = job_queue() ? *job_queue() : *own;
+  std::vector<FrameRows> rows(images.size());
+  Progress progress("process", images.size());
+  std::size_t done = 0;
+  queue.run(
+      static_cast<int>(images.size()),
+      [&](int, int item) {
+        const std::string& path = images[static_cast<std::size_t>(item)];
+        const FrameRows r = rows_of(std::filesystem::path(path).filename().string(), sequence.solve_file(path));
+        ByteWriter w;
+        for (const std::string* t : {&r.csv, &r.stars, &r.refraction, &r.error, &r.note}) w.put_string(*t);
+        w.put<bool>(r.solved);
+        w.put<bool>(r.fallback_epoch);
+        return w.take();
+      },
+      [&](int item, std::string bytes) {
+        ByteReader in(bytes);
+        FrameRows& r = rows[static_cast<std::size_t>(item)];
+        for (std::string* t : {&r.csv, &r.stars, &r.refraction, &r.error, &r.note}) *t = in.get_string();
+        r.solved = in.get<bool>();
+        r.fallback_epoch = in.get<bool>();
+        progress.step(++done);
+      },
+      [&](int item, const std::string& message) {
+        rows[static_cast<std::size_t>(item)].error = message;
+        rows[static_cast<std::size_t>(item)].csv =
+            std::filesystem::path(images[static_cast<std::size_t>(item)]).filename().string() +
+            ",error,,,,,,,,,,,,,,,,,,,,,\n";
+        progress.step(++done);
+      });
+  if (!queue.is_root()) return 0;
+
+  std::ostringstream csv, stars, refr;
+  csv << "frame,status,mode,n_detected,n_matched,qw,qx,qy,qz,sigma_cross_arcsec,sigma_roll_arcsec,"
+         "cov_xx_arcsec2,cov_xy_arcsec2,cov_xz_arcsec2,cov_yy_arcsec2,cov_yz_arcsec2,cov_zz_arcsec2,"
+         "false_probability,candidates,detect_ms,solve_ms,fov_x_deg,fov_x_sigma_deg\n";
+  stars << "frame,id,x,y,residual_x_px,residual_y_px\n";
+  refr << "frame,id,refraction_arcsec,sigma_arcsec,h_g_km,predicted_arcsec,h_a_km,x,y,ux,uy,uz\n";
+  std::size_t solved = 0, failed_io = 0;
+  bool warned_epoch = false;
+  std::set<std::string> notes;
+  for (std::size_t k = 0; k < images.size(); ++k) {
+    const FrameRows& r = rows[k];
+    const std::string name = std::filesystem::path(images[k]).filename().string();
+    csv << r.csv;
+    stars << r.stars;
+    refr << r.refraction;
+    solved += r.solved ? 1 : 0;
+    if (!r.error.empty()) {
+      std::cerr << "\nprocess: " << r.error << "\n";
+      ++failed_io;
+      continue;
+    }
+    if (r.fallback_epoch && !warned_epoch) {
+      std::cerr << "\nprocess: warning: " << name << " has no date (FITS DATE-AVG/DATE-OBS, TIFF/EXIF date) and no "
+                << "--epoch was given: apparent places use " << pipeline::kFallbackEpochUtc
+                << " UTC, which can put the attitude off by up to 41\" (annual aberration); give --epoch\n";
+      warned_epoch = true;
+    }
+    if (!r.note.empty() && notes.insert(r.note).second) std::cerr << "\nprocess: " << name << ": " << r.note << "\n";
   }
   write_text_atomic(o.out, csv.str());
   if (!o.stars_out.empty()) write_text_atomic(o.stars_out, stars.str());

@@ -6,10 +6,13 @@
 #include "starfix/apps/cli_checks.hpp"
 #include "starfix/apps/commands.hpp"
 #include "starfix/apps/io_util.hpp"
+#include "starfix/apps/job.hpp"
 #include "starfix/apps/paths.hpp"
 #include "starfix/apps/study_cli.hpp"
 #include "starfix/catalog/io.hpp"
 #include "starfix/config/sensor_yaml.hpp"
+#include "starfix/core/bytes.hpp"
+#include "starfix/core/work_queue.hpp"
 #include "starfix/render/frame_renderer.hpp"
 #include "starfix/sim/poses.hpp"
 #include "starfix/sim/render_batch.hpp"
@@ -69,41 +72,80 @@ int run_render(const RenderCliOptions& o) {
   ro.earth = !o.no_earth;
   ro.sky_background_e = o.sky_e;
   ro.sky_gradient_e = o.sky_gradient_e;
-  sim::RenderBatch batch(sensor, index, o.rasterizer, ro, o.out, o.seed, o.png);
+  // Frames are spread over the ranks of an MPI job (one process: one after the other); each process renders with
+  // a batch of its own, the root writes index.csv in frame order.
+  std::unique_ptr<WorkQueue> own = job_queue() ? nullptr : make_thread_queue(1);
+  WorkQueue& queue = job_queue() ? *job_queue() : *own;
+  std::unique_ptr<sim::RenderBatch> batch;
+  fs::create_directories(o.out);
+  struct Row {
+    std::string status, message;
+    int n_truth = -1;
+    bool resumed = false;
+  };
+  std::vector<Row> rows(jobs.size());
+  Progress progress("render", jobs.size());
+  std::size_t done = 0;
+  queue.run(
+      static_cast<int>(jobs.size()),
+      [&](int, int item) {
+        const Job& job = jobs[static_cast<std::size_t>(item)];
+        ByteWriter w;
+        if (!job.pose) {
+          w.put_string("error");
+          w.put_string(o.poses + ":" + std::to_string(job.line) + ": " + job.error);
+          w.put<int>(-1);
+          w.put<bool>(false);
+          return w.take();
+        }
+        if (!batch) batch = std::make_unique<sim::RenderBatch>(sensor, index, o.rasterizer, ro, o.out, o.seed, o.png);
+        const sim::BatchFrame f = batch->render(static_cast<std::size_t>(item), *job.pose, o.resume);
+        w.put_string(f.ok ? "ok" : "error");
+        w.put_string(f.ok ? (f.resumed ? "resumed" : "") : f.message);
+        w.put<int>(f.ok ? f.n_truth : -1);
+        w.put<bool>(f.resumed);
+        return w.take();
+      },
+      [&](int item, std::string bytes) {
+        ByteReader r(bytes);
+        Row& row = rows[static_cast<std::size_t>(item)];
+        row.status = r.get_string();
+        row.message = r.get_string();
+        row.n_truth = r.get<int>();
+        row.resumed = r.get<bool>();
+        progress.step(++done);
+      },
+      [&](int item, const std::string& message) {
+        rows[static_cast<std::size_t>(item)] = {"error", message, -1, false};
+        progress.step(++done);
+      });
+  if (!queue.is_root()) return 0;
 
   std::ostringstream index_csv;
   index_csv << "frame,file,status,time_utc,qw,qx,qy,qz,n_truth,message\n" << std::setprecision(12);
-  Progress progress("render", jobs.size());
   std::size_t rendered = 0, skipped = 0, failed = 0;
   for (std::size_t k = 0; k < jobs.size(); ++k) {
     const Job& job = jobs[k];
-    auto row = [&](const char* status, int n_truth, const std::string& msg) {
-      index_csv << k << "," << sim::batch_frame_name(k) << "," << status << ",";
-      if (job.pose) {
-        const Quat& q = job.pose->q_i_s;
-        index_csv << job.pose->t.iso8601_utc(3) << "," << q.w() << "," << q.x() << "," << q.y() << "," << q.z();
-      } else {
-        index_csv << ",,,,";
-      }
-      index_csv << "," << (n_truth >= 0 ? std::to_string(n_truth) : "") << "," << msg << "\n";
-    };
-    if (!job.pose) {
-      const std::string msg = o.poses + ":" + std::to_string(job.line) + ": " + job.error;
-      std::cerr << "\nrender: skipping frame " << k << ": " << msg << "\n";
-      row("error", -1, "\"" + msg + "\"");
-      ++failed;
-      continue;
-    }
-    const sim::BatchFrame f = batch.render(k, *job.pose, o.resume);
-    if (f.ok) {
-      row("ok", f.n_truth, f.resumed ? "resumed" : "");
-      ++(f.resumed ? skipped : rendered);
+    const Row& row = rows[k];
+    index_csv << k << "," << sim::batch_frame_name(k) << "," << row.status << ",";
+    if (job.pose) {
+      const Quat& q = job.pose->q_i_s;
+      index_csv << job.pose->t.iso8601_utc(3) << "," << q.w() << "," << q.x() << "," << q.y() << "," << q.z();
     } else {
-      std::cerr << "\nrender: frame " << k << " failed: " << f.message << "\n";
-      row("error", -1, "\"" + f.message + "\"");
-      ++failed;
+      index_csv << ",,,,";
     }
-    progress.step(k + 1);
+    const bool ok = row.status == "ok";
+    index_csv << "," << (row.n_truth >= 0 ? std::to_string(row.n_truth) : "") << ","
+              << (ok ? row.message : "\"" + row.message + "\"") << "\n";
+    if (!ok) {
+      if (job.pose)
+        std::cerr << "\nrender: frame " << k << " failed: " << row.message << "\n";
+      else
+        std::cerr << "\nrender: skipping frame " << k << ": " << row.message << "\n";
+      ++failed;
+    } else {
+      ++(row.resumed ? skipped : rendered);
+    }
   }
   write_text_atomic((fs::path(o.out) / "index.csv").string(), index_csv.str());
   std::ostringstream summary;

@@ -2,7 +2,8 @@
 # MPI jobs write what one process writes, and a killed job is completed by --resume on another number of ranks.
 #  1. `mpirun -n 3 starfix nav` (6 trials) and `starfix nav`: every output byte for byte, summary.csv's seconds aside.
 #  2. `mpirun -n 3 starfix e2e` (4 trials) and `starfix e2e`: the same, frames.csv's render_ms/process_ms aside.
-#  3. A 2-rank e2e job, one rank killed (SIGKILL) once the first trial is saved; `mpirun -n 3 ... --resume` runs only
+#  3. `mpirun -n 3 starfix render` (8 frames) and `process --mode lis`: the same frame files and CSV rows, in order.
+#  4. A 2-rank e2e job, one rank killed (SIGKILL) once the first trial is saved; `mpirun -n 3 ... --resume` runs only
 #     the missing trials, and its outputs are those of step 2's single process.
 # Usage: mpi_jobs.sh STARFIX WORK_DIR
 set -euo pipefail
@@ -38,6 +39,16 @@ for f in timeseries_rcns_on.csv nees_rcns_on.csv consistency_rcns_on.csv trial0_
   same "$work/nav1" "$work/nav3" "$f"
 done
 
+"$starfix" render --random 8 --seed 3 --out "$work/frames1" > /dev/null 2>&1
+mpirun -n 3 --oversubscribe "$starfix" render --random 8 --seed 3 --out "$work/frames3" > "$work/render3.log" 2>&1 ||
+  { cat "$work/render3.log"; fail "render on 3 ranks failed"; }
+for f in $(cd "$work/frames1" && ls); do same "$work/frames1" "$work/frames3" "$f"; done
+"$starfix" process "$work/frames1" --mode lis --out "$work/p1.csv" --stars-out "$work/s1.csv" > /dev/null 2>&1
+mpirun -n 3 --oversubscribe "$starfix" process "$work/frames1" --mode lis --out "$work/p3.csv" --stars-out "$work/s3.csv" \
+  > "$work/process3.log" 2>&1 || { cat "$work/process3.log"; fail "process on 3 ranks failed"; }
+cmp -s <(cut -d, -f1-19,22- "$work/p1.csv") <(cut -d, -f1-19,22- "$work/p3.csv") || fail "process rows differ (timing aside)"
+cmp -s "$work/s1.csv" "$work/s3.csv" || fail "process --stars-out differs"
+
 window='windows=[{start_s: 1000.0, end_s: 1002.0, azimuth_deg: 90.0, azimuth_search_deg: 90.0, tangent_height_km: 35.0, limb_offset_px: 350.0}]'
 # Few calibration frames: every rank takes them (256 darks and 64 flats cost 5 s a process).
 e2e=(e2e --case rcns --constraint on --trials 4 --seed 9 --no-simulated --set "$window"
@@ -66,4 +77,4 @@ mpirun -n 3 --oversubscribe "$starfix" "${e2e[@]}" --resume --out "$work/killed"
   { cat "$work/resumed.log"; fail "the resumed job failed"; }
 grep -q "$saved resumed" "$work/resumed.log" || { cat "$work/resumed.log"; fail "expected $saved resumed trials"; }
 same_e2e "$work/e2e1" "$work/killed"
-echo "mpi_jobs: nav and e2e on 3 ranks wrote what one process writes; killed after $saved of 4 trials, resumed on 3 ranks alike"
+echo "mpi_jobs: nav, e2e, render and process on 3 ranks wrote what one process writes; killed after $saved of 4 trials, resumed on 3 ranks alike"
