@@ -35,6 +35,7 @@ int run_e2e(const E2eOptions& o) {
   study.queue = job_queue();
   const sim::E2eStudyResult r = sim::run_e2e_study(setup, study, terminal_observer());
   if (!job_root()) return 0;
+  if (const std::string stats = job_queue() ? job_queue()->stats() : ""; !stats.empty()) std::cerr << stats << "\n";
   std::cout << "\n"
             << r.table << "\n"
             << r.frames_report << "\n"

@@ -52,6 +52,7 @@ int run_nav(const NavOptions& o) {
   study.queue = job_queue();
   const sim::StudyResult r = sim::run_nav_study(setup, study, terminal_observer());
   if (!job_root()) return 0;
+  if (const std::string stats = job_queue() ? job_queue()->stats() : ""; !stats.empty()) std::cerr << stats << "\n";
   std::cout << "\n" << r.table << "\n" << plot_nav(o.study.out_dir) << "; outputs in " << o.study.out_dir << "/\n";
   return 0;
 }

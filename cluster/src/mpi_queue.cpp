@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <deque>
@@ -49,6 +50,15 @@ class MpiQueue final : public WorkQueue {
   int processes() const override { return size_; }
   int workers() const override { return 1; }
   std::string describe() const override { return std::to_string(size_) + " MPI ranks"; }
+  std::string stats() const override {
+    if (rank_ != 0 || results_ == 0) return {};
+    char line[200];
+    std::snprintf(line, sizeof line,
+                  "MPI: %d ranks; %ld results gathered on rank 0, %.1f kB each on average, %.3f s taking them in "
+                  "(decoding and folding)",
+                  size_, results_, 1e-3 * static_cast<double>(bytes_) / static_cast<double>(results_), collect_s_);
+    return line;
+  }
 
  private:
   // MPI_Barrier spins a core while it waits, which slows the ranks still computing on the same machine.
@@ -108,10 +118,14 @@ class MpiQueue final : public WorkQueue {
       computing = false;
     });
     auto hand_in = [&](int item, bool ok, std::string payload) {
+      const auto t0 = std::chrono::steady_clock::now();
+      ++results_;
+      bytes_ += payload.size();
       if (ok)
         collect(item, std::move(payload));
       else
         failed(item, payload);
+      collect_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     };
     int active = size_ - 1;
     std::vector<char> buffer;
@@ -160,6 +174,9 @@ class MpiQueue final : public WorkQueue {
 
   int rank_, size_;
   std::string host_;
+  long results_ = 0;
+  std::size_t bytes_ = 0;
+  double collect_s_ = 0.0;
 };
 
 }  // namespace

@@ -27,6 +27,9 @@ class WorkQueue {
   virtual int processes() const = 0;  // 1 without MPI
   virtual int workers() const = 0;    // compute threads of this process
   virtual std::string describe() const = 0;
+  // What the root gathered so far (results, bytes, seconds spent taking them in), for the scaling figures; empty
+  // where nothing travels.
+  virtual std::string stats() const { return {}; }
 };
 
 // This process's threads (0: all cores), collecting on the calling thread's process.
