@@ -293,7 +293,7 @@ E2eStudyResult run_e2e_study(const StudySetup& setup, const E2eStudyOptions& o, 
   // Every process decides alike from the files: a trial that failed anywhere left none.
   int missing = 0;
   for (std::size_t i = 0; i < trials.files.size(); ++i)
-    missing += trials.images[i] || fs::exists(trials.files[i]) ? 0 : 1;
+    missing += trials.images[i] || fs::is_regular_file(trials.files[i]) ? 0 : 1;
   if (failed > 0 || missing > 0)
     throw FailedTrials(std::to_string(std::max(failed, missing)) + " of " + std::to_string(o.trials) +
                        " image trials failed (reported above); the others are saved in " + trial_dir +

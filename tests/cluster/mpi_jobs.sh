@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # MPI jobs write what one process writes, and a killed job is completed by --resume on another number of ranks.
-#  1. `mpirun -n 3 starfix nav` (6 trials) and `starfix nav`: every output byte for byte, summary.csv's seconds aside.
+#  1. `mpirun -n 3 starfix nav` (6 trials, constrained SINS) and `starfix nav`: every output byte for byte, summary.csv's seconds aside.
 #  2. `mpirun -n 3 starfix e2e` (4 trials) and `starfix e2e`: the same, frames.csv's render_ms/process_ms aside.
 #  3. `mpirun -n 3 starfix render` (8 frames) and `process --mode lis`: the same frame files and CSV rows, in order.
-#  4. A 2-rank e2e job, one rank killed (SIGKILL) once the first trial is saved; `mpirun -n 3 ... --resume` runs only
+#  4. A trial that fails (its file cannot be written: a folder stands in its place) is reported with the rank and
+#     host that ran it, the others are saved, and the job exits non-zero saying to resume.
+#  5. A 2-rank e2e job, one rank killed (SIGKILL) once the first trial is saved; `mpirun -n 3 ... --resume` runs only
 #     the missing trials, and its outputs are those of step 2's single process.
 # Usage: mpi_jobs.sh STARFIX WORK_DIR
 set -euo pipefail
@@ -30,12 +32,12 @@ same_e2e() {
   same "$1" "$2" truth.csv
 }
 
-nav=(nav --case rcns --constraint on --trials 6 --seed 4)
+nav=(nav --case sins --constraint on --trials 6 --seed 4)
 "$starfix" "${nav[@]}" --out "$work/nav1" > /dev/null 2>&1
 mpirun -n 3 --oversubscribe "$starfix" "${nav[@]}" --out "$work/nav3" > "$work/nav3.log" 2>&1 ||
   { cat "$work/nav3.log"; fail "nav on 3 ranks failed"; }
 same "$work/nav1" "$work/nav3" summary.csv 1-28
-for f in timeseries_rcns_on.csv nees_rcns_on.csv consistency_rcns_on.csv trial0_rcns_on.csv truth.csv; do
+for f in timeseries_sins_on.csv nees_sins_on.csv consistency_sins_on.csv trial0_sins_on.csv truth.csv; do
   same "$work/nav1" "$work/nav3" "$f"
 done
 
@@ -58,6 +60,14 @@ mpirun -n 3 --oversubscribe "$starfix" "${e2e[@]}" --out "$work/e2e3" > "$work/e
   { cat "$work/e2e3.log"; fail "e2e on 3 ranks failed"; }
 same_e2e "$work/e2e1" "$work/e2e3"
 
+mkdir -p "$work/faulty/trials/trial_0001.csv"
+if mpirun -n 2 --oversubscribe "$starfix" "${e2e[@]}" --out "$work/faulty" > "$work/faulty.log" 2>&1; then
+  fail "a job with a failed trial exited 0"
+fi
+grep -q "e2e: trial 1 failed on rank [01] (.*):" "$work/faulty.log" || { cat "$work/faulty.log"; fail "no report of trial 1"; }
+grep -q "run the same command with --resume" "$work/faulty.log" || { cat "$work/faulty.log"; fail "no advice to resume"; }
+[ "$(ls "$work/faulty/trials" | grep -c '^trial_000[023]\.csv$')" -eq 3 ] || fail "the other trials were not saved"
+
 mpirun -n 2 --oversubscribe "$starfix" "${e2e[@]}" --out "$work/killed" > "$work/killed.log" 2>&1 &
 launcher=$!
 for _ in $(seq 600); do  # the first saved trial (at most 60 s)
@@ -77,4 +87,4 @@ mpirun -n 3 --oversubscribe "$starfix" "${e2e[@]}" --resume --out "$work/killed"
   { cat "$work/resumed.log"; fail "the resumed job failed"; }
 grep -q "$saved resumed" "$work/resumed.log" || { cat "$work/resumed.log"; fail "expected $saved resumed trials"; }
 same_e2e "$work/e2e1" "$work/killed"
-echo "mpi_jobs: nav, e2e, render and process on 3 ranks wrote what one process writes; killed after $saved of 4 trials, resumed on 3 ranks alike"
+echo "mpi_jobs: nav, e2e, render and process on 3 ranks wrote what one process writes; a failed trial reported; killed after $saved of 4 trials, resumed on 3 ranks alike"

@@ -7,7 +7,7 @@ import pytest
 import starfix
 from conftest import starfix_cli
 
-TRIALS, SEED = 2, 3
+TRIALS, SEED = 2, 3  # constrained SINS/RCNS
 
 
 @pytest.fixture(scope="module")
