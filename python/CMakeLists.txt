@@ -2,7 +2,8 @@
 # pure-Python package around it (default files, the nav submodule, type stubs). Built into build/python/starfix
 # (PYTHONPATH=build/python) and installed into <prefix>/${STARFIX_PYTHON_INSTALL_DIR}/starfix. An edge like
 # apps/: it knows where the default files live (starfix/_paths.py); the libraries still take every path.
-pybind11_add_module(starfix_python MODULE
+# NO_EXTRAS: no link-time optimisation (it recompiled the bindings serially at link time, ~30 s of a clean build).
+pybind11_add_module(starfix_python MODULE NO_EXTRAS
   src/module.cpp src/convert.cpp src/sensor_catalog.cpp src/frames.cpp src/pipeline.cpp src/nav.cpp)
 target_link_libraries(starfix_python PRIVATE starfix::sim starfix::pipeline starfix::config opencv_core)
 starfix_warnings(starfix_python)

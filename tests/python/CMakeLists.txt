@@ -4,7 +4,7 @@ set(python_tests arrays errors roundtrip cli_twin nav readme stubs)
 foreach(t IN LISTS python_tests)
   add_test(NAME python.${t}
     COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_${t}.py)
-  set_tests_properties(python.${t} PROPERTIES
+  set_tests_properties(python.${t} PROPERTIES COST 20
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;STARFIX_BIN=$<TARGET_FILE:starfix>;MPLBACKEND=Agg;PYTHONDONTWRITEBYTECODE=1"
     LABELS python)
 endforeach()
