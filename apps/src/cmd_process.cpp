@@ -20,6 +20,7 @@
 #include "starfix/pipeline/attitude_pipeline.hpp"
 #include "starfix/pipeline/calibration_file.hpp"
 #include "starfix/pipeline/image_list.hpp"
+#include "starfix/pipeline/process_rows.hpp"
 #include "starfix/pipeline/sensor_options.hpp"
 #include "starfix/pipeline/sequence.hpp"
 
@@ -61,61 +62,6 @@ int run_process(const ProcessCliOptions& o) {
   if (sensor.camera.bayer)
     std::cerr << "process: camera.bayer: each image is a colour mosaic, reduced to luminance (R + 2G + B) / 4\n";
 
-  // One frame's rows of the three CSV files, and what the command says about it.
-  struct FrameRows {
-    std::string csv, stars, refraction, error, note;
-    bool solved = false, fallback_epoch = false;
-  };
-  auto rows_of = [&](const std::string& name, const pipeline::SequenceFrame& frame) {
-    FrameRows out;
-    std::ostringstream csv, stars, refr;
-    if (!frame.error.empty()) {
-      out.error = frame.error;
-      out.csv = name + ",error,,,,,,,,,,,,,,,,,,,,,\n";
-      return out;
-    }
-    out.fallback_epoch = frame.fallback_epoch;
-    out.note = frame.note;
-    const pipeline::FrameResult& fr = frame.result;
-    const starid::Solution& s = fr.solution;
-    csv << name << "," << starid::to_string(s.status) << "," << s.mode << "," << fr.n_detected << ","
-        << s.matches.size() << ",";
-    if (s.status == starid::SolveStatus::kOk) {
-      const Eigen::Matrix3d P = s.P / (kArcsec * kArcsec);
-      csv << std::setprecision(12) << s.q_i_s.w() << "," << s.q_i_s.x() << "," << s.q_i_s.y() << "," << s.q_i_s.z()
-          << "," << std::setprecision(5) << std::sqrt(0.5 * (P(0, 0) + P(1, 1))) << "," << std::sqrt(P(2, 2)) << ","
-          << P(0, 0) << "," << P(0, 1) << "," << P(0, 2) << "," << P(1, 1) << "," << P(1, 2) << "," << P(2, 2) << ","
-          << s.false_probability;
-      out.solved = true;
-      for (const auto& m : fr.refraction) {
-        refr << name << "," << m.id << "," << std::setprecision(6) << m.refraction_rad / kArcsec << ","
-             << m.sigma_rad / kArcsec << "," << m.tangent_height_m / 1000.0 << "," << m.predicted_rad / kArcsec << ","
-             << m.apparent_height_m / 1000.0 << "," << m.x_px << "," << m.y_px << "," << std::setprecision(12)
-             << m.u_obs_i.x() << "," << m.u_obs_i.y() << "," << m.u_obs_i.z() << "\n";
-      }
-      for (std::size_t m = 0; m < s.matches.size(); ++m) {
-        stars << name << "," << s.matches[m].id << "," << std::setprecision(4) << s.matches[m].p.x << ","
-              << s.matches[m].p.y << "," << s.residuals_px[m].x() << "," << s.residuals_px[m].y() << "\n";
-      }
-    } else {
-      csv << ",,,,,,,,,,,,";
-    }
-    csv << "," << s.candidates_tried << std::setprecision(4) << "," << fr.detect_ms << "," << fr.solve_ms << ",";
-    if (s.status == starid::SolveStatus::kOk) {
-      // The field of view the solution holds for (fitted with --fov-tolerance): fov = 2 atan(W / 2f).
-      const double W = sensor.camera.width_px, f = s.focal_px;
-      csv << std::setprecision(9) << 2.0 * std::atan(0.5 * W / f) / kDeg << "," << std::setprecision(3)
-          << s.focal_sigma_px * W / (f * f + 0.25 * W * W) / kDeg;
-    } else {
-      csv << ",";
-    }
-    csv << "\n";
-    out.csv = csv.str();
-    out.stars = stars.str();
-    out.refraction = refr.str();
-    return out;
-  };
-
   // Frames in order on one process (each frame tracks from the one before); spread over the ranks of an MPI job,
   // where each frame is solved alone (lost in space), so that the rows do not depend on the layout.
   if (job_queue() && job_queue()->processes() > 1 && mode != pipeline::SolveMode::kLostInSpace)
@@ -124,14 +70,15 @@ int run_process(const ProcessCliOptions& o) {
                      "the one before, which one process does in order)");
   std::unique_ptr<WorkQueue> own = job_queue() ? nullptr : make_thread_queue(1);
   WorkQueue& queue = job_queue() ? *job_queue() : *own;
-  std::vector<FrameRows> rows(images.size());
+  std::vector<pipeline::ProcessRows> rows(images.size());
   Progress progress("process", images.size());
   std::size_t done = 0;
   queue.run(
       static_cast<int>(images.size()),
       [&](int, int item) {
         const std::string& path = images[static_cast<std::size_t>(item)];
-        const FrameRows r = rows_of(std::filesystem::path(path).filename().string(), sequence.solve_file(path));
+        const pipeline::ProcessRows r = pipeline::process_rows(std::filesystem::path(path).filename().string(),
+                                                               sequence.solve_file(path), sensor.camera.width_px);
         ByteWriter w;
         for (const std::string* t : {&r.csv, &r.stars, &r.refraction, &r.error, &r.note}) w.put_string(*t);
         w.put<bool>(r.solved);
@@ -140,32 +87,31 @@ int run_process(const ProcessCliOptions& o) {
       },
       [&](int item, std::string bytes) {
         ByteReader in(bytes);
-        FrameRows& r = rows[static_cast<std::size_t>(item)];
+        pipeline::ProcessRows& r = rows[static_cast<std::size_t>(item)];
         for (std::string* t : {&r.csv, &r.stars, &r.refraction, &r.error, &r.note}) *t = in.get_string();
         r.solved = in.get<bool>();
         r.fallback_epoch = in.get<bool>();
         progress.step(++done);
       },
       [&](int item, const std::string& message) {
-        rows[static_cast<std::size_t>(item)].error = message;
-        rows[static_cast<std::size_t>(item)].csv =
-            std::filesystem::path(images[static_cast<std::size_t>(item)]).filename().string() +
-            ",error,,,,,,,,,,,,,,,,,,,,,\n";
+        pipeline::SequenceFrame failed;
+        failed.error = message;
+        const auto& path = images[static_cast<std::size_t>(item)];
+        rows[static_cast<std::size_t>(item)] =
+            pipeline::process_rows(std::filesystem::path(path).filename().string(), failed, sensor.camera.width_px);
         progress.step(++done);
       });
   if (!queue.is_root()) return 0;
 
   std::ostringstream csv, stars, refr;
-  csv << "frame,status,mode,n_detected,n_matched,qw,qx,qy,qz,sigma_cross_arcsec,sigma_roll_arcsec,"
-         "cov_xx_arcsec2,cov_xy_arcsec2,cov_xz_arcsec2,cov_yy_arcsec2,cov_yz_arcsec2,cov_zz_arcsec2,"
-         "false_probability,candidates,detect_ms,solve_ms,fov_x_deg,fov_x_sigma_deg\n";
-  stars << "frame,id,x,y,residual_x_px,residual_y_px\n";
-  refr << "frame,id,refraction_arcsec,sigma_arcsec,h_g_km,predicted_arcsec,h_a_km,x,y,ux,uy,uz\n";
+  csv << pipeline::kProcessCsvHeader;
+  stars << pipeline::kProcessStarsHeader;
+  refr << pipeline::kProcessRefractionHeader;
   std::size_t solved = 0, failed_io = 0;
   bool warned_epoch = false;
   std::set<std::string> notes;
   for (std::size_t k = 0; k < images.size(); ++k) {
-    const FrameRows& r = rows[k];
+    const pipeline::ProcessRows& r = rows[k];
     const std::string name = std::filesystem::path(images[k]).filename().string();
     csv << r.csv;
     stars << r.stars;

@@ -30,6 +30,10 @@ Vec3 vec3_from(const py::handle& v, const char* name);
 // A UTC time: ISO-8601 text, or a datetime.datetime (naive ones are UTC).
 Epoch epoch_from(const py::handle& t, const char* name);
 
+// {"detector.read_noise_e": 3} -> {"detector.read_noise_e=3"}: the overrides of a sensor or scenario file, as `--set`
+// gives them on the command line (None: none).
+std::vector<std::string> override_list(const py::handle& overrides);
+
 // The pixels of a (height, width) array (uint16, uint8, float32 or float64 DN) as an OpenCV image of the same type,
 // read in place (a non-contiguous array is copied once). `keep` holds what the image points into; keep it alive
 // while the image is used.

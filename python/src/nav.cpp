@@ -27,26 +27,9 @@ struct MonteCarlo {
   py::dict consistency;
 };
 
-std::vector<std::string> scenario_overrides(const py::handle& overrides) {
-  std::vector<std::string> out;
-  if (overrides.is_none()) return out;
-  if (!py::isinstance<py::dict>(overrides))
-    raise_value_error("overrides: expected a dict of {\"section.key\": value}, got " +
-                      std::string(py::repr(overrides)));
-  for (const auto& [key, value] : py::reinterpret_borrow<py::dict>(overrides)) {
-    if (!py::isinstance<py::str>(key))
-      raise_value_error("overrides: keys are dotted names, got " + std::string(py::repr(key)));
-    const std::string text = py::isinstance<py::bool_>(value) ? (value.cast<bool>() ? "true" : "false")
-                             : py::isinstance<py::str>(value) ? value.cast<std::string>()
-                                                              : std::string(py::repr(value));
-    out.push_back(key.cast<std::string>() + "=" + text);
-  }
-  return out;
-}
-
 Scenario load_scenario(const std::string& path, const py::handle& overrides) {
   require_file(path, "scenario file");
-  Scenario s{config::load_scenario(path, scenario_overrides(overrides))};
+  Scenario s{config::load_scenario(path, override_list(overrides))};
   if (s.sc.sensor_file.empty()) s.sc.sensor_file = default_path("default_sensor_path");
   return s;
 }

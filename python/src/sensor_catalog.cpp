@@ -16,29 +16,6 @@ namespace starfix::python {
 
 namespace {
 
-// {"detector.read_noise_e": 3} -> {"detector.read_noise_e=3"}: the same overrides as `--set` on the command line.
-std::vector<std::string> override_list(const py::handle& overrides) {
-  std::vector<std::string> out;
-  if (overrides.is_none()) return out;
-  if (!py::isinstance<py::dict>(overrides))
-    raise_value_error("overrides: expected a dict of {\"section.key\": value}, got " +
-                      std::string(py::repr(overrides)));
-  for (const auto& [key, value] : py::reinterpret_borrow<py::dict>(overrides)) {
-    if (!py::isinstance<py::str>(key))
-      raise_value_error("overrides: keys are dotted names such as \"detector.read_noise_e\", got " +
-                        std::string(py::repr(key)));
-    std::string text;
-    if (py::isinstance<py::bool_>(value))
-      text = value.cast<bool>() ? "true" : "false";
-    else if (py::isinstance<py::str>(value))
-      text = value.cast<std::string>();
-    else
-      text = std::string(py::repr(value));  // shortest text that reads back to the same number
-    out.push_back(key.cast<std::string>() + "=" + text);
-  }
-  return out;
-}
-
 Sensor load_sensor(const std::string& path, const py::handle& overrides) {
   require_file(path, "sensor file");
   const std::vector<std::string> sets = override_list(overrides);
