@@ -15,6 +15,11 @@ endif()
 if(NOT TARGET PkgConfig::TIFF)
   pkg_check_modules(TIFF REQUIRED IMPORTED_TARGET GLOBAL libtiff-4)
 endif()
-if(NOT TARGET PkgConfig::OSMESA)
-  pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET GLOBAL osmesa)
+# The GL rasterisers' libraries, each optional in the build (STARFIX_OSMESA, STARFIX_EGL: whether to look) and
+# required by an installed package that was built with it (starfixConfig.cmake sets STARFIX_GL_REQUIRED).
+if(STARFIX_OSMESA AND NOT TARGET PkgConfig::OSMESA)
+  pkg_check_modules(OSMESA ${STARFIX_GL_REQUIRED} IMPORTED_TARGET GLOBAL osmesa)
+endif()
+if(STARFIX_EGL AND NOT TARGET PkgConfig::EGL)
+  pkg_check_modules(EGL ${STARFIX_GL_REQUIRED} IMPORTED_TARGET GLOBAL egl)
 endif()

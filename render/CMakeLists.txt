@@ -1,6 +1,30 @@
-# render: photometry, PSF, rasterisers (CPU reference and OSMesa), detector noise, frame rendering.
-# Depends on core and catalog. OSMesa is linked alone: never libGL/libOpenGL (see src/osmesa_rasterizer.cpp).
-starfix_add_library(render
-  SOURCES src/psf.cpp src/cpu_rasterizer.cpp src/osmesa_rasterizer.cpp src/noise.cpp src/frame_renderer.cpp
-  PUBLIC_LINKS starfix::core starfix::catalog
-  PRIVATE_LINKS PkgConfig::OSMESA Threads::Threads)
+# render: photometry, PSF, rasterisers (CPU reference, OSMesa, EGL), detector noise, frame rendering.
+# Depends on core and catalog. The GL backends are built where their libraries are found (StarfixDependencies):
+# OSMesa and EGL each linked alone, never libGL/libOpenGL (see src/gl_star_program.cpp).
+
+# starfix_render_sources(<out-var> <with-osmesa> <with-egl>): the sources, links and definitions of a render library
+# with that choice of backends. The library below uses the build's; the render tests build one without OSMesa too,
+# the build a machine without libOSMesa gets.
+function(starfix_render_variant target with_osmesa with_egl)
+  set(dir ${PROJECT_SOURCE_DIR}/render/src)
+  set(sources ${dir}/psf.cpp ${dir}/cpu_rasterizer.cpp ${dir}/backends.cpp ${dir}/noise.cpp ${dir}/frame_renderer.cpp)
+  set(links Threads::Threads)
+  if(with_osmesa OR with_egl)
+    list(APPEND sources ${dir}/gl_star_program.cpp)
+  endif()
+  if(with_osmesa)
+    list(APPEND sources ${dir}/osmesa_rasterizer.cpp)
+    list(APPEND links PkgConfig::OSMESA)
+  endif()
+  if(with_egl)
+    list(APPEND sources ${dir}/egl_rasterizer.cpp)
+    list(APPEND links PkgConfig::EGL)
+  endif()
+  target_sources(${target} PRIVATE ${sources})
+  target_link_libraries(${target} PRIVATE ${links})
+  target_compile_definitions(${target} PRIVATE STARFIX_WITH_OSMESA=$<BOOL:${with_osmesa}>
+                                               STARFIX_WITH_EGL=$<BOOL:${with_egl}>)
+endfunction()
+
+starfix_add_library(render PUBLIC_LINKS starfix::core starfix::catalog)
+starfix_render_variant(starfix_render ${STARFIX_OSMESA} ${STARFIX_EGL})

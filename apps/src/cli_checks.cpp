@@ -37,4 +37,13 @@ CLI::Validator finite_range(double lo, double hi) {
       desc.str());
 }
 
+CLI::Option* add_rasterizer_option(CLI::App& cmd, std::string& name) {
+  return cmd
+      .add_option("--rasterizer", name,
+                  "Star drawing backend: auto (a GPU through EGL, else OSMesa, else EGL on the CPU, else cpu), egl, "
+                  "osmesa or cpu")
+      ->check(CLI::IsMember({"auto", "egl", "osmesa", "cpu"}))
+      ->capture_default_str();
+}
+
 }  // namespace starfix::apps

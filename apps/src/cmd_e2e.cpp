@@ -15,7 +15,7 @@ namespace {
 
 // The options bind straight to the study's settings.
 struct E2eOptions {
-  std::string scenario, catalog;
+  std::string scenario, catalog, rasterizer;
   std::vector<std::string> overrides;
   sim::E2eStudyOptions study = [] {
     sim::E2eStudyOptions s;
@@ -28,6 +28,8 @@ struct E2eOptions {
 int run_e2e(const E2eOptions& o) {
   config::Scenario sc = load_command_scenario(o.scenario, o.overrides);
   const SensorConfig sensor = config::load_sensor_config(sc.sensor_file);
+  if (!o.rasterizer.empty()) sc.rasterizer = o.rasterizer;
+  sc.rasterizer = choose_rasterizer(sc.rasterizer, sensor, std::cerr);
   std::cerr << "e2e: solving the trajectory (" << sc.path << ")\n";
   const sim::StudySetup setup = sim::prepare_study(std::move(sc), sensor, resolve_catalog(o.catalog));
   std::cerr << "e2e: " << sim::window_summary(setup.truth) << "\n";
@@ -67,6 +69,7 @@ void add_e2e_command(CLI::App& parent, CommandList& out) {
       ->capture_default_str();
   cmd->add_option("--catalog", o->catalog, "Catalogue FITS (default: the built one)");
   cmd->add_option("--set", o->overrides, "Override a scenario key");
+  add_rasterizer_option(*cmd, o->rasterizer)->default_str("the scenario's star_sensor.images.rasterizer");
   cmd->add_flag("--resume", o->study.resume, "Keep the trials already processed in OUT/trials");
   cmd->add_flag("!--no-simulated", o->study.simulated, "Skip the simulated-measurement rows");
   out.push_back({cmd, [o] { return run_e2e(*o); }});

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <iostream>
@@ -12,10 +13,30 @@
 #include "starfix/core/sky_direction.hpp"
 #include "starfix/core/time.hpp"
 #include "starfix/core/units.hpp"
+#include "starfix/render/rasterizer.hpp"
 
 namespace starfix::apps {
 
-namespace {}
+namespace {
+
+// Each backend built, and what it gets here (the GL vendor, renderer and version) or why it cannot start.
+void print_rasterizers(std::ostream& os) {
+  const std::vector<render::RasterizerProbe> probes = render::probe_rasterizers();
+  const auto chosen = std::find_if(probes.begin(), probes.end(), [](const auto& p) { return p.error.empty(); });
+  os << "rasterizers (--rasterizer auto takes the first that starts):\n";
+  for (const render::RasterizerProbe& p : probes) {
+    os << "  " << std::left << std::setw(18) << p.label << " ";
+    if (!p.built)
+      os << "not built";
+    else if (!p.error.empty())
+      os << "built, cannot start: " << p.error;
+    else
+      os << p.description << (chosen != probes.end() && &p == &*chosen ? "   <- auto" : "");
+    os << "\n";
+  }
+}
+
+}  // namespace
 
 void print_core_selfcheck(std::ostream& os) {
   const Epoch t0 = Epoch::parse_utc("2015-01-01T00:00:00Z");
@@ -48,6 +69,7 @@ void add_info_command(CLI::App& parent, CommandList& out) {
                    std::cout << "MPI: " << cluster::mpi_summary();
                    if (const auto* j = job()) std::cout << "; this job: " << j->size() << " ranks";
                    std::cout << "\n";
+                   print_rasterizers(std::cout);
                    return 0;
                  }});
 }

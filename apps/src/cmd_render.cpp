@@ -24,7 +24,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct RenderCliOptions {
-  std::string sensor, poses, out, catalog, epoch = "2015-01-01T00:00:00", rasterizer = "osmesa";
+  std::string sensor, poses, out, catalog, epoch = "2015-01-01T00:00:00", rasterizer = "auto";
   std::vector<std::string> sets;
   int random = 0;
   std::uint64_t seed = 1;
@@ -62,6 +62,7 @@ int run_render(const RenderCliOptions& o) {
     for (const auto& p : sim::random_poses(o.random, o.seed, Epoch::parse_utc(o.epoch))) jobs.push_back({0, p, ""});
   }
 
+  const std::string rasterizer = choose_rasterizer(o.rasterizer, sensor, std::cerr);
   render::RenderOptions ro;
   ro.mag_max = o.mag_max;
   ro.false_stars = o.false_stars;
@@ -98,7 +99,7 @@ int run_render(const RenderCliOptions& o) {
           w.put<bool>(false);
           return w.take();
         }
-        if (!batch) batch = std::make_unique<sim::RenderBatch>(sensor, index, o.rasterizer, ro, o.out, o.seed, o.png);
+        if (!batch) batch = std::make_unique<sim::RenderBatch>(sensor, index, rasterizer, ro, o.out, o.seed, o.png);
         const sim::BatchFrame f = batch->render(static_cast<std::size_t>(item), *job.pose, o.resume);
         w.put_string(f.ok ? "ok" : "error");
         w.put_string(f.ok ? (f.resumed ? "resumed" : "") : f.message);
@@ -202,9 +203,7 @@ void add_render_command(CLI::App& parent, CommandList& out) {
                 "No Earth in the image: no disk, occultation or refraction (the same --limb poses as a reference)");
   cmd->add_flag("--png", o->png, "Also write 8-bit PNG previews");
   cmd->add_flag("--resume", o->resume, "Skip frames whose FITS file is already complete");
-  cmd->add_option("--rasterizer", o->rasterizer, "Star drawing backend")
-      ->check(CLI::IsMember({"osmesa", "cpu"}))
-      ->capture_default_str();
+  add_rasterizer_option(*cmd, o->rasterizer);
   out.push_back({cmd, [o] { return run_render(*o); }});
 }
 

@@ -18,7 +18,7 @@ namespace {
 
 struct TuneCliOptions {
   std::vector<std::string> sweeps, sets;
-  std::string algorithms = "cog5,iwc,gauss", out, sensor, rasterizer = "osmesa";
+  std::string algorithms = "cog5,iwc,gauss", out, sensor, rasterizer = "auto";
   int stars = 2000;
   std::uint64_t seed = 1;
   bool fixed_patterns = false, no_plots = false;
@@ -30,7 +30,7 @@ int run_tune(const TuneCliOptions& o) {
   st.stars = o.stars;
   st.seed = o.seed;
   st.fixed_patterns = o.fixed_patterns;
-  st.rasterizer = o.rasterizer;
+  st.rasterizer = choose_rasterizer(o.rasterizer, st.sensor, std::cerr);
   st.algorithms.clear();
   std::stringstream ss(o.algorithms);
   for (std::string a; std::getline(ss, a, ',');) {
@@ -91,9 +91,7 @@ void add_tune_command(CLI::App& parent, CommandList& out) {
   cmd->add_option("--sensor", o->sensor, "Sensor YAML");
   cmd->add_option("--set", o->sets, "Override a sensor key");
   cmd->add_flag("--fixed-patterns", o->fixed_patterns, "Keep PRNU, DSNU and hot pixels (default: calibrated sensor)");
-  cmd->add_option("--rasterizer", o->rasterizer, "Star drawing backend")
-      ->check(CLI::IsMember({"osmesa", "cpu"}))
-      ->capture_default_str();
+  add_rasterizer_option(*cmd, o->rasterizer);
   cmd->add_flag("--no-plots", o->no_plots, "Write the CSV files only");
   out.push_back({cmd, [o] { return run_tune(*o); }});
 }

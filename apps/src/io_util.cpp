@@ -12,7 +12,18 @@
 #include <opencv2/imgcodecs.hpp>
 #include <stdexcept>
 
+#include "starfix/render/rasterizer.hpp"
+
 namespace starfix::apps {
+
+std::string choose_rasterizer(const std::string& name, const SensorConfig& sensor, std::ostream& err) {
+  const render::RasterizerChoice c =
+      render::make_rasterizer(name, sensor.camera.width_px, sensor.camera.height_px, sensor.optics.psf_sigma_px);
+  err << "rasterizer: " << c.rasterizer->description();
+  for (std::size_t i = 0; i < c.passed_over.size(); ++i) err << (i ? "; " : "; passed over ") << c.passed_over[i];
+  err << "\n";
+  return c.rasterizer->name();
+}
 
 void keep_freed_memory() {
   mallopt(M_MMAP_THRESHOLD, 256 << 20);

@@ -68,6 +68,9 @@ star_sensor:
     # dark and flat frames averaged into the detector calibration before the flight (0: frames uncalibrated)
     calibration_darks: 256
     calibration_flats: 64
+    # how the stars are drawn: auto (a GPU through EGL, else OSMesa, else EGL on the CPU, else the CPU reference),
+    # egl, osmesa or cpu (docs/render.md)
+    rasterizer: auto
     # attitude error common to a window's frames (docs/e2e.md), added N times to each frame's covariance
     correlated_cross_arcsec: 0.02
     correlated_roll_arcsec: 0.3

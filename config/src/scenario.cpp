@@ -102,6 +102,8 @@ Scenario load_scenario(const std::string& path_in, const std::vector<std::string
       sc.calibration_flats == 1)
     throw ConfigError(img.where("calibration_flats") +
                       ": with calibration_darks, both 0 (no calibration) or both at least 2");
+  img.set_required(false);  // newer than the scenario files users have: absent, auto
+  img.read("rasterizer", sc.rasterizer, {"auto", "egl", "osmesa", "cpu"});
   img.finish();
   ConfigSection sim = s.section("simulated");
   sim.read("fov_deg", sc.simulated.fov_deg, 0.1, 90.0);

@@ -34,7 +34,8 @@ int main(int argc, char** argv) {
 
     render::FrameRenderer renderer(
         sensor, *resources.index,
-        render::make_osmesa_rasterizer(sensor.camera.width_px, sensor.camera.height_px, sensor.optics.psf_sigma_px));
+        render::make_rasterizer("auto", sensor.camera.width_px, sensor.camera.height_px, sensor.optics.psf_sigma_px)
+            .rasterizer);
     const render::RenderedFrame frame = renderer.render(pose, 1);
     cv::Mat dn;
     cv::Mat(frame.image.height, frame.image.width, CV_16U, const_cast<std::uint16_t*>(frame.image.dn.data()))

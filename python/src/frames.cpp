@@ -22,11 +22,13 @@ namespace starfix::python {
 
 namespace {
 
+// An unknown name is the caller's ValueError; a backend that cannot start stays a RuntimeError (its one line).
 std::unique_ptr<render::StarRasterizer> make_rasterizer(const std::string& name, const SensorConfig& s) {
-  const int w = s.camera.width_px, h = s.camera.height_px;
-  if (name == "osmesa") return render::make_osmesa_rasterizer(w, h, s.optics.psf_sigma_px);
-  if (name == "cpu") return render::make_cpu_rasterizer(w, h, s.optics.psf_sigma_px);
-  raise_value_error("rasterizer '" + name + "': expected osmesa or cpu");
+  try {
+    return render::make_rasterizer(name, s.camera.width_px, s.camera.height_px, s.optics.psf_sigma_px).rasterizer;
+  } catch (const std::invalid_argument& e) {
+    raise_value_error(e.what());
+  }
 }
 
 // A renderer for one sensor and catalogue: the fixed-pattern noise maps and the rasteriser's context are made once.
@@ -53,6 +55,7 @@ class Renderer {
     return out;
   }
   const SensorConfig& sensor() const { return sensor_; }
+  std::string rasterizer() const { return renderer_.rasterizer().description(); }
 
  private:
   static const SensorConfig& checked(const Sensor& s) {
@@ -230,8 +233,12 @@ thread its own Renderer to render in parallel).)doc")
              py::gil_scoped_release release;
              return std::make_unique<Renderer>(s, c, rasterizer);
            }),
-           py::arg("sensor"), py::arg("catalog"), py::arg("rasterizer") = "osmesa",
-           "rasterizer: 'osmesa' (as `starfix render`) or 'cpu'.")
+           py::arg("sensor"), py::arg("catalog"), py::arg("rasterizer") = "auto",
+           "rasterizer: 'auto' (as `starfix render`: a GPU through EGL, else OSMesa, else EGL on the CPU, else cpu), "
+           "'egl', 'osmesa' or 'cpu'.")
+      .def_property_readonly("rasterizer", &Renderer::rasterizer,
+                             "The backend drawing the stars and its GL context, e.g. 'osmesa (Mesa/X.org, llvmpipe "
+                             "(...), OpenGL 4.5 ...)'.")
       .def("render", &render_frame, py::arg("q_i_s"), py::arg("r_i"), py::arg("v_i"), py::arg("time_utc"),
            py::arg("seed") = 0, py::arg("noise") = true, py::arg("earth") = true, py::arg("false_stars") = 0,
            py::arg("w_is_s") = py::none(), py::arg("mag_max") = 8.0, py::arg("sky_e") = 0.0,
@@ -253,7 +260,7 @@ thread its own Renderer to render in parallel).)doc")
       py::arg("sensor"), py::arg("catalog"), py::arg("q_i_s"), py::arg("r_i"), py::arg("v_i"), py::arg("time_utc"),
       py::arg("seed") = 0, py::arg("noise") = true, py::arg("earth") = true, py::arg("false_stars") = 0,
       py::arg("w_is_s") = py::none(), py::arg("mag_max") = 8.0, py::arg("sky_e") = 0.0, py::arg("sky_gradient_e") = 0.0,
-      py::arg("rasterizer") = "osmesa",
+      py::arg("rasterizer") = "auto",
       R"doc(Renders one frame at a pose; returns a Frame.
 
 q_i_s: attitude (w, x, y, z), scalar first, unit norm. r_i, v_i: sensor position (m) and velocity (m/s),

@@ -33,6 +33,7 @@ class CpuRasterizer final : public StarRasterizer {
     return img;
   }
   std::string name() const override { return "cpu"; }
+  std::string description() const override { return "cpu (double-precision reference)"; }
 
  private:
   int w_, h_;

@@ -116,8 +116,7 @@ std::vector<TuneRow> run_tune_point(const TuneSettings& st, const TunePoint& p, 
   const int per_image = per_row * per_col;
   const int images = (st.stars + per_image - 1) / per_image;
 
-  const auto raster =
-      st.rasterizer == "cpu" ? render::make_cpu_rasterizer(w, h, sigma) : render::make_osmesa_rasterizer(w, h, sigma);
+  const auto raster = render::make_rasterizer(st.rasterizer, w, h, sigma).rasterizer;
   const render::SensorNoise noise(sensor);
   render::NoiseOptions no;
   no.fixed_patterns = st.fixed_patterns;

@@ -87,7 +87,9 @@ ImageLoop::ImageLoop(const SensorConfig& sensor, const ImageLoopResources& resou
     : truth_(truth), scenario_(scenario), sensor_(sensor), resources_(resources) {
   renderer_ = std::make_unique<render::FrameRenderer>(
       sensor, *resources_.pipeline.index,
-      render::make_osmesa_rasterizer(sensor.camera.width_px, sensor.camera.height_px, sensor.optics.psf_sigma_px));
+      render::make_rasterizer(scenario.rasterizer, sensor.camera.width_px, sensor.camera.height_px,
+                              sensor.optics.psf_sigma_px)
+          .rasterizer);
   pipeline_ =
       std::make_unique<pipeline::AttitudePipeline>(sensor, resources.pipeline, pipeline::identify_options_for(sensor));
   if (resources.calibration) pipeline_->set_calibration(resources.calibration);

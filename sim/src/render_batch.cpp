@@ -25,19 +25,13 @@ std::uint64_t batch_frame_seed(std::uint64_t batch_seed, std::size_t k) {
   return batch_seed * 1000003ULL + k;  // distinct per frame, reproducible per batch
 }
 
-namespace {
-std::unique_ptr<render::StarRasterizer> make_rasterizer(const std::string& name, const SensorConfig& s) {
-  const int w = s.camera.width_px, h = s.camera.height_px;
-  if (name == "cpu") return render::make_cpu_rasterizer(w, h, s.optics.psf_sigma_px);
-  if (name == "osmesa") return render::make_osmesa_rasterizer(w, h, s.optics.psf_sigma_px);
-  throw std::invalid_argument("rasterizer '" + name + "': expected osmesa or cpu");
-}
-}  // namespace
-
 RenderBatch::RenderBatch(const SensorConfig& sensor, const catalog::SkyIndex& index, const std::string& rasterizer,
                          const render::RenderOptions& options, std::string out_dir, std::uint64_t seed, bool png)
     : sensor_(sensor),
-      renderer_(sensor, index, make_rasterizer(rasterizer, sensor)),
+      renderer_(sensor, index,
+                render::make_rasterizer(rasterizer, sensor.camera.width_px, sensor.camera.height_px,
+                                        sensor.optics.psf_sigma_px)
+                    .rasterizer),
       options_(options),
       out_dir_(std::move(out_dir)),
       seed_(seed),

@@ -31,6 +31,22 @@ starfix_add_cli_test(render_missing_column RC 1 REGEX "lacks column 'qz'" ARGS r
 starfix_add_cli_test(render_bad_sensor_value RC 1 REGEX "default.yaml.*detector.quantum_efficiency.*out of range" ARGS render --random 1 --set detector.quantum_efficiency=2 --out ${CMAKE_BINARY_DIR}/cli_test_render_none)
 starfix_add_cli_test(render_needs_one_source RC 2 REGEX "exactly one of --poses FILE or --random N" ARGS render --out ${CMAKE_BINARY_DIR}/cli_test_render_none)
 
+# The rasterisers: a bad name is a usage error, info lists each backend and what it gets, and EGL on the CPU draws
+# the same frames as OSMesa.
+starfix_add_cli_test(render_bad_rasterizer RC 2 REGEX "--rasterizer: vulkan not in .auto,egl,osmesa,cpu" ARGS render --random 1 --rasterizer vulkan --out ${CMAKE_BINARY_DIR}/cli_test_none)
+starfix_add_cli_test(info_rasterizers RC 0 REGEX "^  cpu +cpu \\(double-precision reference\\)" ARGS info)
+if(STARFIX_OSMESA)
+  starfix_add_cli_test(info_osmesa RC 0 REGEX "^  osmesa +osmesa \\(Mesa.*, OpenGL [34]\\.[0-9]" ARGS info)
+endif()
+if(STARFIX_EGL)
+  starfix_add_cli_test(info_egl RC 0 REGEX "^  egl \\(surfaceless\\) +egl \\(surfaceless: Mesa.*, OpenGL [34]\\.[0-9]" ARGS info)
+endif()
+starfix_add_cli_test(e2e_bad_rasterizer RC 1 REGEX "default.yaml:.*star_sensor.images.rasterizer" ARGS e2e --set star_sensor.images.rasterizer=vulkan --out ${CMAKE_BINARY_DIR}/cli_test_none)
+if(STARFIX_OSMESA AND STARFIX_EGL)
+  add_test(NAME cli.rasterizers_agree COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/rasterizers_agree.sh $<TARGET_FILE:starfix>
+    ${CMAKE_BINARY_DIR}/cli_test_rasterizers)
+endif()
+
 # Detection and centroid tuning from the command line.
 # Detector calibration: a small one (the default is 256 darks and 64 flats), applied by process.
 starfix_add_cli_test(calibrate RC 0 REGEX "8 darks, 4 flats at 0.500 of the full well" SETUP calibration ARGS calibrate --darks 8 --flats 4 --out ${CMAKE_BINARY_DIR}/cli_test_calibration.fits)

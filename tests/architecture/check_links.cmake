@@ -1,6 +1,6 @@
 # cmake -DLINKS=links.cmake -P check_links.cmake: fails naming the path of links that breaks a rule.
 cmake_minimum_required(VERSION 3.25)
-#   no library links CLI11 (only the command does) nor MPI (only cluster, the command's); starid never reaches render; nav never reaches starid;
+#   no library links libGL/libOpenGL; no library links CLI11 (only the command does) nor MPI (only cluster, the command's); starid never reaches render; nav never reaches starid;
 #   pipeline (real cameras) never reaches render or nav; core reaches no other starfix library.
 include(${LINKS})
 
@@ -46,6 +46,8 @@ endif()
 foreach(lib IN LISTS libraries modules)
   forbid(${lib} "CLI11::CLI11" "a library links CLI11 (only the command may)")
   forbid(${lib} "MPI::MPI_CXX" "a library links MPI (only the command's cluster target may: libraries take a WorkQueue)")
+  # Through glvnd, an OSMesa context's GL calls would go nowhere: the GL backends load their entry points instead.
+  forbid(${lib} "OpenGL::(GL|OpenGL|GLX)" "a library links libGL/libOpenGL (render/src/gl_star_program.cpp says why)")
 endforeach()
 forbid(starfix_starid "starfix_render" "starid must not link the renderer")
 forbid(starfix_nav "starfix_starid" "nav must not link starid")

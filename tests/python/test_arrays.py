@@ -122,3 +122,15 @@ def test_sensor_attributes_and_overrides(sensor):
     other = starfix.Sensor.from_yaml(sensor.path, overrides={"detector.read_noise_e": 3, "camera.bayer": True})
     assert other.read_noise_e == 3.0 and other.bayer and sensor.read_noise_e == 5.0
     assert "read_noise_e: 3" in other.to_yaml()
+
+
+def test_every_gl_backend_draws_the_same_frame(sensor, catalog):
+    # EGL (surfaceless here) and OSMesa both run llvmpipe: the same pixels and truth; the backend says what it is.
+    frames = {}
+    for name in ("egl", "osmesa"):
+        r = starfix.Renderer(sensor, catalog, rasterizer=name)
+        assert r.rasterizer.startswith(name + " (") and "OpenGL" in r.rasterizer
+        frames[name] = r.render(ORION, None, None, EPOCH, seed=7, false_stars=2)
+    np.testing.assert_array_equal(frames["egl"].image, frames["osmesa"].image)
+    np.testing.assert_array_equal(frames["egl"].truth["x"], frames["osmesa"].truth["x"])
+    assert starfix.Renderer(sensor, catalog).rasterizer.split(" ")[0] in ("egl", "osmesa")  # auto: a GL backend

@@ -129,20 +129,27 @@ TEST_F(FrameRendererTest, FrameFileRoundTrip) {
   }
 }
 
-TEST_F(FrameRendererTest, DeterministicAndOsmesaMatchesCpu) {
+TEST_F(FrameRendererTest, DeterministicAndEachGlBackendMatchesCpu) {
   const SensorConfig sensor;
   FrameRenderer cpu(sensor, *index_, make_cpu_rasterizer(1024, 1024, sensor.optics.psf_sigma_px));
-  FrameRenderer gl(sensor, *index_, make_osmesa_rasterizer(1024, 1024, sensor.optics.psf_sigma_px));
   Pose p = orion_pose();
   p.w_is_s = Vec3(0.002, -0.001, 0.01);  // slewing: smeared stars
-  const RenderedFrame a = gl.render(p, 11), b = gl.render(p, 11), c = cpu.render(p, 11);
-  EXPECT_EQ(a.image.dn, b.image.dn);  // bit for bit
-  double worst = 0.0;
-  for (std::size_t k = 0; k < a.signal.e.size(); ++k) {
-    if (c.signal.e[k] > 1.0f)
-      worst = std::max(worst, static_cast<double>(std::abs(a.signal.e[k] - c.signal.e[k]) / c.signal.e[k]));
+  const RenderedFrame c = cpu.render(p, 11);
+  int backends = 0;
+  for (const char* name : {"osmesa", "egl"}) {
+    if (!rasterizer_built(name)) continue;
+    ++backends;
+    FrameRenderer gl(sensor, *index_, make_rasterizer(name, 1024, 1024, sensor.optics.psf_sigma_px).rasterizer);
+    const RenderedFrame a = gl.render(p, 11), b = gl.render(p, 11);
+    EXPECT_EQ(a.image.dn, b.image.dn) << name;  // bit for bit
+    double worst = 0.0;
+    for (std::size_t k = 0; k < a.signal.e.size(); ++k) {
+      if (c.signal.e[k] > 1.0f)
+        worst = std::max(worst, static_cast<double>(std::abs(a.signal.e[k] - c.signal.e[k]) / c.signal.e[k]));
+    }
+    EXPECT_LT(worst, 1e-5) << name;
   }
-  EXPECT_LT(worst, 1e-5);
+  EXPECT_GT(backends, 0);
 }
 
 TEST_F(FrameRendererTest, SignalSumsToTheTruthFlux) {

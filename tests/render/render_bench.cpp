@@ -45,10 +45,25 @@ std::vector<std::vector<StarSpot>> spot_lists(FrameRenderer& r) {
   return lists;
 }
 
-void draw_bench(benchmark::State& state, std::unique_ptr<StarRasterizer> raster) {
+// A backend by the benchmark's name for it: egl takes a GPU where there is one (EGL device), egl_surfaceless is
+// Mesa's llvmpipe on the CPU. Null, with the state skipped, where the backend cannot start.
+std::unique_ptr<StarRasterizer> backend(benchmark::State& state, const std::string& name) {
+  try {
+    if (name == "egl_surfaceless") return make_egl_rasterizer(1024, 1024, 0.8, EglPlatform::surfaceless);
+    return make_rasterizer(name, 1024, 1024, 0.8).rasterizer;
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return nullptr;
+  }
+}
+
+// Draw and read back one 1024^2 frame of a random-attitude star list (~90 stars down to V 8).
+void BM_Draw(benchmark::State& state, const char* name) {
   Fixture& fx = fixture();
   FrameRenderer r(fx.sensor, fx.index, make_cpu_rasterizer(1024, 1024, 0.8));
   const auto lists = spot_lists(r);
+  const auto raster = backend(state, name);
+  if (!raster) return;
   std::size_t k = 0, stars = 0;
   for (auto _ : state) {
     const auto& spots = lists[k++ % lists.size()];
@@ -56,15 +71,12 @@ void draw_bench(benchmark::State& state, std::unique_ptr<StarRasterizer> raster)
     benchmark::DoNotOptimize(raster->draw(spots).e.data());
   }
   state.counters["stars_per_frame"] = static_cast<double>(stars) / static_cast<double>(k);
+  state.SetLabel(raster->description());
 }
-void BM_DrawOsmesa(benchmark::State& s) {
-  draw_bench(s, make_osmesa_rasterizer(1024, 1024, 0.8));
-}
-void BM_DrawCpuReference(benchmark::State& s) {
-  draw_bench(s, make_cpu_rasterizer(1024, 1024, 0.8));
-}
-BENCHMARK(BM_DrawOsmesa)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_DrawCpuReference)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Draw, osmesa, "osmesa")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Draw, egl, "egl")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Draw, egl_surfaceless, "egl_surfaceless")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Draw, cpu, "cpu")->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_Noise(benchmark::State& state) {
   Fixture& fx = fixture();
@@ -87,10 +99,13 @@ void BM_FitsWrite(benchmark::State& state) {
 }
 BENCHMARK(BM_FitsWrite)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// The whole frame as `starfix render` does it: query, OSMesa draw, noise, FITS write.
-void BM_WholeFrameOsmesa(benchmark::State& state) {
+// The whole frame as `starfix render` does it: query, draw, noise, FITS write.
+void BM_WholeFrame(benchmark::State& state, const char* name) {
   Fixture& fx = fixture();
-  FrameRenderer r(fx.sensor, fx.index, make_osmesa_rasterizer(1024, 1024, 0.8));
+  auto raster = backend(state, name);
+  if (!raster) return;
+  state.SetLabel(raster->description());
+  FrameRenderer r(fx.sensor, fx.index, std::move(raster));
   const std::string path = (std::filesystem::temp_directory_path() / "starfix_bench_frame.fits").string();
   std::size_t k = 0;
   for (auto _ : state) {
@@ -100,7 +115,8 @@ void BM_WholeFrameOsmesa(benchmark::State& state) {
   }
   state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(k), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_WholeFrameOsmesa)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_WholeFrame, osmesa, "osmesa")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_WholeFrame, egl, "egl")->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace starfix::render

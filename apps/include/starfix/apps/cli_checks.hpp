@@ -17,5 +17,7 @@ class UsageError : public std::runtime_error {
 CLI::Validator seed_check();
 // A finite number in [lo, hi] (NaN and infinities refused).
 CLI::Validator finite_range(double lo, double hi);
+// --rasterizer: auto, egl, osmesa or cpu (render::make_rasterizer).
+CLI::Option* add_rasterizer_option(CLI::App& cmd, std::string& name);
 
 }  // namespace starfix::apps

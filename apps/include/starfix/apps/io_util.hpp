@@ -2,9 +2,11 @@
 // Small terminal and file helpers shared by the subcommands.
 #include <chrono>
 #include <cstdint>
+#include <iosfwd>
 #include <string>
 #include <vector>
 
+#include "starfix/core/sensor_config.hpp"
 #include "starfix/core/text_file.hpp"
 #include "starfix/sim/runs.hpp"
 
@@ -27,6 +29,11 @@ class Progress {
 
 // Progress on the terminal and news lines on stderr, for the library's long runs.
 sim::RunObserver terminal_observer();
+
+// Starts the named rasteriser once for the sensor, writes one line to err saying which backend draws (and, for
+// auto, what it passed over and why), and returns that backend's name, so that every worker of the command draws
+// with the same one. Throws as render::make_rasterizer (a named backend that cannot start: its one-line error).
+std::string choose_rasterizer(const std::string& name, const SensorConfig& sensor, std::ostream& err);
 
 // Keeps large freed buffers in the process (glibc mmap/trim thresholds raised): every frame allocates ~20 MB of
 // images, and returning them to the kernel and faulting them back in cost half of a frame's time on this machine

@@ -29,6 +29,8 @@ struct Scenario {
   // Images: dark and flat frames the sensor takes before the flight (0 darks: frames are processed uncalibrated).
   int calibration_darks = 0;
   int calibration_flats = 0;
+  // Images: how the stars are drawn (render::make_rasterizer): auto, egl, osmesa or cpu.
+  std::string rasterizer = "auto";
 };
 
 // Loads a scenario file with "--set a.b=value" overrides; unknown keys and values out

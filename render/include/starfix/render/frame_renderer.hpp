@@ -68,6 +68,7 @@ class FrameRenderer {
   // Relative illumination cos^n(field angle) at a pixel (1 without vignetting).
   double vignetting(const Pixel& p) const;
   StarRasterizer& rasterizer() { return *rasterizer_; }
+  const StarRasterizer& rasterizer() const { return *rasterizer_; }
 
  private:
   SensorConfig sensor_;

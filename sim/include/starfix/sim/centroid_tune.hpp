@@ -30,7 +30,7 @@ struct TuneSettings {
   int stars = 2000;  // per point
   std::uint64_t seed = 1;
   bool fixed_patterns = false;  // false: a calibrated sensor (no PRNU, DSNU, hot pixels)
-  std::string rasterizer = "osmesa";
+  std::string rasterizer = "auto";  // render::make_rasterizer's names
   int scurve_bins = 20;
 };
 

@@ -25,7 +25,7 @@ struct BatchFrame {
 
 class RenderBatch {
  public:
-  // rasterizer: "osmesa" or "cpu".
+  // rasterizer: a name render::make_rasterizer takes (auto, egl, osmesa, cpu).
   RenderBatch(const SensorConfig& sensor, const catalog::SkyIndex& index, const std::string& rasterizer,
               const render::RenderOptions& options, std::string out_dir, std::uint64_t seed, bool png);
   // Renders frame k at the pose (written atomically); with resume, keeps a complete frame already there.
