@@ -1,6 +1,7 @@
 #include "starfix/apps/cli_checks.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <sstream>
 
 namespace starfix::apps {
@@ -35,6 +36,19 @@ CLI::Validator finite_range(double lo, double hi) {
         return "";
       },
       desc.str());
+}
+
+void refuse_output_over_input(const std::string& option, const std::string& out,
+                              const std::vector<std::string>& inputs) {
+  namespace fs = std::filesystem;
+  if (out.empty()) return;
+  std::error_code ec;
+  const fs::path o = fs::weakly_canonical(out, ec);
+  for (const std::string& in : inputs) {
+    std::error_code e1, e2;
+    const bool same = fs::equivalent(out, in, e1) || (!ec && fs::weakly_canonical(in, e2) == o && !e2);
+    if (same) throw UsageError(option + " " + out + " is one of the inputs: give another file (nothing was written)");
+  }
 }
 
 CLI::Option* add_rasterizer_option(CLI::App& cmd, std::string& name) {

@@ -3,6 +3,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "starfix/apps/cli_checks.hpp"
 #include "starfix/apps/commands.hpp"
 #include "starfix/apps/io_util.hpp"
 #include "starfix/apps/study_cli.hpp"
@@ -29,6 +30,7 @@ int run_detect(const DetectCliOptions& o) {
   eo.detection.threshold_sigma = o.threshold;
   starid::StarExtractor extractor(eo);
   const std::vector<std::string> images = pipeline::expand_image_list(o.inputs);
+  refuse_output_over_input("--out", o.out, images);
   std::ostringstream csv;
   csv << "frame,x,y,flux,sigma_x,sigma_y,snr,flags\n" << std::fixed;
   Progress progress("detect", images.size());

@@ -41,6 +41,12 @@ int run_process(const ProcessCliOptions& o) {
   const SensorConfig sensor = load_command_sensor(o.sensor, o.sets);
   const pipeline::SolveMode mode = pipeline::parse_solve_mode(o.mode);
   const std::vector<std::string> images = pipeline::expand_image_list(o.inputs);
+  std::vector<std::string> inputs = images;
+  for (const std::string* f : {&o.calibration, &o.pattern_db, &o.sensor})
+    if (!f->empty()) inputs.push_back(*f);
+  refuse_output_over_input("--out", o.out, inputs);
+  refuse_output_over_input("--stars-out", o.stars_out, inputs);
+  refuse_output_over_input("--refraction-out", o.refraction_out, inputs);
   starid::IdentifyOptions io = pipeline::identify_options_for(sensor);
   if (o.pattern_stars > 0) io.pattern_stars = o.pattern_stars;
   if (o.max_candidates > 0) io.max_candidates = o.max_candidates;
@@ -135,7 +141,7 @@ int run_process(const ProcessCliOptions& o) {
   if (!o.refraction_out.empty()) write_text_atomic(o.refraction_out, refr.str());
   progress.finish(std::to_string(solved) + " of " + std::to_string(images.size()) + " frames solved, " +
                   std::to_string(failed_io) + " unreadable -> " + o.out);
-  return 0;
+  return failed_io ? 1 : 0;  // every readable frame has its row; an unreadable one fails the command
 }
 
 }  // namespace

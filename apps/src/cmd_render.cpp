@@ -12,6 +12,7 @@
 #include "starfix/catalog/io.hpp"
 #include "starfix/config/sensor_yaml.hpp"
 #include "starfix/core/bytes.hpp"
+#include "starfix/core/csv.hpp"
 #include "starfix/core/work_queue.hpp"
 #include "starfix/render/frame_renderer.hpp"
 #include "starfix/sim/poses.hpp"
@@ -53,6 +54,7 @@ int run_render(const RenderCliOptions& o) {
   std::vector<Job> jobs;
   if (!o.poses.empty()) {
     for (auto& row : sim::read_pose_csv(o.poses)) jobs.push_back({row.line, row.pose, row.error});
+    if (jobs.empty()) throw std::runtime_error(o.poses + ": no pose rows (a header alone)");
   } else if (o.limb) {
     for (const auto& p : sim::limb_poses(o.random, o.seed, Epoch::parse_utc(o.epoch), o.altitude_km * 1e3,
                                          o.limb_height_km * 1e3, o.limb_offset_px, CameraModel(sensor.camera))) {
@@ -102,7 +104,7 @@ int run_render(const RenderCliOptions& o) {
         if (!batch) batch = std::make_unique<sim::RenderBatch>(sensor, index, rasterizer, ro, o.out, o.seed, o.png);
         const sim::BatchFrame f = batch->render(static_cast<std::size_t>(item), *job.pose, o.resume);
         w.put_string(f.ok ? "ok" : "error");
-        w.put_string(f.ok ? (f.resumed ? "resumed" : "") : f.message);
+        w.put_string(f.ok ? (f.resumed ? "resumed" : f.redone.empty() ? "" : "rendered again: " + f.redone) : f.message);
         w.put<int>(f.ok ? f.n_truth : -1);
         w.put<bool>(f.resumed);
         return w.take();
@@ -124,7 +126,7 @@ int run_render(const RenderCliOptions& o) {
 
   std::ostringstream index_csv;
   index_csv << "frame,file,status,time_utc,qw,qx,qy,qz,n_truth,message\n" << std::setprecision(12);
-  std::size_t rendered = 0, skipped = 0, failed = 0;
+  std::size_t rendered = 0, skipped = 0, failed = 0, redone = 0;
   for (std::size_t k = 0; k < jobs.size(); ++k) {
     const Job& job = jobs[k];
     const Row& row = rows[k];
@@ -137,7 +139,8 @@ int run_render(const RenderCliOptions& o) {
     }
     const bool ok = row.status == "ok";
     index_csv << "," << (row.n_truth >= 0 ? std::to_string(row.n_truth) : "") << ","
-              << (ok ? row.message : "\"" + row.message + "\"") << "\n";
+              << (row.message.find_first_of(",\"") == std::string::npos ? row.message : csv_quoted(row.message))
+              << "\n";
     if (!ok) {
       if (job.pose)
         std::cerr << "\nrender: frame " << k << " failed: " << row.message << "\n";
@@ -146,11 +149,16 @@ int run_render(const RenderCliOptions& o) {
       ++failed;
     } else {
       ++(row.resumed ? skipped : rendered);
+      if (row.message.rfind("rendered again", 0) == 0) {
+        std::cerr << "\nrender: " << sim::batch_frame_name(k) << " was not whole, " << row.message << "\n";
+        ++redone;
+      }
     }
   }
   write_text_atomic((fs::path(o.out) / "index.csv").string(), index_csv.str());
   std::ostringstream summary;
-  summary << rendered << " rendered, " << skipped << " already complete, " << failed
+  summary << rendered << " rendered" << (redone ? " (" + std::to_string(redone) + " of them again: not whole)" : "")
+          << ", " << skipped << " already complete, " << failed
           << " failed; index: " << (fs::path(o.out) / "index.csv").string();
   progress.finish(summary.str());
   return failed ? 1 : 0;

@@ -3,6 +3,7 @@
 #include <iomanip>
 #include <iostream>
 
+#include "starfix/apps/cli_checks.hpp"
 #include "starfix/apps/commands.hpp"
 #include "starfix/apps/study_cli.hpp"
 #include "starfix/core/text_file.hpp"
@@ -39,6 +40,7 @@ void print_refraction(const sim::RefractionScore& r) {
 }
 
 int run_score(const ScoreCliOptions& o) {
+  refuse_output_over_input("--out", o.out, {o.results, o.refraction, o.sensor});
   const sim::AttitudeScore a = sim::score_attitudes(o.results, o.frames, o.false_threshold_arcsec);
   if (!o.out.empty()) write_text_atomic(o.out, a.per_frame_csv);
   if (!o.refraction.empty())
@@ -53,7 +55,9 @@ int run_score(const ScoreCliOptions& o) {
             << "roll RMS:               " << a.roll_rms_arcsec << " arcsec\n"
             << "NEES mean (3 dof):      " << a.nees_mean << "\n"
             << "solve time median/p99:  " << a.solve_ms_median << " / " << a.solve_ms_p99 << " ms\n";
-  return a.wrong ? 1 : 0;
+  for (const std::string& bad : a.bad_rows) std::cerr << "score: " << bad << " (not scored)\n";
+  if (!a.bad_rows.empty()) std::cerr << "score: " << a.bad_rows.size() << " of " << a.frames << " rows not scored\n";
+  return a.wrong || !a.bad_rows.empty() ? 1 : 0;
 }
 
 }  // namespace

@@ -54,6 +54,9 @@ Scenario load_scenario(const std::string& path_in, const std::vector<std::string
     w.finish();
     t.windows.push_back(win);
   }
+  // Without a window the star sensor never sees a star: every star-aided case would quietly be SINS alone.
+  if (t.windows.empty())
+    throw ConfigError(top.where("windows") + ": no observation window: the star sensor would never observe");
 
   ConfigSection imu = top.section("imu");
   auto& m = sc.nav.imu;

@@ -1,5 +1,6 @@
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <sstream>
 
 #include "yaml_section.hpp"
@@ -200,6 +201,29 @@ void apply_override(YAML::Node& root, const std::string& assignment) {
 
 }  // namespace
 
+namespace {
+// yaml-cpp keeps both entries of a key written twice and a lookup finds the first: a mistake that would pass
+// silently (which one did the user mean?). Refused, naming both lines.
+void refuse_duplicate_keys(const YAML::Node& node, const std::string& path, const std::string& prefix) {
+  if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i)
+      refuse_duplicate_keys(node[i], path, prefix + "[" + std::to_string(i) + "]");
+    return;
+  }
+  if (!node.IsMap()) return;
+  std::map<std::string, int> seen;  // key -> its first line
+  for (const auto& kv : node) {
+    const std::string key = kv.first.Scalar();
+    const int line = kv.first.Mark().line + 1;
+    const std::string dotted = prefix.empty() ? key : prefix + "." + key;
+    if (const auto [it, fresh] = seen.emplace(key, line); !fresh)
+      throw ConfigError(path + ":" + std::to_string(line) + ": key '" + dotted + "' is given twice (first on line " +
+                        std::to_string(it->second) + ")");
+    refuse_duplicate_keys(kv.second, path, dotted);
+  }
+}
+}  // namespace
+
 YAML::Node load_yaml_with_overrides(const std::string& path, const std::vector<std::string>& overrides) {
   YAML::Node root;
   if (!path.empty()) {
@@ -214,6 +238,7 @@ YAML::Node load_yaml_with_overrides(const std::string& path, const std::vector<s
   }
   if (!root || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   if (!root.IsMap()) throw ConfigError(path + ": expected a mapping of keys at the top level");
+  refuse_duplicate_keys(root, path, "");
   for (const auto& o : overrides) apply_override(root, o);
   return root;
 }

@@ -131,4 +131,10 @@ long long CsvReader::integer(const std::vector<std::string>& fields, std::size_t
   return v;
 }
 
+std::string csv_quoted(const std::string& field) {
+  std::string out = "\"";
+  for (const char c : field) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
 }  // namespace starfix

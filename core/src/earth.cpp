@@ -2,9 +2,26 @@
 
 #include <erfa.h>
 
+#include <sstream>
 #include <stdexcept>
 
 namespace starfix {
+
+std::string observer_state_problem(const Vec3& r_i, const Vec3& v_i) {
+  std::ostringstream os;
+  os.precision(6);
+  if (!r_i.allFinite() || !v_i.allFinite()) return "position or velocity is not finite";
+  if (r_i.norm() > kAuM) {
+    os << "position " << r_i.norm() << " m from the geocentre is beyond 1 au (the Earth, refraction and aberration "
+       << "models are geocentric)";
+    return os.str();
+  }
+  if (v_i.norm() >= kSpeedOfLight) {
+    os << "velocity " << v_i.norm() << " m/s is not below the speed of light";
+    return os.str();
+  }
+  return "";
+}
 
 Vec3 ecef_from_geodetic(const Geodetic& g) {
   double xyz[3];

@@ -6,9 +6,11 @@
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <numbers>
 #include <type_traits>
 
+#include "starfix/core/earth.hpp"
 #include "starfix/core/fits.hpp"
 #include "starfix/core/sky_direction.hpp"
 #include "starfix/core/units.hpp"
@@ -19,6 +21,14 @@ namespace {
 
 void check(int status, const std::string& path, const std::string& what) {
   fits::check<FrameFileError>(status, path, what);
+}
+
+// A FITS file begins with the card SIMPLE  = (cfitsio reports anything else as a read error or a bad record).
+bool starts_like_fits(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char head[9] = {};
+  in.read(head, 9);
+  return in && std::string(head, 9) == "SIMPLE  =";
 }
 
 void key(fitsfile* f, int type, const char* name, const void* value, const char* comment, int& status) {
@@ -76,9 +86,15 @@ void write_keyword(fitsfile* f, const FitsKeyword& k, int& status) {
       k.value);
 }
 
+// Placeholder cards, written with the header so that filling them in after the data never moves the data.
+void reserve_checksums(fitsfile* f, int& status) {
+  fits_write_key(f, TSTRING, "CHECKSUM", const_cast<char*>("0000000000000000"), "HDU checksum", &status);
+  fits_write_key(f, TSTRING, "DATASUM", const_cast<char*>("0"), "data unit checksum", &status);
+}
+
 // The primary HDU's keywords as typed values (structural keywords and comment cards left out).
 std::vector<FitsKeyword> read_keywords(fitsfile* f, const std::string& path) {
-  static const char* structural[] = {"SIMPLE", "BITPIX", "EXTEND", "BZERO", "BSCALE", "END"};
+  static const char* structural[] = {"SIMPLE", "BITPIX", "EXTEND", "BZERO", "BSCALE", "END", "CHECKSUM", "DATASUM"};
   int n = 0, more = 0, status = 0;
   fits_get_hdrspace(f, &n, &more, &status);
   check(status, path, "header");
@@ -193,8 +209,10 @@ void write_frame_fits(const std::string& path, const FrameHeader& h, const Camer
     fits_create_img(ff.f, USHORT_IMG, 2, naxes, &status);  // BITPIX 16, BZERO 32768
 
     for (const FitsKeyword& k : frame_keywords(h, cam, static_cast<int>(truth.size()))) write_keyword(ff.f, k, status);
+    reserve_checksums(ff.f, status);
     check(status, tmp, "primary header");
     fits_write_img(ff.f, TUSHORT, 1, static_cast<LONGLONG>(dn.size()), const_cast<std::uint16_t*>(dn.data()), &status);
+    fits::write_checksums(ff.f, status);  // --resume and readers can tell a whole frame from a cut one
     check(status, tmp, "pixels");
 
     std::vector<char*> names, forms, units;
@@ -210,6 +228,7 @@ void write_frame_fits(const std::string& path, const FrameHeader& h, const Camer
                     "TRUTH", &status);
     fits_write_comment(ff.f, "X, Y: 0-based pixel convention (centre of the top-left pixel is 0,0).", &status);
     fits_write_comment(ff.f, "FLAGS: 1 false star, 2 partly outside, 4 saturated.", &status);
+    reserve_checksums(ff.f, status);
     const std::size_t n = truth.size();
     if (n > 0) {
       const auto nn = static_cast<LONGLONG>(n);
@@ -223,6 +242,7 @@ void write_frame_fits(const std::string& path, const FrameHeader& h, const Camer
         fits_write_col(ff.f, TDOUBLE, static_cast<int>(c) + 2, 1, 1, nn, v.data(), &status);
       }
     }
+    fits::write_checksums(ff.f, status);
     check(status, tmp, "TRUTH table");
   }
   ff.commit();
@@ -230,10 +250,12 @@ void write_frame_fits(const std::string& path, const FrameHeader& h, const Camer
 
 FrameFile read_frame_fits(const std::string& path, bool with_truth, bool with_pixels) {
   if (!std::filesystem::exists(path)) throw FrameFileError(path + ": no such file");
+  if (!starts_like_fits(path)) throw FrameFileError(path + ": not a FITS file (it does not begin with SIMPLE  =)");
   fits::File ff;
   int status = 0;
   fits_open_diskfile(&ff.f, path.c_str(), READONLY, &status);
   check(status, path, "open");
+  if (const std::string cut = fits::truncation(ff.f, path); !cut.empty()) throw FrameFileError(path + ": " + cut);
   int naxis = 0;
   long naxes[3] = {0, 0, 0};
   fits_get_img_dim(ff.f, &naxis, &status);
@@ -289,6 +311,8 @@ FrameFile read_frame_fits(const std::string& path, bool with_truth, bool with_pi
     } catch (const std::invalid_argument& e) {
       throw FrameFileError(path + ": DATE-AVG: " + e.what());
     }
+    if (const std::string bad = observer_state_problem(h.r_i, h.v_i); !bad.empty())
+      throw FrameFileError(path + ": POS_*, VEL_*: " + bad);
     out.header = h;
   }
 
@@ -321,14 +345,44 @@ FrameFile read_frame_fits(const std::string& path, bool with_truth, bool with_pi
   return out;
 }
 
-std::optional<int> read_frame_truth_count(const std::string& path) {
+FrameCheck check_frame_file(const std::string& path) {
+  FrameCheck out;
+  if (!starts_like_fits(path)) {
+    out.problem = "not a FITS file";
+    return out;
+  }
   fits::File ff;
   int status = 0;
   fits_open_diskfile(&ff.f, path.c_str(), READONLY, &status);
+  if (status) {
+    out.problem = fits::describe(status);
+    return out;
+  }
+  for (int hdu = 1; hdu <= 2; ++hdu) {
+    fits_movabs_hdu(ff.f, hdu, nullptr, &status);
+    const std::string where = hdu == 1 ? "image: " : "TRUTH table: ";
+    if (status) {
+      out.problem = where + fits::describe(status);
+      return out;
+    }
+    if (std::string cut = fits::truncation(ff.f, path); !cut.empty()) {
+      out.problem = where + cut;
+      return out;
+    }
+    if (std::string bad = fits::checksum_problem(ff.f); !bad.empty()) {
+      out.problem = where + bad;
+      return out;
+    }
+  }
+  fits_movabs_hdu(ff.f, 1, nullptr, &status);
   int n = 0;
   fits_read_key(ff.f, TINT, "NTRUTH", &n, nullptr, &status);
-  if (status) return std::nullopt;
-  return n;
+  if (status) {
+    out.problem = "NTRUTH: " + fits::describe(status);
+    return out;
+  }
+  out.n_truth = n;
+  return out;
 }
 
 }  // namespace starfix

@@ -49,6 +49,11 @@ Epoch Epoch::parse_utc(std::string_view text) {
   if (!tail_ok || (sep != 'T' && sep != ' ')) {
     throw std::invalid_argument("invalid ISO-8601 UTC time '" + s + "' (expected YYYY-MM-DDTHH:MM:SS[.fff][Z])");
   }
+  // UTC with leap seconds, precession-nutation and the catalogue's proper motions hold for recent centuries; ERFA
+  // calls years far outside "dubious" and still returns a date.
+  if (c.year < 1900 || c.year > 2200)
+    throw std::invalid_argument("UTC time '" + s + "': year " + std::to_string(c.year) +
+                                " is outside 1900-2200, where starfix's time scales and Earth orientation hold");
   return from_utc(c);
 }
 

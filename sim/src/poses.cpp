@@ -60,6 +60,12 @@ std::vector<PoseRow> read_pose_csv(const std::string& path) {
       p.q_i_s = Quat(q[0], q[1], q[2], q[3]).normalized();
     }
     if (ok) {
+      if (const std::string bad = observer_state_problem(p.r_i, p.v_i); !bad.empty()) {
+        row.error = "columns rx_m..vz_mps: " + bad;
+        ok = false;
+      }
+    }
+    if (ok) {
       const std::size_t c = col.at("time_utc");
       try {
         p.t = Epoch::parse_utc(c < f.size() ? f[c] : "");

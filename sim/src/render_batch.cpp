@@ -44,11 +44,14 @@ BatchFrame RenderBatch::render(std::size_t k, const render::Pose& pose, bool res
   const std::string name = batch_frame_name(k);
   const std::string path = (fs::path(out_dir_) / name).string();
   if (resume && fs::exists(path)) {
-    if (const auto n = read_frame_truth_count(path)) {
+    // Kept only when whole: a frame cut short by a full disk or a copy, or changed since, is rendered again.
+    const FrameCheck c = check_frame_file(path);
+    if (c.n_truth) {
       out.ok = out.resumed = true;
-      out.n_truth = *n;
+      out.n_truth = *c.n_truth;
       return out;
     }
+    out.redone = c.problem;
   }
   try {
     const render::RenderedFrame f = renderer_.render(pose, batch_frame_seed(seed_, k), options_);

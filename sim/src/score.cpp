@@ -40,41 +40,56 @@ AttitudeScore score_attitudes(const std::string& results_csv, const std::string&
   std::vector<double> solve_ms;
   std::ostringstream per_frame;
   per_frame << "frame,status,error_cross_arcsec,error_roll_arcsec,nees\n";
-  std::vector<std::string> f;
-  while (csv.next(f)) {
+  std::vector<std::string> row;
+  // One row: unsolved, false or correct; throws naming the file and line (or frame) at fault.
+  auto score_row = [&](const std::vector<std::string>& f) {
     if (f.size() < csv.header().size()) throw std::runtime_error(csv.where() + ": too few columns");
-    ++out.frames;
     if (f[c_status] != "ok") {
       ++out.unsolved;
       per_frame << f[c_frame] << ",unsolved,,,\n";
-      continue;
+      return;
     }
     const std::string path = (std::filesystem::path(frames_dir) / f[c_frame]).string();
     const FrameFile truth = read_frame_fits(path, false, false);
     if (!truth.header) throw std::runtime_error(path + ": no truth attitude in the header");
     const Quat q(csv.number(f, c_qw), csv.number(f, c_qx), csv.number(f, c_qy), csv.number(f, c_qz));
+    if (std::abs(q.norm() - 1.0) > 1e-6)
+      throw std::runtime_error(csv.where() + ": quaternion qw..qz has norm " + std::to_string(q.norm()) + ", not 1");
     const Mat3 C_est = q.normalized().toRotationMatrix().transpose();
     const Mat3 C_true = truth.header->q_i_s.normalized().toRotationMatrix().transpose();
     // C_true = exp(-[theta x]) C_est, theta in the sensor frame (the convention of the reported covariance).
     const Vec3 theta = -rotvec_from_dcm(C_true * C_est.transpose()) / kArcsec;
     const double cross = std::hypot(theta.x(), theta.y()), roll = std::abs(theta.z());
+    Eigen::Matrix3d P;
+    P << csv.number(f, c_xx), csv.number(f, c_xy), csv.number(f, c_xz), csv.number(f, c_xy), csv.number(f, c_yy),
+        csv.number(f, c_yz), csv.number(f, c_xz), csv.number(f, c_yz), csv.number(f, c_zz);
+    const Eigen::LLT<Eigen::Matrix3d> llt(P);
+    if (llt.info() != Eigen::Success)
+      throw std::runtime_error(csv.where() + ": covariance cov_*_arcsec2 is not positive definite");
     solve_ms.push_back(csv.number(f, c_ms));
     if (theta.norm() > false_threshold_arcsec) {
       ++out.wrong;
       per_frame << f[c_frame] << ",false," << cross << "," << roll << ",\n";
-      continue;
+      return;
     }
     ++out.correct;
     out.correct_frames.insert(f[c_frame]);
-    Eigen::Matrix3d P;
-    P << csv.number(f, c_xx), csv.number(f, c_xy), csv.number(f, c_xz), csv.number(f, c_xy), csv.number(f, c_yy),
-        csv.number(f, c_yz), csv.number(f, c_xz), csv.number(f, c_yz), csv.number(f, c_zz);
-    const double nees = theta.dot(P.inverse() * theta);
+    const double nees = theta.dot(llt.solve(theta));
     sum_cross2 += 0.5 * (theta.x() * theta.x() + theta.y() * theta.y());
     sum_roll2 += theta.z() * theta.z();
     sum_pred_cross2 += 0.5 * (P(0, 0) + P(1, 1));
     sum_nees += nees;
     per_frame << f[c_frame] << ",correct," << cross << "," << roll << "," << nees << "\n";
+    };
+  while (csv.next(row)) {
+    ++out.frames;
+    try {
+      score_row(row);
+    } catch (const std::exception& e) {
+      // One bad row or frame is reported and the rest are scored.
+      out.bad_rows.push_back(e.what());
+      if (c_frame < row.size()) per_frame << csv_quoted(row[c_frame]) << ",error,,,\n";
+    }
   }
   out.per_frame_csv = per_frame.str();
   std::sort(solve_ms.begin(), solve_ms.end());

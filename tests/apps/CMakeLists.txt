@@ -47,6 +47,21 @@ if(STARFIX_OSMESA AND STARFIX_EGL)
     ${CMAKE_BINARY_DIR}/cli_test_rasterizers)
 endif()
 
+# Bad input the reliability probe found accepted or mishandled: each refused with what is wrong, the batch going on.
+starfix_add_cli_test(render_header_only_poses RC 1 REGEX "poses_header_only.csv: no pose rows" ARGS render --poses ${CMAKE_CURRENT_SOURCE_DIR}/data/poses_header_only.csv --out ${CMAKE_BINARY_DIR}/cli_test_none)
+starfix_add_cli_test(render_far_observer RC 1 REGEX "poses_nonsense.csv:2: columns rx_m..vz_mps: position 1e.30 m from the geocentre is beyond 1 au" ARGS render --poses ${CMAKE_CURRENT_SOURCE_DIR}/data/poses_nonsense.csv --out ${CMAKE_BINARY_DIR}/cli_test_render_nonsense)
+starfix_add_cli_test(render_faster_than_light RC 1 REGEX "poses_nonsense.csv:3: .*velocity 4e.08 m/s is not below the speed of light" ARGS render --poses ${CMAKE_CURRENT_SOURCE_DIR}/data/poses_nonsense.csv --out ${CMAKE_BINARY_DIR}/cli_test_render_nonsense2)
+starfix_add_cli_test(render_year_99999 RC 1 REGEX "poses_nonsense.csv:4: .*year 99999 is outside 1900-2200" ARGS render --poses ${CMAKE_CURRENT_SOURCE_DIR}/data/poses_nonsense.csv --out ${CMAKE_BINARY_DIR}/cli_test_render_nonsense3)
+starfix_add_cli_test(render_nonsense_goes_on RC 1 REGEX "1 rendered, 0 already complete, 3 failed" ARGS render --poses ${CMAKE_CURRENT_SOURCE_DIR}/data/poses_nonsense.csv --out ${CMAKE_BINARY_DIR}/cli_test_render_nonsense4)
+starfix_add_cli_test(scenario_duplicate_key RC 1 REGEX "scenario_duplicate_key.yaml:7: key 'trajectory.latitude_deg' is given twice .first on line 6." ARGS nav --scenario ${CMAKE_CURRENT_SOURCE_DIR}/data/scenario_duplicate_key.yaml --out ${CMAKE_BINARY_DIR}/cli_test_none)
+starfix_add_cli_test(scenario_no_windows RC 1 REGEX "key 'windows': no observation window" ARGS nav --set "windows=[]" --out ${CMAKE_BINARY_DIR}/cli_test_none)
+starfix_add_cli_test(detect_out_is_input RC 2 REGEX "--out .*frame_000000.fits is one of the inputs" REQUIRES rendered_frames ARGS detect ${CMAKE_BINARY_DIR}/cli_test_render_random/frame_000000.fits --out ${CMAKE_BINARY_DIR}/cli_test_render_random/frame_000000.fits)
+starfix_add_cli_test(process_unreadable_frame RC 1 REGEX "0 of 1 frames solved, 1 unreadable" ARGS process ${CMAKE_CURRENT_SOURCE_DIR}/data/poses_missing_column.csv --out ${CMAKE_BINARY_DIR}/cli_test_process_unreadable.csv)
+add_test(NAME cli.resume_cut_frame COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/resume_cut_frame.sh $<TARGET_FILE:starfix>
+  ${CMAKE_BINARY_DIR}/cli_test_resume_cut)
+add_test(NAME cli.score_bad_rows COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/score_bad_rows.sh $<TARGET_FILE:starfix>
+  ${CMAKE_BINARY_DIR}/cli_test_score_bad_rows)
+
 # Detection and centroid tuning from the command line.
 # Detector calibration: a small one (the default is 256 darks and 64 flats), applied by process.
 starfix_add_cli_test(calibrate RC 0 REGEX "8 darks, 4 flats at 0.500 of the full well" SETUP calibration ARGS calibrate --darks 8 --flats 4 --out ${CMAKE_BINARY_DIR}/cli_test_calibration.fits)

@@ -59,7 +59,8 @@ TEST(Process, SlewSequenceAndBadFilesEachGetAStatus) {
                    std::vector<std::uint16_t>(512 * 512, 104), {});
 
   const std::string out = (dir.parent_path() / "starfix_process_test.csv").string();
-  ASSERT_EQ(run_cli({"process", dir.string(), "--out", out, "--mode", "auto"}), 0);
+  // Exit 1: two frames could not be read (the other rows are all written, each frame with its status).
+  ASSERT_EQ(run_cli({"process", dir.string(), "--out", out, "--mode", "auto"}), 1);
   const auto rows = read_rows(out);
   ASSERT_EQ(rows.size(), 14u);
   EXPECT_EQ(rows.at("bad_truncated.fits")[1], "error");

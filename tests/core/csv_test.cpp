@@ -47,6 +47,14 @@ TEST(Csv, QuotedFieldsWithCommasQuotesAndLineBreaks) {
   EXPECT_EQ(lines[1], 3u);  // the line the record starts on
 }
 
+TEST(Csv, AQuotedFieldReadsBackAsWritten) {
+  const std::string field = "rendered again: \"TRUTH\" table, truncated";
+  const auto rows = rows_of("message,n\n" + csv_quoted(field) + ",1\n", nullptr);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0][0], field);
+  EXPECT_EQ(rows[0][1], "1");
+}
+
 TEST(Csv, BlankAndCommentLinesBetweenRowsAreSkipped) {
   std::vector<std::size_t> lines;
   const auto rows = rows_of("a\n\n# a note\n1\n   \n2\n", &lines);

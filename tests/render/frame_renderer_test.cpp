@@ -1,12 +1,15 @@
 #include "starfix/render/frame_renderer.hpp"
 
 #include <fitsio.h>
+#include <unistd.h>
 #include <gtest/gtest.h>
 #include <wcslib/wcs.h>
 #include <wcslib/wcshdr.h>
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <numbers>
 
 #include "starfix/catalog/io.hpp"
@@ -15,6 +18,11 @@
 
 namespace starfix::render {
 namespace {
+
+// A file name of this process's own: the test runs in two executables (with and without OSMesa) side by side.
+std::string temp_path(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("starfix_" + std::to_string(getpid()) + "_" + name)).string();
+}
 
 class FrameRendererTest : public ::testing::Test {
  protected:
@@ -48,7 +56,7 @@ TEST_F(FrameRendererTest, FitsWcsMapsTruthDirectionsToTruthPixels) {
   FrameRenderer r(sensor, *index_, make_cpu_rasterizer(1024, 1024, sensor.optics.psf_sigma_px));
   const RenderedFrame f = r.render(orion_pose(), 3);
   ASSERT_GT(f.truth.size(), 30u);
-  const std::string path = (std::filesystem::temp_directory_path() / "starfix_wcs_test.fits").string();
+  const std::string path = temp_path("wcs_test.fits");
   write_frame_fits(path, frame_header(f, sensor, sensor.sensor_seed), r.camera(), f.image.dn, f.truth);
 
   // wcslib parses the header we wrote and projects each truth star's apparent RA/Dec.
@@ -86,7 +94,7 @@ TEST_F(FrameRendererTest, FrameFileRoundTrip) {
   RenderOptions o;
   o.false_stars = 5;
   const RenderedFrame f = r.render(orion_pose(), 4, o);
-  const std::string path = (std::filesystem::temp_directory_path() / "starfix_roundtrip_frame.fits").string();
+  const std::string path = temp_path("roundtrip_frame.fits");
   write_frame_fits(path, frame_header(f, sensor, 1), r.camera(), f.image.dn, f.truth);
   EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
   const FrameFile back = read_frame_fits(path);
@@ -106,7 +114,7 @@ TEST_F(FrameRendererTest, FrameFileRoundTrip) {
     false_stars += (back.truth[k].flags & kTruthFalseStar) != 0;
   }
   EXPECT_EQ(false_stars, 5);
-  EXPECT_EQ(read_frame_truth_count(path), static_cast<int>(f.truth.size()));
+  EXPECT_EQ(check_frame_file(path).n_truth, static_cast<int>(f.truth.size()));
 
   // The header read back keyword by keyword, typed: what frame_keywords says was written.
   std::vector<FitsKeyword> written;
@@ -127,6 +135,74 @@ TEST_F(FrameRendererTest, FrameFileRoundTrip) {
       EXPECT_EQ(back.keywords[k].value, written[k].value);
     }
   }
+}
+
+std::string read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+void write_bytes(const std::string& path, const std::string& bytes) {
+  std::ofstream(path, std::ios::binary) << bytes;
+}
+
+TEST_F(FrameRendererTest, AFrameCutShortOrChangedIsNotWhole) {
+  const SensorConfig sensor;
+  FrameRenderer r(sensor, *index_, make_cpu_rasterizer(1024, 1024, sensor.optics.psf_sigma_px));
+  const RenderedFrame f = r.render(orion_pose(), 4);
+  const std::string path = temp_path("whole_frame.fits"), cut = temp_path("cut_frame.fits");
+  write_frame_fits(path, frame_header(f, sensor, 1), r.camera(), f.image.dn, f.truth);
+  const std::string bytes = read_bytes(path);
+  // The checksums, verified by cfitsio's own reader of the convention, and no time stamp in them: the same frame
+  // is the same file.
+  {
+    fitsfile* ff = nullptr;
+    int status = 0, data_ok = 0, hdu_ok = 0;
+    fits_open_diskfile(&ff, path.c_str(), READONLY, &status);
+    for (int hdu = 1; hdu <= 2; ++hdu) {
+      fits_movabs_hdu(ff, hdu, nullptr, &status);
+      fits_verify_chksum(ff, &data_ok, &hdu_ok, &status);
+      EXPECT_EQ(data_ok, 1) << hdu;
+      EXPECT_EQ(hdu_ok, 1) << hdu;
+    }
+    fits_close_file(ff, &status);
+    EXPECT_EQ(status, 0);
+  }
+  write_frame_fits(path, frame_header(f, sensor, 1), r.camera(), f.image.dn, f.truth);
+  EXPECT_EQ(read_bytes(path), bytes);
+  EXPECT_EQ(check_frame_file(path).n_truth, static_cast<int>(f.truth.size()));
+  EXPECT_EQ(check_frame_file(path).problem, "");
+
+  // Cut inside the pixels and inside the table: the sizes say how much is missing.
+  for (const std::size_t keep : {std::size_t{1000000}, bytes.size() - 2880}) {
+    write_bytes(cut, bytes.substr(0, keep));
+    const FrameCheck c = check_frame_file(cut);
+    EXPECT_FALSE(c.n_truth);
+    EXPECT_NE(c.problem.find("truncated: " + std::to_string(keep) + " bytes of the "), std::string::npos) << c.problem;
+    if (keep < 2'100'000) {
+      try {
+        read_frame_fits(cut);
+        ADD_FAILURE() << "read a cut frame";
+      } catch (const FrameFileError& e) {
+        EXPECT_NE(std::string(e.what()).find(": truncated: 1000000 bytes of the "), std::string::npos) << e.what();
+      }
+    }
+  }
+  // One pixel changed: the data no longer match their checksum.
+  std::string changed = bytes;
+  changed[2880 * 4 + 1001] ^= 0x10;
+  write_bytes(cut, changed);
+  EXPECT_EQ(check_frame_file(cut).problem, "image: the data differ from its DATASUM");
+  // Not a FITS file at all.
+  write_bytes(cut, "frame,x,y\n");
+  EXPECT_EQ(check_frame_file(cut).problem, "not a FITS file");
+  try {
+    read_frame_fits(cut);
+    ADD_FAILURE() << "read a CSV file as a frame";
+  } catch (const FrameFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("not a FITS file"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(path);
+  std::filesystem::remove(cut);
 }
 
 TEST_F(FrameRendererTest, DeterministicAndEachGlBackendMatchesCpu) {

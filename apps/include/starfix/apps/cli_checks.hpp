@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace starfix::apps {
 
@@ -17,6 +18,11 @@ class UsageError : public std::runtime_error {
 CLI::Validator seed_check();
 // A finite number in [lo, hi] (NaN and infinities refused).
 CLI::Validator finite_range(double lo, double hi);
+// A usage error when an output (given to option) is one of the inputs, by path or through a link: a command never
+// writes over what it reads. Empty outputs are not checked.
+void refuse_output_over_input(const std::string& option, const std::string& out,
+                              const std::vector<std::string>& inputs);
+
 // --rasterizer: auto, egl, osmesa or cpu (render::make_rasterizer).
 CLI::Option* add_rasterizer_option(CLI::App& cmd, std::string& name);
 

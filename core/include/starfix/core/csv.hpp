@@ -44,6 +44,9 @@ class CsvReader {
 // Splits one line (no line breaks inside quotes) the way CsvReader does.
 std::vector<std::string> split_csv_line(const std::string& line);
 
+// A field as CsvReader reads it back: in double quotes, with "" for a quote.
+std::string csv_quoted(const std::string& field);
+
 // The text as a finite double (a leading '+' allowed), or none.
 std::optional<double> parse_finite(const std::string& text);
 

@@ -2,6 +2,8 @@
 // The Earth: WGS84 shape, gravity constants (the paper's), geodetic <-> Earth-fixed, and the orientation of the
 // Earth-fixed frame e (ITRS, polar motion zero) in the inertial frame i (GCRS axes, Earth-centred) from ERFA's
 // IAU 2006/2000A precession-nutation and the Earth rotation angle.
+#include <string>
+
 #include "starfix/core/rotation.hpp"
 #include "starfix/core/time.hpp"
 
@@ -25,6 +27,11 @@ struct Geodetic {
   double lon_rad = 0.0;
   double h_m = 0.0;
 };
+
+// Why an observer's geocentric inertial position (m) and velocity (m/s) have no physical meaning for a star sensor,
+// or empty: non-finite, beyond 1 au of the geocentre (the Earth, refraction and aberration models are geocentric),
+// or at or above the speed of light (aberration would be undefined).
+std::string observer_state_problem(const Vec3& r_i, const Vec3& v_i);
 
 Vec3 ecef_from_geodetic(const Geodetic& g);  // r_e, m
 Geodetic geodetic_from_ecef(const Vec3& r_e);

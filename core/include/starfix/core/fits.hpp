@@ -20,33 +20,108 @@ struct File {
   }
 };
 
-// Throws Error("path: FITS what: cfitsio's message") when status is set.
+// cfitsio's status in the user's terms, its own text kept as detail: "the file ends early (cfitsio: tried to move
+// past end of file)".
+inline std::string describe(int status) {
+  char text[FLEN_STATUS];
+  fits_get_errstatus(status, text);
+  const std::string detail = std::string(" (cfitsio ") + std::to_string(status) + ": " + text + ")";
+  switch (status) {
+    case END_OF_FILE:
+    case READ_ERROR: return "the file ends early" + detail;
+    case UNKNOWN_REC:
+    case NO_SIMPLE:
+    case BAD_SIMPLE: return "not a FITS file" + detail;
+    case NUM_OVERFLOW: return "values outside the range of the type they are read as" + detail;
+    case KEY_NO_EXIST: return "a keyword is missing" + detail;
+    case BAD_C2D:
+    case BAD_C2I:
+    case VALUE_UNDEFINED: return "a keyword's value is not a number" + detail;
+    default: return std::string(text) + " (cfitsio " + std::to_string(status) + ")";
+  }
+}
+
+// Throws Error("path: FITS what: <describe(status)>") when status is set.
 template <class Error>
 void check(int status, const std::string& path, const std::string& what) {
   if (status == 0) return;
-  char text[FLEN_STATUS];
-  fits_get_errstatus(status, text);
-  throw Error(path + ": FITS " + what + ": " + text);
+  throw Error(path + ": FITS " + what + ": " + describe(status));
+}
+
+// Empty when the file holds all of the current HDU's data, else "truncated: N bytes of the M its headers announce"
+// (cfitsio itself only says that it tried to read past the end, and only when it does).
+inline std::string truncation(fitsfile* f, const std::string& path) {
+  LONGLONG head = 0, data = 0, end = 0;
+  int status = 0;
+  fits_get_hduaddrll(f, &head, &data, &end, &status);
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (status || ec || static_cast<LONGLONG>(size) >= end) return "";
+  return "truncated: " + std::to_string(size) + " bytes of the " + std::to_string(end) + " its headers announce";
 }
 
 // A FITS file written as "path.tmp" and renamed over path by commit(), so that no reader sees half a file and a
-// failed write leaves the old one. ff.f is the open file, ff.tmp its name (for error messages).
+// failed write leaves the old one and no temporary. ff.f is the open file, ff.tmp its name (for error messages).
 template <class Error>
 struct TempFile : File {
   std::string path, tmp;
+  bool committed = false;
   explicit TempFile(std::string p) : path(std::move(p)), tmp(path + ".tmp") {
     std::filesystem::remove(tmp);
     int status = 0;
     fits_create_file(&f, tmp.c_str(), &status);
     check<Error>(status, tmp, "create");
   }
+  TempFile(const TempFile&) = delete;
+  TempFile& operator=(const TempFile&) = delete;
+  ~TempFile() {
+    if (committed) return;
+    int s = 0;
+    if (f) fits_close_file(f, &s);
+    f = nullptr;
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+  }
   void commit() {
     int status = 0;
     fits_close_file(f, &status);
     f = nullptr;
+    if (status) {
+      std::error_code ec;
+      std::filesystem::remove(tmp, ec);
+    }
     check<Error>(status, tmp, "close");
     std::filesystem::rename(tmp, path);
+    committed = true;
   }
 };
+
+// Writes DATASUM and CHECKSUM (the FITS checksum convention) into the current HDU, after its data. Unlike
+// fits_write_chksum, the comments carry no time stamp, so that the same frame is the same file byte for byte.
+inline void write_checksums(fitsfile* f, int& status) {
+  if (status) return;
+  unsigned long datasum = 0, hdusum = 0;
+  fits_set_hdustruc(f, &status);  // the table's rows and size settled before they are summed (as ffpcks does)
+  fits_update_key(f, TSTRING, "CHECKSUM", const_cast<char*>("0000000000000000"), "HDU checksum", &status);
+  fits_get_chksum(f, &datasum, &hdusum, &status);  // the data's sum does not depend on the header
+  const std::string data_text = std::to_string(datasum);
+  fits_update_key(f, TSTRING, "DATASUM", const_cast<char*>(data_text.c_str()), "data unit checksum", &status);
+  fits_get_chksum(f, &datasum, &hdusum, &status);  // the HDU's sum with CHECKSUM still zeros
+  char encoded[FLEN_VALUE] = "";
+  fits_encode_chksum(hdusum, TRUE, encoded);  // complemented: the HDU then sums to -0
+  fits_update_key(f, TSTRING, "CHECKSUM", encoded, "HDU checksum", &status);
+}
+
+// Whether the current HDU's CHECKSUM and DATASUM hold: empty, or what fails ("no checksum", "header or data
+// changed").
+inline std::string checksum_problem(fitsfile* f) {
+  int data_ok = 0, hdu_ok = 0, status = 0;
+  fits_verify_chksum(f, &data_ok, &hdu_ok, &status);
+  if (status) return describe(status);
+  if (hdu_ok == 0 || data_ok == 0) return "no checksum";
+  if (data_ok < 0) return "the data differ from its DATASUM";
+  if (hdu_ok < 0) return "the header or data differ from its CHECKSUM";
+  return "";
+}
 
 }  // namespace starfix::fits

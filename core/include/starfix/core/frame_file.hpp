@@ -95,7 +95,13 @@ void write_frame_fits(const std::string& path, const FrameHeader& h, const Camer
 // the TRUTH table when asked. Throws FrameFileError naming the file and what is wrong.
 FrameFile read_frame_fits(const std::string& path, bool with_truth = true, bool with_pixels = true);
 
-// Reads only the header keyword NTRUTH (number of truth rows) of a complete frame file; empty when unreadable.
-std::optional<int> read_frame_truth_count(const std::string& path);
+// Whether a frame file is whole: both HDUs present, as long as their headers say, with their CHECKSUM and DATASUM
+// holding (write_frame_fits writes them). n_truth (NTRUTH) when whole, else problem says what fails
+// ("TRUTH table: truncated: 1040000 bytes of the 2109440 its headers announce", "image: no checksum").
+struct FrameCheck {
+  std::optional<int> n_truth;
+  std::string problem;
+};
+FrameCheck check_frame_file(const std::string& path);
 
 }  // namespace starfix

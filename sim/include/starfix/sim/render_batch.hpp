@@ -18,7 +18,8 @@ std::uint64_t batch_frame_seed(std::uint64_t batch_seed, std::size_t k);
 
 struct BatchFrame {
   bool ok = false;
-  bool resumed = false;  // a complete frame of this name was already there
+  bool resumed = false;  // a whole frame of this name was already there (core's check_frame_file)
+  std::string redone;    // why a frame already there was rendered again (empty: none was there)
   int n_truth = 0;
   std::string message;  // why it failed
 };
@@ -28,7 +29,7 @@ class RenderBatch {
   // rasterizer: a name render::make_rasterizer takes (auto, egl, osmesa, cpu).
   RenderBatch(const SensorConfig& sensor, const catalog::SkyIndex& index, const std::string& rasterizer,
               const render::RenderOptions& options, std::string out_dir, std::uint64_t seed, bool png);
-  // Renders frame k at the pose (written atomically); with resume, keeps a complete frame already there.
+  // Renders frame k at the pose (written atomically); with resume, keeps a frame already there that is whole.
   BatchFrame render(std::size_t k, const render::Pose& pose, bool resume);
 
  private:

@@ -18,11 +18,15 @@ struct AttitudeScore {
   double nees_mean = 0.0;  // 3 degrees of freedom
   double solve_ms_median = 0.0, solve_ms_p99 = 0.0;
   std::set<std::string> correct_frames;
-  std::string per_frame_csv;  // frame,status,error_cross_arcsec,error_roll_arcsec,nees
+  std::string per_frame_csv;  // frame,status,error_cross_arcsec,error_roll_arcsec,nees (status error: a bad row)
+  // Rows that could not be scored (a frame missing or unreadable, a number that is none, a quaternion that is not a
+  // rotation, a covariance that is not one), each naming the file and line; the other rows are scored.
+  std::vector<std::string> bad_rows;
 };
 
 // results_csv: the CSV of `starfix process`; frames_dir: the folder of its FITS frames. A solution further than
-// false_threshold_arcsec from the truth is false. Throws std::runtime_error naming the file and line at fault.
+// false_threshold_arcsec from the truth is false. Throws std::runtime_error for a results file that cannot be read
+// (missing, no header, a column missing); a bad row goes into bad_rows.
 AttitudeScore score_attitudes(const std::string& results_csv, const std::string& frames_dir,
                               double false_threshold_arcsec);
 
