@@ -24,9 +24,23 @@ option(STARFIX_BUILD_TESTS "Build the tests and benchmarks" ON)
 option(STARFIX_PYTHON "Build the Python module (needs pybind11-dev and python3-dev)" ON)
 option(STARFIX_OSMESA "Build the OSMesa rasterizer (needs libosmesa6-dev; Mesa 25.1 and later have none)" ON)
 option(STARFIX_EGL "Build the EGL rasterizer: GPUs, and Mesa's surfaceless platform on the CPU (needs libegl-dev)" ON)
+option(STARFIX_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer (make test-sanitize)" OFF)
+option(STARFIX_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; make fuzz)" OFF)
+option(STARFIX_WERROR "Warnings are errors (off for the clang fuzz build, whose warnings GCC's do not cover)" ON)
 option(STARFIX_MPI "Run the command's trials and frames over MPI ranks (needs libopenmpi-dev)" ON)
 set(STARFIX_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING
   "Where `cmake --install` puts the Python package, relative to the prefix (Debian's layout)")
+
+if(STARFIX_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+    -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(STARFIX_SANITIZE)
+  # Every finding stops the test that meets it (no recovery), with a stack that names the line.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 include(GNUInstallDirs)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
@@ -69,7 +83,7 @@ if(STARFIX_BUILD_TESTS)
 endif()
 
 # Where the build keeps the imported catalogue (see Makefile: `make catalog`). The tests read it from here.
-set(STARFIX_DATA_DIR ${CMAKE_BINARY_DIR}/data)
+set(STARFIX_DATA_DIR ${CMAKE_BINARY_DIR}/data CACHE PATH "Where the imported catalogue and pattern databases are")
 set(STARFIX_KSTARS_DAT ${CMAKE_BINARY_DIR}/third_party/kstars/stars.dat)
 
 add_subdirectory(core)
@@ -97,4 +111,6 @@ include(StarfixInstall)
 if(STARFIX_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+elseif(STARFIX_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

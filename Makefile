@@ -6,7 +6,16 @@ STARFIX    := $(BUILD)/bin/starfix
 CATALOG    := $(BUILD)/data/catalog_v8.fits
 KSTARS_DAT := $(BUILD)/third_party/kstars/stars.dat
 
-.PHONY: all deps configure build catalog test demo bench clean
+SANITIZE   ?= build-sanitize
+# Under the sanitizers (3-10x slower) the suite leaves out what only repeats work measured elsewhere: the MPI jobs,
+# the Python module and the install (not built there), and the multi-minute studies.
+SANITIZE_SKIP := cluster|python|install|e2e|ImageLoop|MonteCarlo|nav_linear_twin|nav_calibrate
+
+FUZZ       ?= build-fuzz
+FUZZ_RUNS  ?= 20000
+FUZZ_READERS := frame catalog calibration poses results sensor scenario png tiff
+
+.PHONY: all deps configure build catalog test test-sanitize fuzz demo bench clean
 all: build
 
 deps:
@@ -31,6 +40,37 @@ catalog: build $(CATALOG)
 test: build catalog
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 1500
 
+# ASan + UBSan (RelWithDebInfo): the unit and command tests with every finding fatal; leaks inside third-party
+# libraries are suppressed in tests/sanitize/lsan.supp, each with its reason.
+test-sanitize: catalog
+	@cmake -S . -B $(SANITIZE) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSTARFIX_SANITIZE=ON -DSTARFIX_PYTHON=OFF \
+	  -DSTARFIX_MPI=OFF > $(SANITIZE).configure.log 2>&1 || (cat $(SANITIZE).configure.log; exit 1)
+	@cmake --build $(SANITIZE) -j $(JOBS) -- --no-print-directory
+	@mkdir -p $(SANITIZE)/data && cp -u $(CATALOG) $(SANITIZE)/data/
+	@cd $(SANITIZE) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 \
+	  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitize/lsan.supp:print_suppressions=0 \
+	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	  ctest --output-on-failure -j $(JOBS) --timeout 3000 -E '$(SANITIZE_SKIP)'
+
+# libFuzzer (clang, ASan + UBSan) on every reader, FUZZ_RUNS inputs each from the seed corpus in tests/fuzz/corpus
+# (new inputs go to $(FUZZ)/corpus, never into the repository). A crash leaves its input in $(FUZZ)/findings/: copy
+# it to tests/fuzz/regressions/<reader>/ once fixed, and ctest replays it from then on.
+fuzz:
+	@scripts/install-deps fuzz
+	@cmake -S . -B $(FUZZ) -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DSTARFIX_FUZZ=ON -DSTARFIX_WERROR=OFF -DSTARFIX_BUILD_TESTS=OFF -DSTARFIX_PYTHON=OFF -DSTARFIX_MPI=OFF \
+	  > $(FUZZ).configure.log 2>&1 || (cat $(FUZZ).configure.log; exit 1)
+	@cmake --build $(FUZZ) -j $(JOBS) --target fuzzers -- --no-print-directory
+	@fail=0; for r in $(FUZZ_READERS); do \
+	  mkdir -p $(FUZZ)/corpus/$$r $(FUZZ)/findings/$$r; \
+	  ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitize/lsan.supp \
+	  $(FUZZ)/fuzz/fuzz_$$r -runs=$(FUZZ_RUNS) -max_len=65536 -timeout=10 -print_final_stats=1 \
+	    -artifact_prefix=$(FUZZ)/findings/$$r/ $(FUZZ)/corpus/$$r tests/fuzz/corpus/$$r > $(FUZZ)/$$r.log 2>&1 \
+	    || { fail=1; tail -40 $(FUZZ)/$$r.log; }; \
+	  echo "fuzz $$r: $$(grep -E '^stat::number_of_executed_units' $(FUZZ)/$$r.log | tr -s ' ' | cut -d' ' -f2) inputs," \
+	    "$$(ls $(FUZZ)/findings/$$r | wc -l) findings (log $(FUZZ)/$$r.log)"; \
+	done; exit $$fail
+
 demo: build catalog
 	@$(STARFIX) demo --out $(BUILD)/demo
 
@@ -39,4 +79,4 @@ bench: build catalog
 	@scripts/run-bench $(BUILD)
 
 clean:
-	rm -rf $(BUILD) $(BUILD).configure.log
+	rm -rf $(BUILD) $(BUILD).configure.log $(SANITIZE) $(SANITIZE).configure.log $(FUZZ) $(FUZZ).configure.log

@@ -1,6 +1,7 @@
 # Warnings as errors on the project's own targets only (never on CMAKE_CXX_FLAGS, never on dependencies).
 function(starfix_warnings target)
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Werror)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
+    $<$<BOOL:${STARFIX_WERROR}>:-Werror>)
 endfunction()
 
 # Precompiled headers: the heavy third-party headers are parsed once per group of targets instead of once per source

@@ -8,6 +8,7 @@
 #include "starfix/apps/io_util.hpp"
 #include "starfix/apps/study_cli.hpp"
 #include "starfix/config/sensor_yaml.hpp"
+#include "starfix/core/csv.hpp"
 #include "starfix/pipeline/image_list.hpp"
 #include "starfix/pipeline/sensor_options.hpp"
 #include "starfix/starid/extract.hpp"
@@ -32,7 +33,8 @@ int run_detect(const DetectCliOptions& o) {
   const std::vector<std::string> images = pipeline::expand_image_list(o.inputs);
   refuse_output_over_input("--out", o.out, images);
   std::ostringstream csv;
-  csv << "frame,x,y,flux,sigma_x,sigma_y,snr,flags\n" << std::fixed;
+  // A row per star (status ok), and one per frame without any: no_stars, or error with the reason.
+  csv << "frame,x,y,flux,sigma_x,sigma_y,snr,flags,status,message\n" << std::fixed;
   Progress progress("detect", images.size());
   std::size_t failed = 0, stars = 0;
   for (std::size_t k = 0; k < images.size(); ++k) {
@@ -44,11 +46,13 @@ int run_detect(const DetectCliOptions& o) {
       for (const auto& s : r.stars) {
         csv << name << "," << std::setprecision(4) << s.x << "," << s.y << "," << std::setprecision(1) << s.flux_dn
             << "," << std::setprecision(4) << std::sqrt(s.cov(0, 0)) << "," << std::sqrt(s.cov(1, 1)) << ","
-            << std::setprecision(1) << s.snr << "," << s.flags << "\n";
+            << std::setprecision(1) << s.snr << "," << s.flags << ",ok,\n";
       }
+      if (r.stars.empty()) csv << name << ",,,,,,,,no_stars,\n";
       stars += r.stars.size();
     } catch (const std::exception& e) {
       std::cerr << "\ndetect: " << e.what() << " (skipped)\n";
+      csv << name << ",,,,,,,,error," << csv_quoted(e.what()) << "\n";
       ++failed;
     }
     progress.step(k + 1);
@@ -65,7 +69,7 @@ void add_detect_command(CLI::App& parent, CommandList& out) {
   CLI::App* cmd = parent.add_subcommand("detect", "Detect and centroid stars in images (FITS, PNG, TIFF)");
   auto o = std::make_shared<DetectCliOptions>();
   cmd->add_option("images", o->inputs, "Image files or folders")->required();
-  cmd->add_option("--out", o->out, "Output CSV: frame,x,y,flux,sigma_x,sigma_y,snr,flags")->required();
+  cmd->add_option("--out", o->out, "Output CSV: frame,x,y,flux,sigma_x,sigma_y,snr,flags,status,message")->required();
   cmd->add_option("--sensor", o->sensor, "Sensor YAML (PSF width, gain, saturation)");
   cmd->add_option("--set", o->sets, "Override a sensor key");
   cmd->add_option("--algorithm", o->algorithm, "Centroider")

@@ -104,7 +104,10 @@ int run_render(const RenderCliOptions& o) {
         if (!batch) batch = std::make_unique<sim::RenderBatch>(sensor, index, rasterizer, ro, o.out, o.seed, o.png);
         const sim::BatchFrame f = batch->render(static_cast<std::size_t>(item), *job.pose, o.resume);
         w.put_string(f.ok ? "ok" : "error");
-        w.put_string(f.ok ? (f.resumed ? "resumed" : f.redone.empty() ? "" : "rendered again: " + f.redone) : f.message);
+        w.put_string(f.ok ? (f.resumed          ? "resumed"
+                             : f.redone.empty() ? ""
+                                                : "rendered again: " + f.redone)
+                          : f.message);
         w.put<int>(f.ok ? f.n_truth : -1);
         w.put<bool>(f.resumed);
         return w.take();

@@ -4,6 +4,7 @@
 #include <limits>
 #include <numbers>
 
+#include "starfix/core/time.hpp"
 #include "starfix/core/units.hpp"
 #include "yaml_section.hpp"
 
@@ -26,6 +27,11 @@ Scenario load_scenario(const std::string& path_in, const std::vector<std::string
   auto& t = sc.trajectory;
   ConfigSection tr = top.section("trajectory");
   tr.read("launch_utc", t.launch_utc);
+  try {
+    (void)Epoch::parse_utc(t.launch_utc);  // checked here, where the file and key are known
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(tr.where("launch_utc") + ": " + e.what());
+  }
   tr.read("latitude_deg", t.lat_deg, -90.0, 90.0);
   tr.read("longitude_deg", t.lon_deg, -360.0, 360.0);
   tr.read("launch_azimuth_deg", t.launch_azimuth_deg, -360.0, 360.0);

@@ -273,6 +273,18 @@ FrameFile read_frame_fits(const std::string& path, bool with_truth, bool with_pi
   if (with_pixels) {
     out.dn.resize(static_cast<std::size_t>(out.width) * out.height);
     unsigned short nulval = 0;
+    int bitpix = 0;
+    fits_get_img_equivtype(ff.f, &bitpix, &status);
+    if (bitpix == FLOAT_IMG || bitpix == DOUBLE_IMG) {
+      // cfitsio would turn NaN into 0 DN without a word: a float image with non-finite pixels is refused, counted.
+      std::vector<double> v(out.dn.size());
+      fits_read_img(ff.f, TDOUBLE, 1, static_cast<LONGLONG>(v.size()), nullptr, v.data(), &anynul, &status);
+      check(status, path, "pixels");
+      const auto bad = std::count_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); });
+      if (bad > 0)
+        throw FrameFileError(path + ": " + std::to_string(bad) + " of " + std::to_string(v.size()) +
+                             " pixels are NaN or infinite (a float image must hold finite values)");
+    }
     // cfitsio converts any BITPIX to unsigned 16-bit (clipping out-of-range values).
     fits_read_img(ff.f, TUSHORT, 1, static_cast<LONGLONG>(out.dn.size()), &nulval, out.dn.data(), &anynul, &status);
     check(status, path, "pixels (truncated or corrupt file?)");

@@ -10,7 +10,7 @@ std::vector<std::string> expand_image_list(const std::vector<std::string>& input
   namespace fs = std::filesystem;
   std::vector<std::string> out;
   for (const auto& in : inputs) {
-    if (!fs::exists(in)) throw std::runtime_error(in + ": no such file or folder");
+    // A path that is not there stays in the list: it fails as its own item, and the batch goes on past it.
     if (!fs::is_directory(in)) {
       out.push_back(in);
       continue;
@@ -31,6 +31,7 @@ std::vector<std::string> expand_image_list(const std::vector<std::string>& input
     std::sort(found.begin(), found.end());
     out.insert(out.end(), found.begin(), found.end());
   }
+  if (out.empty()) throw std::runtime_error("no FITS, PNG or TIFF image among the inputs");
   return out;
 }
 

@@ -4,6 +4,7 @@
 #include <iomanip>
 #include <sstream>
 
+#include "starfix/core/csv.hpp"
 #include "starfix/core/units.hpp"
 
 namespace starfix::pipeline {
@@ -13,7 +14,8 @@ ProcessRows process_rows(const std::string& name, const SequenceFrame& frame, in
   std::ostringstream csv, stars, refr;
   if (!frame.error.empty()) {
     out.error = frame.error;
-    out.csv = name + ",error,,,,,,,,,,,,,,,,,,,,,\n";
+    // The 21 columns from mode to fov_x_sigma_deg empty, the reason in message.
+    out.csv = name + ",error" + std::string(21, ',') + "," + csv_quoted(frame.error) + "\n";
     return out;
   }
   out.fallback_epoch = frame.fallback_epoch;
@@ -51,7 +53,7 @@ ProcessRows process_rows(const std::string& name, const SequenceFrame& frame, in
   } else {
     csv << ",";
   }
-  csv << "\n";
+  csv << ",\n";  // message: empty for a frame that was read
   out.csv = csv.str();
   out.stars = stars.str();
   out.refraction = refr.str();

@@ -8,7 +8,6 @@
 
 #include <cstdio>
 #include <cstring>
-#include <map>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
@@ -98,18 +97,10 @@ F proc(const char* name) {
   return reinterpret_cast<F>(eglGetProcAddress(name));
 }
 
-// One display per platform and device, initialised once: eglTerminate would end it for every context on it, so
-// displays stay initialised while a rasteriser uses them (counted here) and are terminated after the last.
-std::mutex g_displays_mutex;
-std::map<EGLDisplay, int> g_display_users;
-
-void release_display(EGLDisplay d) {
-  std::lock_guard lock(g_displays_mutex);
-  if (--g_display_users[d] == 0) {
-    g_display_users.erase(d);
-    eglTerminate(d);
-  }
-}
+// One display per platform and device, initialised on first use and kept for the life of the process: eglTerminate
+// would end it for every context on it, and would unload Mesa's driver (and its LLVM) under the feet of any other
+// user of the display. eglInitialize on an initialised display does nothing, so each rasteriser calls it.
+std::mutex g_init_mutex;
 
 struct OpenDisplay {
   EGLDisplay display = EGL_NO_DISPLAY;
@@ -119,11 +110,8 @@ struct OpenDisplay {
 OpenDisplay initialise(EGLDisplay d, const std::string& where) {
   if (d == EGL_NO_DISPLAY) fail("no display on the " + where + " platform");
   EGLint major = 0, minor = 0;
-  {
-    std::lock_guard lock(g_displays_mutex);  // eglInitialize and eglTerminate of one display never race
-    if (!eglInitialize(d, &major, &minor)) fail("eglInitialize on the " + where + " platform failed");
-    ++g_display_users[d];
-  }
+  std::lock_guard lock(g_init_mutex);  // two threads' first rasterisers initialise the display once
+  if (!eglInitialize(d, &major, &minor)) fail("eglInitialize on the " + where + " platform failed");
   return {d, where};
 }
 
@@ -254,8 +242,7 @@ class EglRasterizer final : public StarRasterizer {
       eglDestroyContext(display_.display, context_);
       context_ = EGL_NO_CONTEXT;
     }
-    release_display(display_.display);
-    display_.display = EGL_NO_DISPLAY;
+    display_.display = EGL_NO_DISPLAY;  // the display itself stays initialised (see g_init_mutex)
   }
 
   OpenDisplay display_;

@@ -80,7 +80,7 @@ AttitudeScore score_attitudes(const std::string& results_csv, const std::string&
     sum_pred_cross2 += 0.5 * (P(0, 0) + P(1, 1));
     sum_nees += nees;
     per_frame << f[c_frame] << ",correct," << cross << "," << roll << "," << nees << "\n";
-    };
+  };
   while (csv.next(row)) {
     ++out.frames;
     try {

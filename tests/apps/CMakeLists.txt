@@ -54,6 +54,7 @@ starfix_add_cli_test(render_faster_than_light RC 1 REGEX "poses_nonsense.csv:3: 
 starfix_add_cli_test(render_year_99999 RC 1 REGEX "poses_nonsense.csv:4: .*year 99999 is outside 1900-2200" ARGS render --poses ${CMAKE_CURRENT_SOURCE_DIR}/data/poses_nonsense.csv --out ${CMAKE_BINARY_DIR}/cli_test_render_nonsense3)
 starfix_add_cli_test(render_nonsense_goes_on RC 1 REGEX "1 rendered, 0 already complete, 3 failed" ARGS render --poses ${CMAKE_CURRENT_SOURCE_DIR}/data/poses_nonsense.csv --out ${CMAKE_BINARY_DIR}/cli_test_render_nonsense4)
 starfix_add_cli_test(scenario_duplicate_key RC 1 REGEX "scenario_duplicate_key.yaml:7: key 'trajectory.latitude_deg' is given twice .first on line 6." ARGS nav --scenario ${CMAKE_CURRENT_SOURCE_DIR}/data/scenario_duplicate_key.yaml --out ${CMAKE_BINARY_DIR}/cli_test_none)
+starfix_add_cli_test(scenario_bad_time RC 1 REGEX "default.yaml:[0-9]+: key 'trajectory.launch_utc': invalid ISO-8601 UTC time 'soon'" ARGS nav --set trajectory.launch_utc=soon --out ${CMAKE_BINARY_DIR}/cli_test_none)
 starfix_add_cli_test(scenario_no_windows RC 1 REGEX "key 'windows': no observation window" ARGS nav --set "windows=[]" --out ${CMAKE_BINARY_DIR}/cli_test_none)
 starfix_add_cli_test(detect_out_is_input RC 2 REGEX "--out .*frame_000000.fits is one of the inputs" REQUIRES rendered_frames ARGS detect ${CMAKE_BINARY_DIR}/cli_test_render_random/frame_000000.fits --out ${CMAKE_BINARY_DIR}/cli_test_render_random/frame_000000.fits)
 starfix_add_cli_test(process_unreadable_frame RC 1 REGEX "0 of 1 frames solved, 1 unreadable" ARGS process ${CMAKE_CURRENT_SOURCE_DIR}/data/poses_missing_column.csv --out ${CMAKE_BINARY_DIR}/cli_test_process_unreadable.csv)
@@ -83,7 +84,12 @@ starfix_add_cli_test(detect_frames RC 0 REGEX "3 images, [0-9]+ stars, 0 failed"
 # An image with no date of its own and no --epoch: one warning naming the fallback date.
 starfix_add_cli_test(process_no_epoch_warns RC 0 REGEX "frame_000000.png has no date .* no --epoch was given: apparent places use 2015-01-01T00:00:00" REQUIRES rendered_frames ARGS process ${CMAKE_BINARY_DIR}/cli_test_render_random/frame_000000.png --out ${CMAKE_BINARY_DIR}/cli_test_process_png.csv)
 starfix_add_cli_test(detect_png RC 0 REGEX "1 images, [0-9]+ stars, 0 failed" REQUIRES rendered_frames ARGS detect ${CMAKE_BINARY_DIR}/cli_test_render_random/frame_000000.png --out ${CMAKE_BINARY_DIR}/cli_test_detect_png.csv)
-starfix_add_cli_test(detect_missing RC 1 REGEX "/nonexistent.fits: no such file or folder" ARGS detect /nonexistent.fits --out ${CMAKE_BINARY_DIR}/cli_test_none.csv)
+starfix_add_cli_test(detect_missing RC 1 REGEX "/nonexistent.fits: no such image" ARGS detect /nonexistent.fits --out ${CMAKE_BINARY_DIR}/cli_test_none.csv)
+# A missing path among good ones: reported, and the others detected / processed.
+starfix_add_cli_test(detect_missing_goes_on RC 1 REGEX "3 images, [0-9]+ stars, 1 failed" REQUIRES rendered_frames SETUP detect_missing_csv ARGS detect /nonexistent.fits ${CMAKE_BINARY_DIR}/cli_test_render_random --out ${CMAKE_BINARY_DIR}/cli_test_detect_missing.csv)
+add_test(NAME cli.detect_rows_for_failed_frames COMMAND sh -c "grep -q '^nonexistent.fits,,,,,,,,error,\"/nonexistent.fits: no such image\"$' ${CMAKE_BINARY_DIR}/cli_test_detect_missing.csv")
+set_tests_properties(cli.detect_rows_for_failed_frames PROPERTIES FIXTURES_REQUIRED detect_missing_csv)
+starfix_add_cli_test(process_missing_goes_on RC 1 REGEX "3 of 4 frames solved, 1 unreadable" REQUIRES rendered_frames ARGS process /nonexistent.fits ${CMAKE_BINARY_DIR}/cli_test_render_random --out ${CMAKE_BINARY_DIR}/cli_test_process_missing.csv)
 starfix_add_cli_test(detect_corrupt RC 1 REGEX "0 images, 0 stars, 1 failed" ARGS detect ${CMAKE_CURRENT_SOURCE_DIR}/data/poses_missing_column.csv --out ${CMAKE_BINARY_DIR}/cli_test_none.csv)
 starfix_add_cli_test(tune_small RC 0 REGEX "2 points x 2 algorithms" ARGS centroid-tune --sweep snr=20,100 --algorithms cog5,gauss --stars 300 --seed 1 --no-plots --out ${CMAKE_BINARY_DIR}/cli_test_tune)
 starfix_add_cli_test(tune_bad_sweep RC 1 REGEX "unknown parameter 'sigma'" ARGS centroid-tune --sweep sigma=1 --out ${CMAKE_BINARY_DIR}/cli_test_none)

@@ -1,8 +1,8 @@
 #include "starfix/render/frame_renderer.hpp"
 
 #include <fitsio.h>
-#include <unistd.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 #include <wcslib/wcs.h>
 #include <wcslib/wcshdr.h>
 
@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <numbers>
 
 #include "starfix/catalog/io.hpp"
@@ -203,6 +204,40 @@ TEST_F(FrameRendererTest, AFrameCutShortOrChangedIsNotWhole) {
   }
   std::filesystem::remove(path);
   std::filesystem::remove(cut);
+}
+
+TEST(FrameFile, AFloatImageWithNonFinitePixelsIsRefusedWithTheirCount) {
+  const std::string path = temp_path("float_nan.fits");
+  std::filesystem::remove(path);
+  std::vector<float> px(64 * 32, 120.0f);
+  px[5] = std::numeric_limits<float>::quiet_NaN();
+  px[77] = std::numeric_limits<float>::infinity();
+  px[100] = std::numeric_limits<float>::quiet_NaN();
+  fitsfile* f = nullptr;
+  int status = 0;
+  long naxes[2] = {64, 32};
+  fits_create_file(&f, path.c_str(), &status);
+  fits_create_img(f, FLOAT_IMG, 2, naxes, &status);
+  fits_write_img(f, TFLOAT, 1, static_cast<LONGLONG>(px.size()), px.data(), &status);
+  fits_close_file(f, &status);
+  ASSERT_EQ(status, 0);
+  try {
+    read_frame_fits(path);
+    ADD_FAILURE() << "read NaN pixels";
+  } catch (const FrameFileError& e) {
+    EXPECT_NE(std::string(e.what()).find(": 3 of 2048 pixels are NaN or infinite"), std::string::npos) << e.what();
+  }
+  // The same image, finite: read, the values as they were.
+  px[5] = px[77] = px[100] = 130.0f;
+  std::filesystem::remove(path);
+  fits_create_file(&f, path.c_str(), &status);
+  fits_create_img(f, FLOAT_IMG, 2, naxes, &status);
+  fits_write_img(f, TFLOAT, 1, static_cast<LONGLONG>(px.size()), px.data(), &status);
+  fits_close_file(f, &status);
+  const FrameFile back = read_frame_fits(path, false);
+  EXPECT_EQ(back.dn[0], 120);
+  EXPECT_EQ(back.dn[77], 130);
+  std::filesystem::remove(path);
 }
 
 TEST_F(FrameRendererTest, DeterministicAndEachGlBackendMatchesCpu) {

@@ -28,16 +28,22 @@ inline std::string describe(int status) {
   const std::string detail = std::string(" (cfitsio ") + std::to_string(status) + ": " + text + ")";
   switch (status) {
     case END_OF_FILE:
-    case READ_ERROR: return "the file ends early" + detail;
+    case READ_ERROR:
+      return "the file ends early" + detail;
     case UNKNOWN_REC:
     case NO_SIMPLE:
-    case BAD_SIMPLE: return "not a FITS file" + detail;
-    case NUM_OVERFLOW: return "values outside the range of the type they are read as" + detail;
-    case KEY_NO_EXIST: return "a keyword is missing" + detail;
+    case BAD_SIMPLE:
+      return "not a FITS file" + detail;
+    case NUM_OVERFLOW:
+      return "values outside the range of the type they are read as" + detail;
+    case KEY_NO_EXIST:
+      return "a keyword is missing" + detail;
     case BAD_C2D:
     case BAD_C2I:
-    case VALUE_UNDEFINED: return "a keyword's value is not a number" + detail;
-    default: return std::string(text) + " (cfitsio " + std::to_string(status) + ")";
+    case VALUE_UNDEFINED:
+      return "a keyword's value is not a number" + detail;
+    default:
+      return std::string(text) + " (cfitsio " + std::to_string(status) + ")";
   }
 }
 

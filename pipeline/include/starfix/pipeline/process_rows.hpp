@@ -10,7 +10,7 @@ namespace starfix::pipeline {
 inline constexpr const char* kProcessCsvHeader =
     "frame,status,mode,n_detected,n_matched,qw,qx,qy,qz,sigma_cross_arcsec,sigma_roll_arcsec,"
     "cov_xx_arcsec2,cov_xy_arcsec2,cov_xz_arcsec2,cov_yy_arcsec2,cov_yz_arcsec2,cov_zz_arcsec2,"
-    "false_probability,candidates,detect_ms,solve_ms,fov_x_deg,fov_x_sigma_deg\n";
+    "false_probability,candidates,detect_ms,solve_ms,fov_x_deg,fov_x_sigma_deg,message\n";
 inline constexpr const char* kProcessStarsHeader = "frame,id,x,y,residual_x_px,residual_y_px\n";
 inline constexpr const char* kProcessRefractionHeader =
     "frame,id,refraction_arcsec,sigma_arcsec,h_g_km,predicted_arcsec,h_a_km,x,y,ux,uy,uz\n";

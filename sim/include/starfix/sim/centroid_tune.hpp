@@ -29,7 +29,7 @@ struct TuneSettings {
   std::vector<std::string> algorithms{"cog5", "iwc", "gauss"};
   int stars = 2000;  // per point
   std::uint64_t seed = 1;
-  bool fixed_patterns = false;  // false: a calibrated sensor (no PRNU, DSNU, hot pixels)
+  bool fixed_patterns = false;      // false: a calibrated sensor (no PRNU, DSNU, hot pixels)
   std::string rasterizer = "auto";  // render::make_rasterizer's names
   int scurve_bins = 20;
 };
