@@ -185,14 +185,15 @@ void write_catalog_fits(const Catalog& c, const std::string& path) {
 
 Catalog read_catalog_fits(const std::string& path) {
   if (!std::filesystem::exists(path)) throw CatalogError(path + ": no such catalogue file");
+  if (const std::string bad = fits::structure_problem(path); !bad.empty()) throw CatalogError(path + ": " + bad);
   fits::File ff;
   int status = 0;
-  fits_open_file(&ff.f, path.c_str(), READONLY, &status);
+  fits_open_diskfile(&ff.f, path.c_str(), READONLY, &status);  // the name as it is (no cfitsio filename syntax)
   fits::check<CatalogError>(status, path, "open");
   fits_movnam_hdu(ff.f, BINARY_TBL, const_cast<char*>(kExtName), 0, &status);
   if (status) throw CatalogError(path + ": not a starfix catalogue (no binary table extension CATALOG)");
   int version = 0;
-  fits_read_key(ff.f, TINT, "SFXFMT", &version, nullptr, &status);
+  fits::read_int_key(ff.f, "SFXFMT", version, status);
   if (status) throw CatalogError(path + ": missing header keyword SFXFMT (format version)");
   if (version != kFitsFormatVersion) {
     throw CatalogError(path + ": unknown catalogue format version " + std::to_string(version) +

@@ -251,6 +251,7 @@ void write_frame_fits(const std::string& path, const FrameHeader& h, const Camer
 FrameFile read_frame_fits(const std::string& path, bool with_truth, bool with_pixels) {
   if (!std::filesystem::exists(path)) throw FrameFileError(path + ": no such file");
   if (!starts_like_fits(path)) throw FrameFileError(path + ": not a FITS file (it does not begin with SIMPLE  =)");
+  if (const std::string bad = fits::structure_problem(path); !bad.empty()) throw FrameFileError(path + ": " + bad);
   fits::File ff;
   int status = 0;
   fits_open_diskfile(&ff.f, path.c_str(), READONLY, &status);
@@ -305,13 +306,19 @@ FrameFile read_frame_fits(const std::string& path, bool with_truth, bool with_pi
       fits_read_key(ff.f, TDOUBLE, vel[k], &h.v_i[k], nullptr, &s);
     }
     fits_read_key(ff.f, TDOUBLE, "EXPTIME", &h.exposure_s, nullptr, &s);
-    ULONGLONG sseed = 0, fseed = 0;
-    int s_opt = 0;
-    fits_read_key(ff.f, TULONGLONG, "SENSSEED", &sseed, nullptr, &s_opt);
-    fits_read_key(ff.f, TULONGLONG, "FRAMSEED", &fseed, nullptr, &s_opt);
-    fits_read_key(ff.f, TDOUBLE, "PSFSIGMA", &h.psf_sigma_px, nullptr, &s_opt);
-    fits_read_key(ff.f, TINT, "NCOSMIC", &h.cosmic_ray_hits, nullptr, &s_opt);
     check(s, path, "pose keywords (QW..QZ, POS_*, VEL_*, EXPTIME)");
+    // Optional keywords, each on its own: absent is fine, present and malformed is an error that names it.
+    ULONGLONG sseed = 0, fseed = 0;
+    auto optional = [&](const char* name, auto read) {
+      int st = 0;
+      read(st);
+      if (st == KEY_NO_EXIST) return;
+      check(st, path, std::string("keyword ") + name);
+    };
+    optional("SENSSEED", [&](int& st) { fits::read_int_key(ff.f, "SENSSEED", sseed, st); });
+    optional("FRAMSEED", [&](int& st) { fits::read_int_key(ff.f, "FRAMSEED", fseed, st); });
+    optional("PSFSIGMA", [&](int& st) { fits_read_key(ff.f, TDOUBLE, "PSFSIGMA", &h.psf_sigma_px, nullptr, &st); });
+    optional("NCOSMIC", [&](int& st) { fits::read_int_key(ff.f, "NCOSMIC", h.cosmic_ray_hits, st); });
     h.sensor_seed = sseed;
     h.frame_seed = fseed;
     h.q_i_s = Quat(q[0], q[1], q[2], q[3]);
@@ -363,6 +370,10 @@ FrameCheck check_frame_file(const std::string& path) {
     out.problem = "not a FITS file";
     return out;
   }
+  if (std::string bad = fits::structure_problem(path); !bad.empty()) {
+    out.problem = bad;
+    return out;
+  }
   fits::File ff;
   int status = 0;
   fits_open_diskfile(&ff.f, path.c_str(), READONLY, &status);
@@ -388,7 +399,7 @@ FrameCheck check_frame_file(const std::string& path) {
   }
   fits_movabs_hdu(ff.f, 1, nullptr, &status);
   int n = 0;
-  fits_read_key(ff.f, TINT, "NTRUTH", &n, nullptr, &status);
+  fits::read_int_key(ff.f, "NTRUTH", n, status);
   if (status) {
     out.problem = "NTRUTH: " + fits::describe(status);
     return out;

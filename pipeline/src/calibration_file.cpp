@@ -51,9 +51,10 @@ void write_calibration_fits(const std::string& path, const starid::DetectorCalib
 
 starid::DetectorCalibration read_calibration_fits(const std::string& path) {
   if (!std::filesystem::exists(path)) throw std::runtime_error(path + ": no such calibration file");
+  if (const std::string bad = fits::structure_problem(path); !bad.empty()) throw std::runtime_error(path + ": " + bad);
   fits::File ff;
   int status = 0;
-  fits_open_file(&ff.f, path.c_str(), READONLY, &status);
+  fits_open_diskfile(&ff.f, path.c_str(), READONLY, &status);  // the name as it is (no cfitsio filename syntax)
   check(status, path, "open");
   auto image = [&](const char* name) {
     int hdu_status = 0;
@@ -80,8 +81,8 @@ starid::DetectorCalibration read_calibration_fits(const std::string& path) {
   key("DARKMEAN", c.dark_mean_dn);
   key("DARKERR", c.dark_error_dn);
   key("GAINERR", c.gain_error);
-  fits_read_key(ff.f, TINT, "NDARK", &c.dark_frames, nullptr, &status);
-  fits_read_key(ff.f, TINT, "NFLAT", &c.flat_frames, nullptr, &status);
+  fits::read_int_key(ff.f, "NDARK", c.dark_frames, status);
+  fits::read_int_key(ff.f, "NFLAT", c.flat_frames, status);
   check(status, path, "keys NDARK/NFLAT in DARK");
   c.gain = image("GAIN");
   if (c.gain.size() != c.dark_dn.size()) throw std::runtime_error(path + ": GAIN and DARK differ in size");

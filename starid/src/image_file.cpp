@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -41,6 +43,8 @@ std::optional<Epoch> parse_fits_date(const std::string& text) {
 LoadedImage load_fits(const std::string& path, bool with_truth) {
   LoadedImage out;
   {
+    if (const std::string bad = fits::structure_problem(path); !bad.empty())
+      throw std::runtime_error(path + ": not a readable FITS file: " + bad);
     fits::File ff;
     int status = 0;
     fits_open_diskfile(&ff.f, path.c_str(), READONLY, &status);
@@ -126,11 +130,58 @@ std::optional<Epoch> parse_exif_datetime(const std::string& text) {
   }
 }
 
+namespace {
+
+// Images larger than this are refused before they are decoded (a header can announce any size; the decoder would
+// allocate it): 100 megapixels, ten times a large star-tracker detector.
+constexpr double kMaxPixels = 1e8;
+
+// Only PNG and TIFF go to OpenCV, recognised by their signatures: imread tries every codec it has on any file (DICOM
+// and JPEG 2000 among them, whose decoders abort on malformed input: found by `make fuzz`). The size comes from the
+// PNG header or libtiff's directory, before anything is decoded.
+void check_png_or_tiff(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  unsigned char head[24] = {};
+  in.read(reinterpret_cast<char*>(head), sizeof head);
+  const auto got = in.gcount();
+  double width = 0, height = 0;
+  if (got >= 24 && std::memcmp(head, "\x89PNG\r\n\x1a\n", 8) == 0 && std::memcmp(head + 12, "IHDR", 4) == 0) {
+    auto be32 = [&](int at) {
+      return static_cast<double>((std::uint32_t{head[at]} << 24) | (std::uint32_t{head[at + 1]} << 16) |
+                                 (std::uint32_t{head[at + 2]} << 8) | std::uint32_t{head[at + 3]});
+    };
+    width = be32(16);
+    height = be32(20);
+  } else if (got >= 4 && (std::memcmp(head, "II*\0", 4) == 0 || std::memcmp(head, "MM\0*", 4) == 0)) {
+    TIFFSetWarningHandler(nullptr);
+    TIFFErrorHandler quiet = TIFFSetErrorHandler(nullptr);
+    TIFF* tif = TIFFOpen(path.c_str(), "r");
+    TIFFSetErrorHandler(quiet);
+    if (!tif) throw std::runtime_error(path + ": not a readable TIFF file (libtiff cannot open its directory)");
+    std::uint32_t w = 0, h = 0;
+    TIFFGetField(tif, TIFFTAG_IMAGEWIDTH, &w);
+    TIFFGetField(tif, TIFFTAG_IMAGELENGTH, &h);
+    TIFFClose(tif);
+    width = w;
+    height = h;
+  } else {
+    throw std::runtime_error(path + ": not a PNG, TIFF or FITS image (its first bytes are those of none of them)");
+  }
+  if (width < 1 || height < 1) throw std::runtime_error(path + ": the image header gives no size");
+  if (width * height > kMaxPixels)
+    throw std::runtime_error(path + ": the image header announces " + std::to_string(static_cast<long long>(width)) +
+                             " x " + std::to_string(static_cast<long long>(height)) +
+                             " pixels, more than the 100 megapixels starfix reads");
+}
+
+}  // namespace
+
 LoadedImage load_image(const std::string& path, bool with_truth) {
   if (!std::filesystem::exists(path)) throw std::runtime_error(path + ": no such image");
   const std::string ext = lower_extension(path);
   if (ext == ".fits" || ext == ".fit" || ext == ".fts") return load_fits(path, with_truth);
   LoadedImage out;
+  check_png_or_tiff(path);
   const cv::Mat raw = cv::imread(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
   if (raw.empty()) throw std::runtime_error(path + ": cannot read image (not a PNG/TIFF/FITS file, or corrupt)");
   out.data_bits = raw.depth() == CV_8U ? 8 : raw.depth() == CV_16U ? 16 : 32;

@@ -10,7 +10,7 @@ head -c 1000000 "$out/frame_000001.fits" > "$out/cut" && mv "$out/cut" "$out/fra
 printf '\x55' | dd of="$out/frame_000002.fits" bs=1 seek=20000 conv=notrunc status=none  # one pixel byte changed
 log=$("$starfix" render --random 3 --seed 4 --out "$out" --resume 2>&1)
 grep -q "2 rendered (2 of them again: not whole), 1 already complete, 0 failed" <<<"$log" || { echo "$log"; exit 1; }
-grep -q "frame_000001.fits was not whole, rendered again: image: truncated: 1000000 bytes of the" <<<"$log" ||
+grep -q "frame_000001.fits was not whole, rendered again: primary HDU: truncated: 1000000 bytes of the" <<<"$log" ||
   { echo "$log"; exit 1; }
 grep -q "frame_000002.fits was not whole, rendered again: image: the data differ from its DATASUM" <<<"$log" ||
   { echo "$log"; exit 1; }

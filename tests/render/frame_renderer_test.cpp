@@ -193,6 +193,37 @@ TEST_F(FrameRendererTest, AFrameCutShortOrChangedIsNotWhole) {
   changed[2880 * 4 + 1001] ^= 0x10;
   write_bytes(cut, changed);
   EXPECT_EQ(check_frame_file(cut).problem, "image: the data differ from its DATASUM");
+  // A malformed optional keyword: named (cfitsio 4.2.0's own integer conversion would abort on it).
+  std::string bad_key = bytes;
+  const std::size_t card = bad_key.find("FRAMSEED= ");
+  ASSERT_NE(card, std::string::npos);
+  bad_key.replace(card + 10, 6, "   (  ");
+  write_bytes(cut, bad_key);
+  try {
+    read_frame_fits(cut);
+    ADD_FAILURE() << "read a malformed FRAMSEED";
+  } catch (const FrameFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("keyword FRAMSEED: a keyword's value is not a number"), std::string::npos)
+        << e.what();
+  }
+  // A TRUTH table whose NAXIS2 is corrupt: refused from the header alone, before cfitsio allocates from it.
+  std::string huge = bytes;
+  const std::size_t table = huge.find("XTENSION= 'BINTABLE'");
+  const std::size_t rows = huge.find("NAXIS2  = ", table);
+  ASSERT_NE(rows, std::string::npos);
+  huge.replace(rows + 10, 20, "    9999999999999999");
+  write_bytes(cut, huge);
+  EXPECT_NE(check_frame_file(cut).problem.find("HDU 2 (TRUTH): truncated: " + std::to_string(bytes.size()) +
+                                               " bytes of the "),
+            std::string::npos)
+      << check_frame_file(cut).problem;
+  // A card whose keyword is not one (bytes shifted by a bad copy).
+  std::string shifted = bytes;
+  shifted.insert(880, "abcd");  // inside the primary header's first block
+  shifted.resize(bytes.size());
+  write_bytes(cut, shifted);
+  EXPECT_NE(check_frame_file(cut).problem.find("has no valid keyword"), std::string::npos)
+      << check_frame_file(cut).problem;
   // Not a FITS file at all.
   write_bytes(cut, "frame,x,y\n");
   EXPECT_EQ(check_frame_file(cut).problem, "not a FITS file");

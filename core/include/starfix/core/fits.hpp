@@ -2,8 +2,10 @@
 // Small cfitsio helpers shared by the FITS adapters (the catalogue file and the frame file).
 #include <fitsio.h>
 
+#include <charconv>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <utility>
 
 namespace starfix::fits {
@@ -19,6 +21,12 @@ struct File {
     if (f) fits_close_file(f, &s);
   }
 };
+
+// Empty when the file keeps the FITS structure (80-byte ASCII cards with valid keywords and closed strings, an END
+// card, data units as long as their headers say, HDU after HDU to the end), else what breaks it, naming the HDU and
+// byte. Readers call it before cfitsio parses a file: cfitsio 4.2.0 aborts or allocates from garbage on such
+// headers (core/src/fits_structure.cpp).
+std::string structure_problem(const std::string& path);
 
 // cfitsio's status in the user's terms, its own text kept as detail: "the file ends early (cfitsio: tried to move
 // past end of file)".
@@ -45,6 +53,28 @@ inline std::string describe(int status) {
     default:
       return std::string(text) + " (cfitsio " + std::to_string(status) + ")";
   }
+}
+
+// An integer keyword, its card's text parsed here: cfitsio 4.2.0's own integer conversions (ffc2i, ffc2uj) overflow a
+// buffer and abort on a malformed value such as "(  2000006" (found by `make fuzz`, tests/fuzz/regressions/frame/).
+// Sets status as cfitsio would: KEY_NO_EXIST when absent, BAD_C2I when the text is not an integer of type T.
+template <class T>
+void read_int_key(fitsfile* f, const char* name, T& out, int& status) {
+  if (status) return;
+  char value[FLEN_VALUE] = "";
+  fits_read_keyword(f, name, value, nullptr, &status);
+  if (status) return;
+  std::string_view v(value);
+  while (!v.empty() && v.front() == ' ') v.remove_prefix(1);
+  while (!v.empty() && v.back() == ' ') v.remove_suffix(1);
+  if (!v.empty() && v.front() == '+') v.remove_prefix(1);
+  T parsed{};
+  const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), parsed);
+  if (v.empty() || ec != std::errc() || end != v.data() + v.size()) {
+    status = BAD_C2I;
+    return;
+  }
+  out = parsed;
 }
 
 // Throws Error("path: FITS what: <describe(status)>") when status is set.
