@@ -62,7 +62,7 @@ fuzz:
 	  > $(FUZZ).configure.log 2>&1 || (cat $(FUZZ).configure.log; exit 1)
 	@cmake --build $(FUZZ) -j $(JOBS) --target fuzzers -- --no-print-directory
 	@fail=0; for r in $(FUZZ_READERS); do \
-	  mkdir -p $(FUZZ)/corpus/$$r $(FUZZ)/findings/$$r; \
+	  rm -rf $(FUZZ)/findings/$$r; mkdir -p $(FUZZ)/corpus/$$r $(FUZZ)/findings/$$r; \
 	  ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitize/lsan.supp \
 	  $(FUZZ)/fuzz/fuzz_$$r -runs=$(FUZZ_RUNS) -max_len=65536 -timeout=10 -print_final_stats=1 \
 	    -artifact_prefix=$(FUZZ)/findings/$$r/ $(FUZZ)/corpus/$$r tests/fuzz/corpus/$$r > $(FUZZ)/$$r.log 2>&1 \

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <stdexcept>
 #include <type_traits>
 
 #include "starfix/core/earth.hpp"
@@ -42,7 +43,11 @@ const std::array<TruthColumn, 10> kTruthColumns{{
      [](TruthStar& t, double v) { t.flux_e = v; }},
     {"VMAG", "1E", "mag", [](const TruthStar& t) { return t.vmag; }, [](TruthStar& t, double v) { t.vmag = v; }},
     {"FLAGS", "1J", "", [](const TruthStar& t) { return static_cast<double>(t.flags); },
-     [](TruthStar& t, double v) { t.flags = static_cast<std::uint32_t>(v); }},
+     [](TruthStar& t, double v) {
+       // A corrupt table can hold anything: out of range, the cast would be undefined (found by make fuzz).
+       if (!(v >= 0.0 && v <= 4294967295.0)) throw std::out_of_range("not a set of flags (0 to 2^32 - 1)");
+       t.flags = static_cast<std::uint32_t>(v);
+     }},
     {"RA", "1D", "deg", [](const TruthStar& t) { return t.ra_deg; }, [](TruthStar& t, double v) { t.ra_deg = v; }},
     {"DEC", "1D", "deg", [](const TruthStar& t) { return t.dec_deg; }, [](TruthStar& t, double v) { t.dec_deg = v; }},
     {"REFRACTED", "1J", "", [](const TruthStar& t) { return t.refracted ? 1.0 : 0.0; },
@@ -357,7 +362,14 @@ FrameFile read_frame_fits(const std::string& path, bool with_truth, bool with_pi
       std::vector<double> v(n);
       for (const TruthColumn& c : kTruthColumns) {
         col(c.name, TDOUBLE, v.data());
-        for (std::size_t k = 0; k < n; ++k) c.set(out.truth[k], v[k]);
+        for (std::size_t k = 0; k < n; ++k) {
+          try {
+            c.set(out.truth[k], v[k]);
+          } catch (const std::out_of_range& e) {
+            throw FrameFileError(path + ": TRUTH column " + c.name + ", row " + std::to_string(k + 1) + ": " +
+                                 std::to_string(v[k]) + " is " + e.what());
+          }
+        }
       }
     }
   }
