@@ -53,7 +53,7 @@ foreach(gl OSMESA EGL)
   endif()
 endforeach()
 if(NOT STARFIX_OSMESA AND NOT STARFIX_EGL)
-  message(WARNING "starfix: neither OSMesa nor EGL found: stars are drawn by the (slower) CPU rasterizer")
+  message(WARNING "starfix: no GL rasterizer (OSMesa and EGL off or not found): stars are drawn by the CPU one")
 endif()
 
 find_package(CLI11 REQUIRED)

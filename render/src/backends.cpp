@@ -65,8 +65,8 @@ RasterizerChoice make_rasterizer(const std::string& name, int width, int height,
     }
     if (!STARFIX_WITH_OSMESA && !STARFIX_WITH_EGL) {
       c.passed_over.emplace_back(
-          "no GL rasteriser in this build (neither libOSMesa nor libEGL was found when "
-          "starfix was configured): stars are drawn by the CPU reference");
+          "no GL rasteriser in this build (OSMesa and EGL were off or not found when starfix was configured): "
+          "stars are drawn by the CPU reference");
     }
     c.rasterizer = make_cpu_rasterizer(width, height, sigma_px);
   } else {
