@@ -1,9 +1,9 @@
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <sstream>
 
 #include "starfix/apps/commands.hpp"
+#include "starfix/core/text_file.hpp"
 
 namespace starfix::apps {
 
@@ -34,9 +34,7 @@ void add_demo_command(CLI::App& parent, CommandList& out) {
                    std::ostringstream report;
                    print_core_selfcheck(report);
                    std::cout << report.str();
-                   const fs::path file = d / "selfcheck.txt";
-                   std::ofstream(file.string() + ".tmp") << report.str();
-                   fs::rename(file.string() + ".tmp", file);
+                   write_text_atomic((d / "selfcheck.txt").string(), report.str());
                    const std::string sky = (d / "sky").string(), limb = (d / "limb").string();
                    step(
                        "end to end: render and process every star-sensor frame of the paper's flight (126 limb "

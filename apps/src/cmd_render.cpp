@@ -1,6 +1,7 @@
 #include <filesystem>
-#include <iomanip>
+#include <functional>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "starfix/apps/cli_checks.hpp"
@@ -11,8 +12,6 @@
 #include "starfix/apps/study_cli.hpp"
 #include "starfix/catalog/io.hpp"
 #include "starfix/config/sensor_yaml.hpp"
-#include "starfix/core/bytes.hpp"
-#include "starfix/core/csv.hpp"
 #include "starfix/core/work_queue.hpp"
 #include "starfix/render/frame_renderer.hpp"
 #include "starfix/sim/poses.hpp"
@@ -37,12 +36,17 @@ struct RenderCliOptions {
   double sky_e = 0.0, sky_gradient_e = 0.0;
 };
 
-// A frame to render: its pose, or the reason its pose row was rejected.
+// A frame to render: its pose, or the reason its pose-file row was rejected.
 struct Job {
-  std::size_t line = 0;  // pose-file line (0 for random frames)
   std::optional<render::Pose> pose;
-  std::string error;
+  std::string error;  // names the pose file and line
 };
+
+sim::BatchFrame failed_frame(const std::string& message) {
+  sim::BatchFrame f;
+  f.message = message;
+  return f;
+}
 
 int run_render(const RenderCliOptions& o) {
   if (o.poses.empty() == (o.random == 0)) throw UsageError("give exactly one of --poses FILE or --random N");
@@ -51,17 +55,27 @@ int run_render(const RenderCliOptions& o) {
   const catalog::Catalog cat = catalog::read_catalog_fits(catalog_path);
   const catalog::SkyIndex index(cat);
 
-  std::vector<Job> jobs;
+  // Random poses are drawn from (seed, frame) when a frame needs one, so that --random 10000000 holds none of them.
+  std::vector<sim::PoseRow> rows;
+  std::function<Job(std::size_t)> job_at;
+  std::size_t n = static_cast<std::size_t>(o.random);
   if (!o.poses.empty()) {
-    for (auto& row : sim::read_pose_csv(o.poses)) jobs.push_back({row.line, row.pose, row.error});
-    if (jobs.empty()) throw std::runtime_error(o.poses + ": no pose rows (a header alone)");
-  } else if (o.limb) {
-    for (const auto& p : sim::limb_poses(o.random, o.seed, Epoch::parse_utc(o.epoch), o.altitude_km * 1e3,
-                                         o.limb_height_km * 1e3, o.limb_offset_px, CameraModel(sensor.camera))) {
-      jobs.push_back({0, p, ""});
-    }
+    rows = sim::read_pose_csv(o.poses);
+    if (rows.empty()) throw std::runtime_error(o.poses + ": no pose rows (a header alone)");
+    n = rows.size();
+    job_at = [&](std::size_t k) {
+      const sim::PoseRow& r = rows[k];
+      return Job{r.pose, o.poses + ":" + std::to_string(r.line) + ": " + r.error};
+    };
   } else {
-    for (const auto& p : sim::random_poses(o.random, o.seed, Epoch::parse_utc(o.epoch))) jobs.push_back({0, p, ""});
+    const Epoch t = Epoch::parse_utc(o.epoch);
+    const CameraModel camera(sensor.camera);
+    job_at = [&, t, camera](std::size_t k) {
+      return Job{
+          o.limb ? sim::limb_pose(o.seed, k, t, o.altitude_km * 1e3, o.limb_height_km * 1e3, o.limb_offset_px, camera)
+                 : sim::random_pose(o.seed, k, t),
+          ""};
+    };
   }
 
   const std::string rasterizer = choose_rasterizer(o.rasterizer, sensor, std::cerr);
@@ -76,93 +90,51 @@ int run_render(const RenderCliOptions& o) {
   ro.sky_background_e = o.sky_e;
   ro.sky_gradient_e = o.sky_gradient_e;
   // Frames are spread over the ranks of an MPI job (one process: one after the other); each process renders with
-  // a batch of its own, the root writes index.csv in frame order.
+  // a batch of its own, the root writes index.csv in frame order as the frames come in.
   std::unique_ptr<WorkQueue> own = job_queue() ? nullptr : make_thread_queue(1);
   WorkQueue& queue = job_queue() ? *job_queue() : *own;
   std::unique_ptr<sim::RenderBatch> batch;
   fs::create_directories(o.out);
-  struct Row {
-    std::string status, message;
-    int n_truth = -1;
-    bool resumed = false;
-  };
-  std::vector<Row> rows(jobs.size());
-  Progress progress("render", jobs.size());
-  std::size_t done = 0;
-  queue.run(
-      static_cast<int>(jobs.size()),
-      [&](int, int item) {
-        const Job& job = jobs[static_cast<std::size_t>(item)];
-        ByteWriter w;
-        if (!job.pose) {
-          w.put_string("error");
-          w.put_string(o.poses + ":" + std::to_string(job.line) + ": " + job.error);
-          w.put<int>(-1);
-          w.put<bool>(false);
-          return w.take();
-        }
-        if (!batch) batch = std::make_unique<sim::RenderBatch>(sensor, index, rasterizer, ro, o.out, o.seed, o.png);
-        const sim::BatchFrame f = batch->render(static_cast<std::size_t>(item), *job.pose, o.resume);
-        w.put_string(f.ok ? "ok" : "error");
-        w.put_string(f.ok ? (f.resumed          ? "resumed"
-                             : f.redone.empty() ? ""
-                                                : "rendered again: " + f.redone)
-                          : f.message);
-        w.put<int>(f.ok ? f.n_truth : -1);
-        w.put<bool>(f.resumed);
-        return w.take();
-      },
-      [&](int item, std::string bytes) {
-        ByteReader r(bytes);
-        Row& row = rows[static_cast<std::size_t>(item)];
-        row.status = r.get_string();
-        row.message = r.get_string();
-        row.n_truth = r.get<int>();
-        row.resumed = r.get<bool>();
-        progress.step(++done);
-      },
-      [&](int item, const std::string& message) {
-        rows[static_cast<std::size_t>(item)] = {"error", message, -1, false};
-        progress.step(++done);
-      });
-  if (!queue.is_root()) return 0;
-
-  std::ostringstream index_csv;
-  index_csv << "frame,file,status,time_utc,qw,qx,qy,qz,n_truth,message\n" << std::setprecision(12);
-  std::size_t rendered = 0, skipped = 0, failed = 0, redone = 0;
-  for (std::size_t k = 0; k < jobs.size(); ++k) {
-    const Job& job = jobs[k];
-    const Row& row = rows[k];
-    index_csv << k << "," << sim::batch_frame_name(k) << "," << row.status << ",";
-    if (job.pose) {
-      const Quat& q = job.pose->q_i_s;
-      index_csv << job.pose->t.iso8601_utc(3) << "," << q.w() << "," << q.x() << "," << q.y() << "," << q.z();
-    } else {
-      index_csv << ",,,,";
-    }
-    const bool ok = row.status == "ok";
-    index_csv << "," << (row.n_truth >= 0 ? std::to_string(row.n_truth) : "") << ","
-              << (row.message.find_first_of(",\"") == std::string::npos ? row.message : csv_quoted(row.message))
-              << "\n";
-    if (!ok) {
-      if (job.pose)
-        std::cerr << "\nrender: frame " << k << " failed: " << row.message << "\n";
-      else
-        std::cerr << "\nrender: skipping frame " << k << ": " << row.message << "\n";
+  const std::string index_path = (fs::path(o.out) / "index.csv").string();
+  std::optional<sim::BatchIndexWriter> index_csv;
+  if (queue.is_root()) index_csv.emplace(index_path);
+  Progress progress("render", n);
+  std::size_t done = 0, rendered = 0, skipped = 0, failed = 0, redone = 0;
+  const auto collect = [&](std::size_t k, const sim::BatchFrame& f) {
+    const Job job = job_at(k);
+    index_csv->add(k, f, job.pose);
+    if (!f.ok) {
+      std::cerr << "\nrender: "
+                << (job.pose ? "frame " + std::to_string(k) + " failed: "
+                             : "skipping frame " + std::to_string(k) + ": ")
+                << f.message << "\n";
       ++failed;
     } else {
-      ++(row.resumed ? skipped : rendered);
-      if (row.message.rfind("rendered again", 0) == 0) {
-        std::cerr << "\nrender: " << sim::batch_frame_name(k) << " was not whole, " << row.message << "\n";
+      ++(f.resumed ? skipped : rendered);
+      if (!f.redone.empty()) {
+        std::cerr << "\nrender: " << sim::batch_frame_name(k) << " was not whole, rendered again: " << f.redone << "\n";
         ++redone;
       }
     }
-  }
-  write_text_atomic((fs::path(o.out) / "index.csv").string(), index_csv.str());
+    progress.step(++done);
+  };
+  queue.run(
+      static_cast<int>(n),
+      [&](int, int item) {
+        const auto k = static_cast<std::size_t>(item);
+        const Job job = job_at(k);
+        if (!job.pose) return sim::encode_batch_frame(failed_frame(job.error));
+        if (!batch) batch = std::make_unique<sim::RenderBatch>(sensor, index, rasterizer, ro, o.out, o.seed, o.png);
+        return sim::encode_batch_frame(batch->render(k, *job.pose, o.resume));
+      },
+      [&](int item, std::string bytes) { collect(static_cast<std::size_t>(item), sim::decode_batch_frame(bytes)); },
+      [&](int item, const std::string& message) { collect(static_cast<std::size_t>(item), failed_frame(message)); });
+  if (!queue.is_root()) return 0;
+
+  index_csv->commit();
   std::ostringstream summary;
   summary << rendered << " rendered" << (redone ? " (" + std::to_string(redone) + " of them again: not whole)" : "")
-          << ", " << skipped << " already complete, " << failed
-          << " failed; index: " << (fs::path(o.out) / "index.csv").string();
+          << ", " << skipped << " already complete, " << failed << " failed; index: " << index_path;
   progress.finish(summary.str());
   return failed ? 1 : 0;
 }

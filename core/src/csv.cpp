@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 
 namespace starfix {
 namespace {
@@ -71,8 +72,16 @@ std::optional<double> parse_finite(const std::string& text) {
 }
 
 CsvReader::CsvReader(std::istream& in, std::string name) : in_(in), name_(std::move(name)) {
+  // A byte-order mark (spreadsheets write one) goes before the header is parsed: it may precede a quote.
+  if (in_.peek() == 0xEF) {
+    char bom[3] = {};
+    in_.read(bom, 3);
+    if (in_.gcount() != 3 || std::string_view(bom, 3) != "\xEF\xBB\xBF") {
+      in_.clear();
+      in_.seekg(0);
+    }
+  }
   if (!read_record(header_)) throw std::runtime_error(name_ + ":1: empty file (expected a header line)");
-  if (!header_.empty() && header_[0].rfind("\xEF\xBB\xBF", 0) == 0) header_[0].erase(0, 3);  // byte-order mark
   for (std::size_t k = 0; k < header_.size(); ++k) index_.emplace(header_[k], k);
 }
 

@@ -47,6 +47,12 @@ std::string structure_problem(const std::string& path) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) return "cannot be opened";
   const auto size = static_cast<long long>(in.tellg());
+  if (size == 0) return "an empty file, not FITS";
+  char simple[9] = {};
+  in.seekg(0);
+  in.read(simple, sizeof simple);
+  if (std::string_view(simple, static_cast<std::size_t>(in.gcount())) != "SIMPLE  =")
+    return "not a FITS file (it does not begin with SIMPLE  =)";
   long long at = 0;
   std::string block(kBlock, '\0');
   for (int hdu = 1; at < size; ++hdu) {

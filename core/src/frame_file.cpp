@@ -25,13 +25,6 @@ void check(int status, const std::string& path, const std::string& what) {
 }
 
 // A FITS file begins with the card SIMPLE  = (cfitsio reports anything else as a read error or a bad record).
-bool starts_like_fits(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  char head[9] = {};
-  in.read(head, 9);
-  return in && std::string(head, 9) == "SIMPLE  =";
-}
-
 void key(fitsfile* f, int type, const char* name, const void* value, const char* comment, int& status) {
   fits_write_key(f, type, name, const_cast<void*>(value), comment, &status);
 }
@@ -255,7 +248,6 @@ void write_frame_fits(const std::string& path, const FrameHeader& h, const Camer
 
 FrameFile read_frame_fits(const std::string& path, bool with_truth, bool with_pixels) {
   if (!std::filesystem::exists(path)) throw FrameFileError(path + ": no such file");
-  if (!starts_like_fits(path)) throw FrameFileError(path + ": not a FITS file (it does not begin with SIMPLE  =)");
   if (const std::string bad = fits::structure_problem(path); !bad.empty()) throw FrameFileError(path + ": " + bad);
   fits::File ff;
   int status = 0;
@@ -378,10 +370,6 @@ FrameFile read_frame_fits(const std::string& path, bool with_truth, bool with_pi
 
 FrameCheck check_frame_file(const std::string& path) {
   FrameCheck out;
-  if (!starts_like_fits(path)) {
-    out.problem = "not a FITS file";
-    return out;
-  }
   if (std::string bad = fits::structure_problem(path); !bad.empty()) {
     out.problem = bad;
     return out;

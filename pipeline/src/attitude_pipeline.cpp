@@ -10,6 +10,7 @@
 
 #include "starfix/catalog/io.hpp"
 #include "starfix/core/earth.hpp"
+#include "starfix/core/file_kind.hpp"
 #include "starfix/pipeline/sensor_options.hpp"
 
 namespace starfix::pipeline {
@@ -52,6 +53,14 @@ PipelineResources load_pipeline_resources(const SensorConfig& sensor, std::share
   const starid::PatternDbOptions po = pattern_db_options_for(sensor);
   const std::string path = pattern_db_path.empty() ? default_pattern_db_path(catalog_path, po) : pattern_db_path;
   if (std::filesystem::exists(path)) {
+    // Only a database of starfix's own (stale or another format version) is rebuilt over; anything else at that
+    // path is the user's file, named back to them rather than replaced by ~80 MB of patterns.
+    std::error_code ec;
+    if (std::filesystem::file_size(path, ec) > 0 && !starid::PatternDatabase::is_own_file(path)) {
+      throw std::runtime_error(path + ": is " + file_kind(path) +
+                               ", not a starfix pattern database: not overwritten (give another pattern database "
+                               "path, or remove the file)");
+    }
     try {
       auto db = std::make_shared<starid::PatternDatabase>(starid::PatternDatabase::load(path));
       if (db->built_from(*catalog, po)) r.patterns = std::move(db);

@@ -80,45 +80,61 @@ std::vector<PoseRow> read_pose_csv(const std::string& path) {
   return rows;
 }
 
+namespace {
+
+// The generator of frame k of a batch: seed_seq spreads (seed, k, stream) over the whole state, so neighbouring
+// frames and seeds give unrelated draws.
+std::mt19937_64 frame_rng(std::uint64_t seed, std::size_t k, std::uint32_t stream) {
+  const auto kk = static_cast<std::uint64_t>(k);
+  std::seed_seq seq{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
+                    static_cast<std::uint32_t>(kk), static_cast<std::uint32_t>(kk >> 32), stream};
+  return std::mt19937_64(seq);
+}
+
+double u01(std::mt19937_64& rng) {
+  return static_cast<double>(rng() >> 11) * 0x1.0p-53;
+}
+
+}  // namespace
+
+render::Pose random_pose(std::uint64_t seed, std::size_t k, const Epoch& t) {
+  std::mt19937_64 rng = frame_rng(seed, k, 1);
+  const double u1 = u01(rng), u2 = u01(rng), u3 = u01(rng);
+  const double a = std::sqrt(1.0 - u1), b = std::sqrt(u1);
+  const double t2 = 2.0 * std::numbers::pi * u2, t3 = 2.0 * std::numbers::pi * u3;
+  render::Pose p;
+  p.t = t;
+  p.q_i_s = Quat(b * std::cos(t3), a * std::sin(t2), a * std::cos(t2), b * std::sin(t3));
+  return p;
+}
+
 std::vector<render::Pose> random_poses(int n, std::uint64_t seed, const Epoch& t) {
-  std::mt19937_64 rng(seed);
-  auto u01 = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
   std::vector<render::Pose> poses;
-  for (int k = 0; k < n; ++k) {
-    const double u1 = u01(), u2 = u01(), u3 = u01();
-    const double a = std::sqrt(1.0 - u1), b = std::sqrt(u1);
-    const double t2 = 2.0 * std::numbers::pi * u2, t3 = 2.0 * std::numbers::pi * u3;
-    render::Pose p;
-    p.t = t;
-    p.q_i_s = Quat(b * std::cos(t3), a * std::sin(t2), a * std::cos(t2), b * std::sin(t3));
-    poses.push_back(p);
-  }
+  for (int k = 0; k < n; ++k) poses.push_back(random_pose(seed, static_cast<std::size_t>(k), t));
   return poses;
 }
 
-}  // namespace starfix::sim
-
-namespace starfix::sim {
+render::Pose limb_pose(std::uint64_t seed, std::size_t k, const Epoch& t, double altitude_m, double tangent_height_m,
+                       double offset_px, const CameraModel& camera) {
+  std::mt19937_64 rng = frame_rng(seed, k, 2);
+  render::Pose p;
+  p.t = t;
+  const double z = 2.0 * u01(rng) - 1.0, phi = 2.0 * std::numbers::pi * u01(rng);
+  const Vec3 up(std::sqrt(1 - z * z) * std::cos(phi), std::sqrt(1 - z * z) * std::sin(phi), z);
+  p.r_i = up * (wgs84::kA + altitude_m);
+  const double v = std::sqrt(kMuEarth / p.r_i.norm());
+  const Vec3 a = up.unitOrthogonal(), b = up.cross(a);
+  const double psi = 2.0 * std::numbers::pi * u01(rng);
+  p.v_i = v * (std::cos(psi) * a + std::sin(psi) * b);
+  p.q_i_s = limb_pointing(p.r_i, C_e_i(t), 2.0 * std::numbers::pi * u01(rng), tangent_height_m, offset_px, camera);
+  return p;
+}
 
 std::vector<render::Pose> limb_poses(int n, std::uint64_t seed, const Epoch& t, double altitude_m,
                                      double tangent_height_m, double offset_px, const CameraModel& camera) {
-  std::mt19937_64 rng(seed);
-  auto u01 = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
-  const Mat3 C = C_e_i(t);
   std::vector<render::Pose> poses;
-  for (int k = 0; k < n; ++k) {
-    render::Pose p;
-    p.t = t;
-    const double z = 2.0 * u01() - 1.0, phi = 2.0 * std::numbers::pi * u01();
-    const Vec3 up(std::sqrt(1 - z * z) * std::cos(phi), std::sqrt(1 - z * z) * std::sin(phi), z);
-    p.r_i = up * (wgs84::kA + altitude_m);
-    const double v = std::sqrt(kMuEarth / p.r_i.norm());
-    const Vec3 a = up.unitOrthogonal(), b = up.cross(a);
-    const double psi = 2.0 * std::numbers::pi * u01();
-    p.v_i = v * (std::cos(psi) * a + std::sin(psi) * b);
-    p.q_i_s = limb_pointing(p.r_i, C, 2.0 * std::numbers::pi * u01(), tangent_height_m, offset_px, camera);
-    poses.push_back(p);
-  }
+  for (int k = 0; k < n; ++k)
+    poses.push_back(limb_pose(seed, static_cast<std::size_t>(k), t, altitude_m, tangent_height_m, offset_px, camera));
   return poses;
 }
 

@@ -8,6 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "starfix/core/bytes.hpp"
+#include "starfix/core/csv.hpp"
 #include "starfix/core/frame_file.hpp"
 #include "starfix/render/rasterizer.hpp"
 
@@ -66,6 +68,67 @@ BatchFrame RenderBatch::render(std::size_t k, const render::Pose& pose, bool res
     out.message = e.what();
   }
   return out;
+}
+
+std::string encode_batch_frame(const BatchFrame& f) {
+  ByteWriter w;
+  w.put<bool>(f.ok);
+  w.put<bool>(f.resumed);
+  w.put_string(f.redone);
+  w.put<int>(f.n_truth);
+  w.put_string(f.message);
+  return w.take();
+}
+
+BatchFrame decode_batch_frame(const std::string& bytes) {
+  ByteReader r(bytes);
+  BatchFrame f;
+  f.ok = r.get<bool>();
+  f.resumed = r.get<bool>();
+  f.redone = r.get_string();
+  f.n_truth = r.get<int>();
+  f.message = r.get_string();
+  return f;
+}
+
+BatchIndexWriter::BatchIndexWriter(const std::string& path) : file_(path) {
+  file_.stream() << "frame,file,status,time_utc,qw,qx,qy,qz,n_truth,message\n";
+}
+
+void BatchIndexWriter::add(std::size_t k, const BatchFrame& f, const std::optional<render::Pose>& pose) {
+  std::ostringstream row;
+  row << std::setprecision(12) << k << "," << batch_frame_name(k) << "," << (f.ok ? "ok" : "error") << ",";
+  if (pose) {
+    const Quat& q = pose->q_i_s;
+    row << pose->t.iso8601_utc(3) << "," << q.w() << "," << q.x() << "," << q.y() << "," << q.z();
+  } else {
+    row << ",,,,";
+  }
+  const std::string message = !f.ok              ? f.message
+                              : f.resumed        ? "resumed"
+                              : f.redone.empty() ? ""
+                                                 : "rendered again: " + f.redone;
+  row << "," << (f.ok ? std::to_string(f.n_truth) : "") << ","
+      << (message.find_first_of(",\"\n") == std::string::npos ? message : csv_quoted(message)) << "\n";
+  write(k, row.str());
+}
+
+void BatchIndexWriter::write(std::size_t k, const std::string& row) {
+  if (k != next_) {
+    pending_.emplace(k, row);
+    return;
+  }
+  file_.stream() << row;
+  ++next_;
+  for (auto it = pending_.begin(); it != pending_.end() && it->first == next_; it = pending_.erase(it), ++next_)
+    file_.stream() << it->second;
+}
+
+void BatchIndexWriter::commit() {
+  if (!pending_.empty())
+    throw std::logic_error("index.csv: frame " + std::to_string(next_) + " has no row (" +
+                           std::to_string(pending_.size()) + " later rows wait for it)");
+  file_.commit();
 }
 
 void write_png_preview(const std::string& path, int width, int height, const std::vector<std::uint16_t>& dn) {

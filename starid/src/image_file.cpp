@@ -44,7 +44,7 @@ LoadedImage load_fits(const std::string& path, bool with_truth) {
   LoadedImage out;
   {
     if (const std::string bad = fits::structure_problem(path); !bad.empty())
-      throw std::runtime_error(path + ": not a readable FITS file: " + bad);
+      throw std::runtime_error(path + ": " + bad);
     fits::File ff;
     int status = 0;
     fits_open_diskfile(&ff.f, path.c_str(), READONLY, &status);

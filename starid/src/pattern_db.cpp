@@ -10,6 +10,7 @@
 
 #include "starfix/catalog/apparent.hpp"
 #include "starfix/core/sky_direction.hpp"
+#include "starfix/core/text_file.hpp"
 #include "starfix/core/units.hpp"
 
 namespace starfix::starid {
@@ -17,6 +18,7 @@ namespace starfix::starid {
 namespace {
 
 constexpr char kMagic[8] = {'S', 'F', 'X', 'P', 'D', 'B', '0', '1'};
+constexpr std::size_t kMagicFamily = 6;  // "SFXPDB": any version of the format is starfix's own
 
 double angle(const Vec3& a, const Vec3& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b));
@@ -164,26 +166,27 @@ std::vector<std::int32_t> PatternDatabase::lookup(const PatternShape& shape, dou
 }
 
 void PatternDatabase::save(const std::string& path) const {
-  const std::string tmp = path + ".tmp";
-  if (const auto parent = std::filesystem::path(path).parent_path(); !parent.empty()) {
-    std::filesystem::create_directories(parent);
-  }
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    auto put = [&](const auto& v) { out.write(reinterpret_cast<const char*>(&v), sizeof v); };
-    out.write(kMagic, sizeof kMagic);
-    put(options_);
-    put(fingerprint_);
-    put(catalogue_size_);
-    const std::uint64_t ns = pattern_stars_.size(), np = patterns_.size();
-    put(ns);
-    put(np);
-    out.write(reinterpret_cast<const char*>(pattern_stars_.data()),
-              static_cast<std::streamsize>(ns * sizeof(std::int32_t)));
-    out.write(reinterpret_cast<const char*>(patterns_.data()), static_cast<std::streamsize>(np * sizeof(Pattern)));
-    if (!out) throw std::runtime_error(path + ": cannot write pattern database");
-  }
-  std::filesystem::rename(tmp, path);
+  AtomicFile file(path);
+  std::ostream& out = file.stream();
+  auto put = [&](const auto& v) { out.write(reinterpret_cast<const char*>(&v), sizeof v); };
+  out.write(kMagic, sizeof kMagic);
+  put(options_);
+  put(fingerprint_);
+  put(catalogue_size_);
+  const std::uint64_t ns = pattern_stars_.size(), np = patterns_.size();
+  put(ns);
+  put(np);
+  out.write(reinterpret_cast<const char*>(pattern_stars_.data()),
+            static_cast<std::streamsize>(ns * sizeof(std::int32_t)));
+  out.write(reinterpret_cast<const char*>(patterns_.data()), static_cast<std::streamsize>(np * sizeof(Pattern)));
+  file.commit();
+}
+
+bool PatternDatabase::is_own_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char magic[sizeof kMagic];
+  in.read(magic, sizeof magic);
+  return in && std::memcmp(magic, kMagic, kMagicFamily) == 0;
 }
 
 PatternDatabase PatternDatabase::load(const std::string& path) {

@@ -62,6 +62,8 @@ add_test(NAME cli.resume_cut_frame COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/resume_cu
   ${CMAKE_BINARY_DIR}/cli_test_resume_cut)
 add_test(NAME cli.score_bad_rows COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/score_bad_rows.sh $<TARGET_FILE:starfix>
   ${CMAKE_BINARY_DIR}/cli_test_score_bad_rows)
+# The probe's cases that run in seconds (bad frames, outputs over inputs, a full disk, odd CSV, streaming poses).
+add_test(NAME cli.probe COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/probe.sh $<TARGET_FILE:starfix> ${CMAKE_BINARY_DIR}/cli_test_probe)
 
 # Detection and centroid tuning from the command line.
 # Detector calibration: a small one (the default is 256 darks and 64 flats), applied by process.

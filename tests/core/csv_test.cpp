@@ -30,6 +30,13 @@ TEST(Csv, ByteOrderMarkAndWindowsLineEnds) {
   EXPECT_EQ(header[1], "qw");        // not "qw\r"
   ASSERT_EQ(rows.size(), 1u);
   EXPECT_EQ(rows[0][1], "1");
+  // Before a quoted header (as spreadsheets save "CSV UTF-8"), and a lone 0xEF that is data, not a mark.
+  EXPECT_EQ(rows_of("\xEF\xBB\xBF\"time_utc\",\"qw\"\nx,1\n", nullptr, &header).size(), 1u);
+  EXPECT_EQ(header[0], "time_utc");
+  rows_of("\xEF" "a,b\n", nullptr, &header);
+  EXPECT_EQ(header[0],
+            "\xEF"
+            "a");
 }
 
 TEST(Csv, QuotedFieldsWithCommasQuotesAndLineBreaks) {

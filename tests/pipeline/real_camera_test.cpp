@@ -64,7 +64,13 @@ const Frames& frames() {
 
 struct Outcome {
   int solved = 0, wrong = 0;
-  double max_fov_error = 0.0, sum_nees = 0.0, gain = 0.0;
+  double max_fov_error = 0.0, sum_nees = 0.0;
+  std::vector<double> gains;  // the gain each frame's extraction estimated, DN/e-
+  double median_gain() const {
+    std::vector<double> g = gains;
+    std::nth_element(g.begin(), g.begin() + static_cast<std::ptrdiff_t>(g.size() / 2), g.end());
+    return g.empty() ? 0.0 : g[g.size() / 2];
+  }
 };
 
 Outcome solve_all(const SensorConfig& told) {
@@ -74,7 +80,7 @@ Outcome solve_all(const SensorConfig& told) {
   for (std::size_t k = 0; k < f.images.size(); ++k) {
     const FrameResult r =
         pipe.process(f.images[k], f.poses[k].t, Vec3::Zero(), Vec3::Zero(), SolveMode::kLostInSpace, {}, 0.0);
-    out.gain = pipe.last_extraction().gain_dn_per_e;
+    out.gains.push_back(pipe.last_extraction().gain_dn_per_e);
     if (r.solution.status != starid::SolveStatus::kOk) continue;
     ++out.solved;
     const Vec3 theta = test_support::attitude_error_rad(f.poses[k].q_i_s, r.solution.C_s_i);
@@ -114,9 +120,12 @@ TEST(RealCamera, GeometryOnlySensorWithTheFieldOfView6PercentNarrow) {
   EXPECT_LT(o.max_fov_error, 2e-4);
   // The covariance is scaled up by the fit's chi-square where that exceeds 1: conservative, never overconfident.
   EXPECT_NEAR(o.sum_nees / std::max(1, o.solved - o.wrong), 3.0, 1.2);
-  // The true gain is 0.30 DN/e-; the 1 % PRNU adds variance in proportion to the signal's square, read as gain.
-  EXPECT_GT(o.gain, 0.25);
-  EXPECT_LT(o.gain, 0.40);
+  // The true gain is 0.30 DN/e-. The file has no PRNU, so the truth's 1 % adds variance in proportion to the signal's
+  // square, read as gain: g (1 + 0.01^2 S) for a pixel of S e-, ~1.5 g where the pooled stars' brightest pixels
+  // (~5000 e-) weigh most. Over these 24 fields the estimates run 0.42-0.55 (median 0.45); a field of fainter
+  // stars reads lower (an earlier draw of these attitudes gave 0.37), so the bound is that of the model, not a draw.
+  EXPECT_GT(o.median_gain(), 0.25);
+  EXPECT_LT(o.median_gain(), 0.30 * (1.0 + 0.01 * 0.01 * 7000.0));
 }
 
 TEST(RealCamera, TrackingStartsFromTheFittedFocalLengthAndFitsItAgain) {

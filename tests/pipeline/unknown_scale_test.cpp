@@ -87,12 +87,15 @@ TEST(UnknownScale, SolvesWithTheFieldOfView7PercentWideOr6PercentNarrow) {
 }
 
 TEST(UnknownScale, ADenseFieldKeepsItsEdgeStars) {
-  // Frame 220 of `render --random 500 --seed 41`: 245 detections. Told 6 % narrow, the first focal-length fit from
-  // every loosely verified star was pulled off by a chance neighbour at the edge, and the refinement kept 6 central
-  // stars (roll 100" off). The scale now comes from the brightest stars and is refitted at every refinement step:
-  // the solution keeps as many stars as with the scale known and its error stays within its covariance.
+  // A dense field (frame 220 of `render --random 500 --seed 41` when poses were drawn in sequence): 245 detections.
+  // Told 6 % narrow, the first focal-length fit from every loosely verified star was pulled off by a chance neighbour
+  // at the edge, and the refinement kept 6 central stars (roll 100" off). The scale now comes from the brightest stars
+  // and is refitted at every refinement step: the solution keeps as many stars as with the scale known and its error
+  // stays within its covariance.
   const Frames& f = frames();
-  const render::Pose pose = sim::random_poses(500, 41, Epoch::parse_utc("2015-01-01T00:00:00"))[220];
+  render::Pose pose;
+  pose.t = Epoch::parse_utc("2015-01-01T00:00:00");
+  pose.q_i_s = Quat(0.1195652825206717, 0.41798241173070383, -0.88843273116174981, -0.1472485276666976);
   render::FrameRenderer r(f.truth, *f.resources.index,
                           render::make_osmesa_rasterizer(1024, 1024, f.truth.optics.psf_sigma_px));
   const cv::Mat dn = test_support::dn_image(r.render(pose, 41 * 1000003ULL + 220));

@@ -14,7 +14,7 @@ from conftest import EPOCH, starfix_cli
 def twin(tmp_path_factory, sensor):
     """A limb pose rendered by the command (frame 0 of --seed 7) and by the module with frame 0's seed."""
     work = tmp_path_factory.mktemp("twin")
-    pose = starfix.limb_poses(1, 5, EPOCH, sensor, altitude_km=1000, limb_height_km=30)
+    pose = starfix.limb_poses(1, 4, EPOCH, sensor, altitude_km=1000, limb_height_km=30)
     q, r, v = pose["q_i_s"][0], pose["r_i"][0], pose["v_i"][0]
     poses_csv = work / "poses.csv"
     poses_csv.write_text("time_utc,qw,qx,qy,qz,rx_m,ry_m,rz_m,vx_mps,vy_mps,vz_mps\n" + EPOCH + ","

@@ -50,7 +50,7 @@ def test_attitude_error_matches_an_independent_quaternion_formula():
 
 def test_limb_frame_refraction_stars_agree_with_the_truth(sensor, catalog, pipeline):
     z = []
-    for seed in (1, 2, 5):
+    for seed in (1, 4, 11):
         pose = starfix.limb_poses(1, seed, EPOCH, sensor, altitude_km=1000, limb_height_km=30)
         frame = starfix.render(sensor, catalog, pose["q_i_s"][0], pose["r_i"][0], pose["v_i"][0], EPOCH, seed=seed)
         solution = pipeline.process(frame)

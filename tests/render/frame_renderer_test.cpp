@@ -226,7 +226,10 @@ TEST_F(FrameRendererTest, AFrameCutShortOrChangedIsNotWhole) {
       << check_frame_file(cut).problem;
   // Not a FITS file at all.
   write_bytes(cut, "frame,x,y\n");
-  EXPECT_EQ(check_frame_file(cut).problem, "not a FITS file");
+  EXPECT_EQ(check_frame_file(cut).problem, "not a FITS file (it does not begin with SIMPLE  =)");
+  write_bytes(cut, "");
+  EXPECT_EQ(check_frame_file(cut).problem, "an empty file, not FITS");
+  write_bytes(cut, "frame,x,y\n");
   try {
     read_frame_fits(cut);
     ADD_FAILURE() << "read a CSV file as a frame";

@@ -21,12 +21,17 @@ struct PoseRow {
 // Throws std::runtime_error naming the file for an unreadable file or a header without a required column.
 std::vector<PoseRow> read_pose_csv(const std::string& path);
 
-// N poses at attitudes uniform over SO(3) (Shoemake's method on a seeded std::mt19937_64), all at epoch t,
-// for a geocentric observer at rest.
-std::vector<render::Pose> random_poses(int n, std::uint64_t seed, const Epoch& t);
+// Pose k of a batch at attitudes uniform over SO(3) (Shoemake's method), at epoch t, for a geocentric observer at
+// rest. Its draws come from a std::mt19937_64 seeded by (seed, k) alone: any frame is made without the others, so a
+// batch of 10^7 frames holds none of them and the frames do not depend on how a job is spread.
+render::Pose random_pose(std::uint64_t seed, std::size_t k, const Epoch& t);
+std::vector<render::Pose> random_poses(int n, std::uint64_t seed, const Epoch& t);  // poses 0..n-1
 
-// N limb-viewing poses: positions uniform over the sphere at the altitude, circular-orbit velocities in a random
-// direction, random azimuths; the image centre grazes at tangent_height_m (limb offset_px rows below it).
+// Pose k of a batch looking at the limb: a position uniform over the sphere at the altitude, a circular-orbit
+// velocity in a random direction, a random azimuth; the image centre grazes at tangent_height_m (the limb offset_px
+// rows below it). Seeded by (seed, k) as random_pose.
+render::Pose limb_pose(std::uint64_t seed, std::size_t k, const Epoch& t, double altitude_m, double tangent_height_m,
+                       double offset_px, const CameraModel& camera);
 std::vector<render::Pose> limb_poses(int n, std::uint64_t seed, const Epoch& t, double altitude_m,
                                      double tangent_height_m, double offset_px, const CameraModel& camera);
 

@@ -41,6 +41,8 @@ class PatternDatabase {
   // Binary file with a header describing the catalogue and options it was built from.
   void save(const std::string& path) const;  // atomic
   static PatternDatabase load(const std::string& path);
+  // Whether path holds a pattern database of starfix's, of any format version (one that may be rebuilt over).
+  static bool is_own_file(const std::string& path);
   // True when this database was built from this catalogue with these options.
   bool built_from(const catalog::Catalog& cat, const PatternDbOptions& o) const;
 
