@@ -15,7 +15,7 @@ FUZZ       ?= build-fuzz
 FUZZ_RUNS  ?= 20000
 FUZZ_READERS := frame catalog calibration poses results sensor scenario png tiff
 
-.PHONY: all deps configure build catalog test test-sanitize fuzz demo bench clean
+.PHONY: all deps configure build command catalog test test-sanitize fuzz demo bench clean
 all: build
 
 deps:
@@ -29,10 +29,14 @@ configure: deps $(BUILD)/CMakeCache.txt
 build: configure
 	@cmake --build $(BUILD) -j $(JOBS) -- --no-print-directory
 
+# The command alone (and the libraries under it): what the demo and the catalogue import need, not the tests.
+command: configure
+	@cmake --build $(BUILD) -j $(JOBS) --target starfix -- --no-print-directory
+
 $(KSTARS_DAT):
 	@scripts/fetch-catalog $(dir $@)
 
-$(CATALOG): $(KSTARS_DAT) | build
+$(CATALOG): $(KSTARS_DAT) | command
 	@$(STARFIX) catalog build --source kstars --input $(KSTARS_DAT) --mag-max 8 --out $@
 
 catalog: build $(CATALOG)
@@ -71,7 +75,7 @@ fuzz:
 	    "$$(ls $(FUZZ)/findings/$$r | wc -l) findings (log $(FUZZ)/$$r.log)"; \
 	done; exit $$fail
 
-demo: build catalog
+demo: command $(CATALOG)
 	@$(STARFIX) demo --out $(BUILD)/demo
 
 bench: build catalog

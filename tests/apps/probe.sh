@@ -104,7 +104,10 @@ run sensor_key_typo 1 "unknown key 'optics.sigma'" -- render --random 1 --set op
 
 # --random N streams its poses: the first frames come at once whatever N (each pose from the seed and its index).
 cases=$((cases + 1))
-timeout 20 "$starfix" render --random 10000000 --rasterizer cpu --out "$out/many" >/dev/null 2>&1
+"$starfix" render --random 10000000 --rasterizer cpu --out "$out/many" >/dev/null 2>&1 &
+renderer=$!
+for _ in $(seq 200); do [ -e "$out/many/frame_000001.fits" ] && break; sleep 0.1; done
+kill "$renderer" 2>/dev/null; wait "$renderer" 2>/dev/null
 if [ ! -e "$out/many/frame_000001.fits" ]; then failures=$((failures + 1)); echo "FAIL random_streams: no frame in 20 s"; fi
 
 echo "probe: $cases cases, $failures failed"
