@@ -92,29 +92,34 @@ DigitalImage SensorNoise::apply(const ElectronImage& signal, std::uint64_t frame
     detail::Xoshiro256 rng(detail::mix_seed(frame_seed, static_cast<std::uint64_t>(s)));
     const detail::Ziggurat normal;
     const int y0 = s * h_ / kStripes, y1 = (s + 1) * h_ / kStripes;
+    // The stripe's hot pixels in index order: a cursor instead of a search per hot pixel.
+    auto next_hot = std::lower_bound(hot_.begin(), hot_.end(), y0 * w_,
+                                     [](const HotPixel& hp, std::int32_t idx) { return hp.index < idx; });
     int n_saturated = 0;  // local: a shared counter would bounce its cache line between the threads
     for (std::size_t k = static_cast<std::size_t>(y0) * w_; k < static_cast<std::size_t>(y1) * w_; ++k) {
       double mean_signal = signal.e[k] + (cosmic.empty() ? 0.0f : cosmic[k]);
       double e = 0.0;
-      if (mean_signal > 0.0) {
-        if (o.fixed_patterns) mean_signal *= prnu_gain_[k];
-        e = o.shot_noise ? detail::poisson(rng, mean_signal) : mean_signal;
+      if (mean_signal > 0.0 && o.fixed_patterns) mean_signal *= prnu_gain_[k];
+      const bool hot = o.fixed_patterns && is_hot_[k];
+      double mean_dark = o.dark ? dark_mean_e_ : 0.0;
+      if (hot) {
+        const double hot_e = (next_hot++)->dark_e;  // the cursor moves on at every hot pixel
+        if (o.dark) mean_dark = hot_e;
       }
-      if (o.dark) {
-        if (o.fixed_patterns && is_hot_[k]) {
-          const auto it = std::lower_bound(hot_.begin(), hot_.end(), static_cast<std::int32_t>(k),
-                                           [](const HotPixel& hp, std::int32_t idx) { return hp.index < idx; });
-          e += o.shot_noise ? static_cast<double>(detail::poisson(rng, it->dark_e)) : static_cast<double>(it->dark_e);
-        } else if (o.shot_noise) {
-          const double u = rng.uniform();
-          std::size_t j = dark_guide_[static_cast<std::size_t>(u * kGuideSize)];
-          while (dark_cdf_[j] <= u) ++j;
-          e += static_cast<double>(j);
-        } else {
-          e += dark_mean_e_;
-        }
-        if (o.fixed_patterns) e += dsnu_e_[k];
+      if (!o.shot_noise) {
+        e = std::max(mean_signal, 0.0) + mean_dark;
+      } else if (mean_signal > 0.0 || (o.dark && hot)) {
+        // The signal's and the dark charge's shot noise in one draw: a sum of independent Poisson variables is
+        // Poisson of the summed mean.
+        e = detail::poisson_pixel(rng, normal, std::max(mean_signal, 0.0) + mean_dark);
+      } else if (o.dark) {
+        // The sky: the constant dark rate from its tabulated distribution.
+        const double u = rng.uniform();
+        std::size_t j = dark_guide_[static_cast<std::size_t>(u * kGuideSize)];
+        while (dark_cdf_[j] <= u) ++j;
+        e = static_cast<double>(j);
       }
+      if (o.dark && o.fixed_patterns) e += dsnu_e_[k];
       e = std::clamp(e, 0.0, d.full_well_e);
       double dn = K * e + d.adc_offset_dn;
       if (o.read_noise) dn += read_dn * normal(rng);

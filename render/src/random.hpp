@@ -1,7 +1,8 @@
 #pragma once
 // Fast, reproducible random numbers for the noise model: xoshiro256** seeded by splitmix64, a 128-layer
 // ziggurat for the normal distribution (Marsaglia & Tsang 2000; exact, ~4 ns), Poisson by inversion (small mean)
-// or std::poisson_distribution (large mean). Internal to render.
+// or transformed rejection (large mean, exact), and a one-normal Poisson approximation for large means (the
+// frame's pixels). Internal to render.
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -121,7 +122,7 @@ int poisson(Rng& rng, double mean) {
     }
     return k;
   }
-  const double slam = std::sqrt(mean), loglam = std::log(mean);
+  const double slam = std::sqrt(mean);
   const double b = 0.931 + 2.53 * slam, a = -0.059 + 0.02483 * b;
   const double inv_alpha = 1.1239 + 1.1328 / (b - 3.4), vr = 0.9277 - 3.6224 / (b - 2.0);
   for (;;) {
@@ -129,9 +130,25 @@ int poisson(Rng& rng, double mean) {
     const double k = std::floor((2.0 * a / us + b) * U + mean + 0.43);
     if (us >= 0.07 && V <= vr) return static_cast<int>(k);
     if (k < 0.0 || (us < 0.013 && V > us)) continue;
-    if (std::log(V) + std::log(inv_alpha) - std::log(a / (us * us) + b) <= -mean + k * loglam - std::lgamma(k + 1.0))
+    // The exact test, for the ~10 % of draws outside the squeeze: log(mean) is needed here only.
+    if (std::log(V) + std::log(inv_alpha) - std::log(a / (us * us) + b) <=
+        -mean + k * std::log(mean) - std::lgamma(k + 1.0))
       return static_cast<int>(k);
   }
+}
+
+// Poisson(mean) for a pixel: exact (inversion) below 30; above, from one normal deviate by the Cornish-Fisher
+// expansion to the skewness term, k = floor(mean + s z + (z^2 - 1) / 6 + 1/2) with s = sqrt(mean - 5/36): the
+// mean and variance of k are the Poisson's (the 5/36 takes out what the skew term and the rounding add), its
+// skewness 1/sqrt(mean) to O(1/mean), and its distribution function differs from the Poisson's by at most 3e-4 at
+// a mean of 30 and 3e-5 at 300 (invisible in a million draws; tests/render/random_test.cpp). One ziggurat draw
+// instead of a rejection loop with a square root: the pixels of the Earth's disk (300 e-) cost a third.
+template <class Rng>
+int poisson_pixel(Rng& rng, const Ziggurat& normal, double mean) {
+  if (mean < 30.0) return poisson(rng, mean);
+  const double z = normal(rng);
+  const double k = mean + std::sqrt(mean - 5.0 / 36.0) * z + (z * z - 1.0) / 6.0 + 0.5;
+  return k > 0.0 ? static_cast<int>(k) : 0;
 }
 
 }  // namespace starfix::render::detail

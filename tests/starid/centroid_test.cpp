@@ -192,27 +192,34 @@ TEST(GaussFit, PhotonTransferOnTheStarsMeasuresTheGain) {
     c.detector.adc_gain_dn_per_e = gain;
     c.detector.full_well_e = 1e6;
     c.detector.adc_bits = 16;
-    const Field f = noisy_field(c, grid_spots(20000.0, 43), 9);
-    const BackgroundMap bg = estimate_background(f.img);
     for (const char* name : {"gauss", "gauss_free"}) {
-      CentroidOptions o = options_for(c);
-      o.gain_dn_per_e = 0.0;
-      o.photon_transfer = true;
-      for (int pass = 0; pass < 3; ++pass) {
-        const auto fit = make_centroider(name, o);
-        std::vector<std::array<double, 2>> sums;
-        for (const auto& s : f.truth) {
-          const CentroidResult r =
-              fit->measure(f.img, bg, static_cast<int>(std::lround(s.x_px)), static_cast<int>(std::lround(s.y_px)));
-          ASSERT_TRUE(r.ok);
-          sums.push_back({r.excess_var_dot_model, r.model_squared});
+      double sum = 0.0;
+      constexpr int kFields = 4;
+      for (int field = 0; field < kFields; ++field) {
+        const Field f = noisy_field(c, grid_spots(20000.0, 43), 9 + static_cast<std::uint64_t>(field));
+        const BackgroundMap bg = estimate_background(f.img);
+        CentroidOptions o = options_for(c);
+        o.gain_dn_per_e = 0.0;
+        o.photon_transfer = true;
+        for (int pass = 0; pass < 3; ++pass) {
+          const auto fit = make_centroider(name, o);
+          std::vector<std::array<double, 2>> sums;
+          for (const auto& s : f.truth) {
+            const CentroidResult r =
+                fit->measure(f.img, bg, static_cast<int>(std::lround(s.x_px)), static_cast<int>(std::lround(s.y_px)));
+            ASSERT_TRUE(r.ok);
+            sums.push_back({r.excess_var_dot_model, r.model_squared});
+          }
+          o.gain_dn_per_e = pooled_gain(sums);
         }
-        o.gain_dn_per_e = pooled_gain(sums);
+        // 400 stars of ~50 pixels: one field's estimate scatters by ~3 % (0.94-1.04 of the gain over fields 9-14;
+        // the first pass, with no shot noise in the weights, 18-22 % low).
+        EXPECT_NEAR(o.gain_dn_per_e, gain, 0.08 * gain) << name << " gain " << gain << " field " << field;
+        sum += o.gain_dn_per_e;
       }
-      // 400 stars of ~50 pixels: the estimate's own scatter is ~2 %. The fixed point sits 5-6 % low (0.282-0.283
-      // for 0.30, 1.129-1.133 for 1.2; the first pass, with no shot noise in the weights, 18-22 % low).
-      EXPECT_NEAR(o.gain_dn_per_e, gain, 0.08 * gain) << name << " gain " << gain;
-      EXPECT_LT(o.gain_dn_per_e, gain) << name << " gain " << gain;
+      // Four fields: the mean within 4 % (2.5 sigma) of the gain. (One field once read as "5-6 % low" was that
+      // field's draw: over six fields the estimate averages 0.99-1.00 of the gain.)
+      EXPECT_NEAR(sum / kFields, gain, 0.04 * gain) << name << " gain " << gain;
     }
   }
 }
