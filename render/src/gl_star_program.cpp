@@ -259,18 +259,27 @@ ElectronImage StarProgram::draw(const std::vector<StarSpot>& spots) {
   return img;
 }
 
+namespace {
+
+// A shader's compile or a program's link status; on failure its info log goes into the exception.
+template <class GetIv, class GetLog>
+void check_built(GLuint object, GLenum status, GetIv get_iv, GetLog get_log, const std::string& what) {
+  GLint ok = 0;
+  get_iv(object, status, &ok);
+  if (ok) return;
+  char log[2048];
+  get_log(object, sizeof log, nullptr, log);
+  throw std::runtime_error(what + ": " + log);
+}
+
+}  // namespace
+
 GLuint StarProgram::compile(GLenum type, const char* src) {
   const Api& gl = *api_;
   const GLuint s = gl.CreateShader(type);
   gl.ShaderSource(s, 1, &src, nullptr);
   gl.CompileShader(s);
-  GLint ok = 0;
-  gl.GetShaderiv(s, GL_COMPILE_STATUS, &ok);
-  if (!ok) {
-    char log[2048];
-    gl.GetShaderInfoLog(s, sizeof log, nullptr, log);
-    throw std::runtime_error(backend_ + ": shader compilation failed: " + log);
-  }
+  check_built(s, GL_COMPILE_STATUS, gl.GetShaderiv, gl.GetShaderInfoLog, backend_ + ": shader compilation failed");
   return s;
 }
 
@@ -293,13 +302,7 @@ void StarProgram::setup(double sigma_px) {
   gl.AttachShader(program_, vs);
   gl.AttachShader(program_, fs);
   gl.LinkProgram(program_);
-  GLint ok = 0;
-  gl.GetProgramiv(program_, GL_LINK_STATUS, &ok);
-  if (!ok) {
-    char log[2048];
-    gl.GetProgramInfoLog(program_, sizeof log, nullptr, log);
-    throw std::runtime_error(backend_ + ": program link failed: " + log);
-  }
+  check_built(program_, GL_LINK_STATUS, gl.GetProgramiv, gl.GetProgramInfoLog, backend_ + ": program link failed");
   gl.DeleteShader(vs);
   gl.DeleteShader(fs);
   gl.UseProgram(program_);
