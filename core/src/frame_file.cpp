@@ -24,7 +24,6 @@ void check(int status, const std::string& path, const std::string& what) {
   fits::check<FrameFileError>(status, path, what);
 }
 
-// A FITS file begins with the card SIMPLE  = (cfitsio reports anything else as a read error or a bad record).
 void key(fitsfile* f, int type, const char* name, const void* value, const char* comment, int& status) {
   fits_write_key(f, type, name, const_cast<void*>(value), comment, &status);
 }

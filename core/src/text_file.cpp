@@ -40,7 +40,6 @@ void AtomicFile::commit() {
   std::error_code ec;
   std::filesystem::rename(tmp_, path_, ec);
   if (ec) {
-    errno = 0;
     std::filesystem::remove(tmp_, ec);
     committed_ = true;
     throw std::runtime_error(path_ + ": cannot rename " + tmp_ + " over it (" + ec.message() + ")");

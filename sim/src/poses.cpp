@@ -114,8 +114,11 @@ std::vector<render::Pose> random_poses(int n, std::uint64_t seed, const Epoch& t
   return poses;
 }
 
-render::Pose limb_pose(std::uint64_t seed, std::size_t k, const Epoch& t, double altitude_m, double tangent_height_m,
-                       double offset_px, const CameraModel& camera) {
+namespace {
+
+// Limb pose k with the Earth's orientation at t given (one ERFA evaluation for a whole batch at one epoch).
+render::Pose limb_pose_at(std::uint64_t seed, std::size_t k, const Epoch& t, const Mat3& C_e_i_t, double altitude_m,
+                          double tangent_height_m, double offset_px, const CameraModel& camera) {
   std::mt19937_64 rng = frame_rng(seed, k, 2);
   render::Pose p;
   p.t = t;
@@ -126,15 +129,24 @@ render::Pose limb_pose(std::uint64_t seed, std::size_t k, const Epoch& t, double
   const Vec3 a = up.unitOrthogonal(), b = up.cross(a);
   const double psi = 2.0 * std::numbers::pi * u01(rng);
   p.v_i = v * (std::cos(psi) * a + std::sin(psi) * b);
-  p.q_i_s = limb_pointing(p.r_i, C_e_i(t), 2.0 * std::numbers::pi * u01(rng), tangent_height_m, offset_px, camera);
+  p.q_i_s = limb_pointing(p.r_i, C_e_i_t, 2.0 * std::numbers::pi * u01(rng), tangent_height_m, offset_px, camera);
   return p;
+}
+
+}  // namespace
+
+render::Pose limb_pose(std::uint64_t seed, std::size_t k, const Epoch& t, double altitude_m, double tangent_height_m,
+                       double offset_px, const CameraModel& camera) {
+  return limb_pose_at(seed, k, t, C_e_i(t), altitude_m, tangent_height_m, offset_px, camera);
 }
 
 std::vector<render::Pose> limb_poses(int n, std::uint64_t seed, const Epoch& t, double altitude_m,
                                      double tangent_height_m, double offset_px, const CameraModel& camera) {
+  const Mat3 C = C_e_i(t);
   std::vector<render::Pose> poses;
   for (int k = 0; k < n; ++k)
-    poses.push_back(limb_pose(seed, static_cast<std::size_t>(k), t, altitude_m, tangent_height_m, offset_px, camera));
+    poses.push_back(
+        limb_pose_at(seed, static_cast<std::size_t>(k), t, C, altitude_m, tangent_height_m, offset_px, camera));
   return poses;
 }
 
