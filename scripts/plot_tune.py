@@ -1,5 +1,6 @@
 #!/usr/bin/python3
-"""Plots of `starfix centroid-tune` results: tune.png (error over the CRLB and error vs SNR) and scurve.png.
+"""Plots of `starfix centroid-tune` results: tune.png (error over the CRLB and error vs SNR), scurve.png, and
+gradient.png (bias and error over the CRLB against the background's slope) when the gradient was swept.
 Run with Debian's /usr/bin/python3 (python3-matplotlib). Usage: plot_tune.py OUTDIR"""
 import csv
 import os
@@ -22,12 +23,12 @@ def main(out):
     # One curve per algorithm and combination of the non-SNR parameters, coloured by that combination.
     def other(r):
         return (float(r["psf_sigma_px"]), float(r["background_e"]), float(r["read_noise_e"]), int(r["window_px"]),
-                float(r["threshold_sigma"]))
+                float(r["threshold_sigma"]), float(r["gradient_e_px"]))
     combos = sorted({other(r) for r in rows})
     colours = plt.cm.viridis([i / max(1, len(combos) - 1) for i in range(len(combos))])
     fig, axes = plt.subplots(2, len(algorithms), figsize=(4.2 * len(algorithms), 7.5), squeeze=False, sharex=True)
-    varying = [i for i in range(5) if len({c[i] for c in combos}) > 1]
-    names = ["σ", "bg", "rn", "w", "thr"]
+    varying = [i for i in range(6) if len({c[i] for c in combos}) > 1]
+    names = ["σ", "bg", "rn", "w", "thr", "grad"]
     for col, alg in enumerate(algorithms):
         top, bottom = axes[0][col], axes[1][col]
         for ci, combo in enumerate(combos):
@@ -55,6 +56,9 @@ def main(out):
     fig.tight_layout()
     fig.savefig(os.path.join(out, "tune.png.tmp.png"), dpi=90)
     os.replace(os.path.join(out, "tune.png.tmp.png"), os.path.join(out, "tune.png"))
+
+    if len({float(r["gradient_e_px"]) for r in rows}) > 1:
+        plot_gradient(rows, algorithms, out)
 
     srows = read(os.path.join(out, "scurve.csv"))
     saturated = {(r["algorithm"], r["psf_sigma_px"], r["snr"]) for r in rows if float(r["saturated_fraction"]) > 0.01}
@@ -87,6 +91,26 @@ def main(out):
     fig.tight_layout()
     fig.savefig(os.path.join(out, "scurve.png.tmp.png"), dpi=90)
     os.replace(os.path.join(out, "scurve.png.tmp.png"), os.path.join(out, "scurve.png"))
+
+
+def plot_gradient(rows, algorithms, out):
+    # Per algorithm: the mean error along the slope and the RMS error, both over the CRLB, against the gradient.
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.8), squeeze=False)
+    for alg in algorithms:
+        rs = sorted((r for r in rows if r["algorithm"] == alg), key=lambda r: float(r["gradient_e_px"]))
+        g = [float(r["gradient_e_px"]) for r in rs]
+        axes[0][0].plot(g, [float(r["bias_y_px"]) / float(r["crlb_px"]) for r in rs], marker="o", label=alg)
+        axes[0][1].plot(g, [float(r["ratio"]) for r in rs], marker="o", label=alg)
+    axes[0][0].set_title("mean error along the slope / CRLB")
+    axes[0][1].set_title("RMS error / CRLB")
+    for ax in axes[0]:
+        ax.axhline(0.0 if ax is axes[0][0] else 1.0, color="k", lw=1)
+        ax.set_xlabel("background gradient [e-/px per px]")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "gradient.png.tmp.png"), dpi=90)
+    os.replace(os.path.join(out, "gradient.png.tmp.png"), os.path.join(out, "gradient.png"))
 
 
 if __name__ == "__main__":

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <iomanip>
@@ -44,15 +45,16 @@ int run_tune(const TuneCliOptions& o) {
 
   std::ostringstream tune, scurve;
   tune << "algorithm,psf_sigma_px,snr,flux_e,background_e,read_noise_e,window_px,threshold_sigma,n_stars,failures,"
-          "rms_error_px,crlb_px,ratio,bias_px,saturated_fraction\n";
+          "gradient_e_px,rms_error_px,crlb_px,ratio,bias_px,bias_y_px,plane_fraction,saturated_fraction\n";
   scurve << "algorithm,psf_sigma_px,snr,phase_px,bias_px,n\n";
   Progress progress("centroid-tune", points.size());
   for (std::size_t k = 0; k < points.size(); ++k) {
     for (const sim::TuneRow& r : sim::run_tune_point(st, points[k], k)) {
       tune << r.algorithm << "," << std::setprecision(6) << r.psf_sigma_px << "," << r.snr << "," << r.flux_e << ","
            << r.background_e << "," << r.read_noise_e << "," << r.window_px << "," << r.threshold_sigma << ","
-           << r.n_stars << "," << r.failures << "," << r.rms_error_px << "," << r.crlb_px << "," << r.ratio << ","
-           << r.bias_px << "," << r.saturated_fraction << "\n";
+           << r.n_stars << "," << r.failures << "," << r.gradient_e_px << "," << r.rms_error_px << "," << r.crlb_px
+           << "," << r.ratio << "," << r.bias_px << "," << r.bias_y_px << "," << r.plane_fraction << ","
+           << r.saturated_fraction << "\n";
       const int bins = static_cast<int>(r.scurve_n.size());
       for (int b = 0; b < bins; ++b) {
         scurve << r.algorithm << "," << r.psf_sigma_px << "," << r.snr << "," << (b + 0.5) / bins - 0.5 << ","
@@ -68,7 +70,10 @@ int run_tune(const TuneCliOptions& o) {
   write_text_atomic((fs::path(o.out) / "scurve.csv").string(), scurve.str());
   std::string plots = "plots skipped";
   if (!o.no_plots) {
-    plots = run_plot_script("plot_tune.py", o.out, "plots tune.png, scurve.png");
+    const bool gradient_swept = std::any_of(
+        sweeps.begin(), sweeps.end(), [](const sim::Sweep& s) { return s.name == "gradient" && s.values.size() > 1; });
+    plots = run_plot_script("plot_tune.py", o.out,
+                            std::string("plots tune.png, scurve.png") + (gradient_swept ? ", gradient.png" : ""));
   }
   progress.finish(std::to_string(points.size()) + " points x " + std::to_string(st.algorithms.size()) +
                   " algorithms -> " + o.out + "/tune.csv, scurve.csv; " + plots);
@@ -83,7 +88,8 @@ void add_tune_command(CLI::App& parent, CommandList& out) {
   auto o = std::make_shared<TuneCliOptions>();
   cmd->add_option("--sweep", o->sweeps,
                   "name=a:b:step or name=v1,v2 with name in psf_sigma, snr, mag, background, read_noise, window, "
-                  "threshold (repeatable; default snr=10,20,50,100,200)");
+                  "threshold, gradient (the background's slope along y, e-/px per px; repeatable; default "
+                  "snr=10,20,50,100,200)");
   cmd->add_option("--algorithms", o->algorithms, "Comma-separated centroiders")->capture_default_str();
   cmd->add_option("--stars", o->stars, "Stars per sweep point")->check(CLI::Range(10, 10000000))->capture_default_str();
   cmd->add_option("--seed", o->seed, "Seed")->check(seed_check())->capture_default_str();

@@ -1,5 +1,6 @@
 #include "starfix/sim/centroid_tune.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <sstream>
@@ -15,8 +16,13 @@ namespace starfix::sim {
 
 namespace {
 
-const std::vector<std::string> kSweepNames{"psf_sigma",  "snr",    "mag",      "background",
-                                           "read_noise", "window", "threshold"};
+const std::vector<std::string> kSweepNames{"psf_sigma",  "snr",    "mag",       "background",
+                                           "read_noise", "window", "threshold", "gradient"};
+
+// A sloped background (gradient sweeps): a plane along y over the band of star rows about the image's middle row,
+// level background_e there; it holds to kRampPx either side (the star windows and the background meshes next to
+// them) and is level beyond.
+constexpr int kBandPx = 16, kRampPx = 24;
 
 double param(const TunePoint& p, const std::string& name, double fallback) {
   const auto it = p.params.find(name);
@@ -89,7 +95,15 @@ std::vector<TuneRow> run_tune_point(const TuneSettings& st, const TunePoint& p, 
   sensor.optics.psf_sigma_px = param(p, "psf_sigma", sensor.optics.psf_sigma_px);
   sensor.detector.read_noise_e = param(p, "read_noise", sensor.detector.read_noise_e);
   const double background_e = param(p, "background", sensor.detector.dark_current_e_s * sensor.detector.exposure_s);
-  sensor.detector.dark_current_e_s = background_e / sensor.detector.exposure_s;
+  const double gradient = param(p, "gradient", 0.0);   // e-/px per px along y
+  const double ramp_e = kRampPx * std::abs(gradient);  // the plane's depth below the middle row's level
+  if (ramp_e > background_e) {
+    std::ostringstream msg;
+    msg << "gradient " << gradient << " e-/px per px: the plane over +-" << kRampPx << " px needs a background of at "
+        << "least " << ramp_e << " e- (it is " << background_e << "; sweep background too)";
+    throw std::invalid_argument(msg.str());
+  }
+  sensor.detector.dark_current_e_s = (background_e - ramp_e) / sensor.detector.exposure_s;
   sensor.detector.cosmic_ray_rate_cm2_s = 0.0;
   const double sigma = sensor.optics.psf_sigma_px;
   const double K = sensor.detector.adc_gain_dn_per_e;
@@ -107,13 +121,26 @@ std::vector<TuneRow> run_tune_point(const TuneSettings& st, const TunePoint& p, 
   else
     crlb.flux_e = starid::flux_for_snr(param(p, "snr", 50.0), crlb);
   const double snr = starid::star_snr(crlb);
-  const double bound = starid::crlb_x_phase_averaged(crlb);
 
   const int w = sensor.camera.width_px, h = sensor.camera.height_px;
   const int spacing = std::max(16, static_cast<int>(std::ceil(16.0 * sigma)));
   const int margin = spacing;
-  const int per_row = (w - 2 * margin) / spacing + 1, per_col = (h - 2 * margin) / spacing + 1;
+  // With a gradient the stars sit in the rows of the band, where the plane holds.
+  const bool sloped = gradient != 0.0;
+  const int y_mid = h / 2, band = std::min(kBandPx, spacing);
+  const int first_row = sloped ? y_mid - band : margin;
+  const int per_row = (w - 2 * margin) / spacing + 1;
+  const int per_col = sloped ? 3 : (h - 2 * margin) / spacing + 1;
+  const int row_step = sloped ? band : spacing;
   const int per_image = per_row * per_col;
+  // The bound: each star's own background (the rows of a sloped band differ), RMS over the stars.
+  double bound2 = 0.0;
+  for (int gy = 0; gy < per_col; ++gy) {
+    starid::CrlbInput local = crlb;
+    local.background_e = background_e + gradient * (first_row + gy * row_step - y_mid);
+    bound2 += std::pow(starid::crlb_x_phase_averaged(local), 2) / per_col;
+  }
+  const double bound = std::sqrt(bound2);
   const int images = (st.stars + per_image - 1) / per_image;
 
   const auto raster = render::make_rasterizer(st.rasterizer, w, h, sigma).rasterizer;
@@ -139,6 +166,7 @@ std::vector<TuneRow> run_tune_point(const TuneSettings& st, const TunePoint& p, 
     r.read_noise_e = sensor.detector.read_noise_e;
     r.window_px = co.window_px;
     r.threshold_sigma = co.threshold_sigma;
+    r.gradient_e_px = gradient;
     r.crlb_px = bound;
     r.scurve_bias_px.assign(static_cast<std::size_t>(st.scurve_bins), 0.0);
     r.scurve_n.assign(static_cast<std::size_t>(st.scurve_bins), 0);
@@ -156,13 +184,19 @@ std::vector<TuneRow> run_tune_point(const TuneSettings& st, const TunePoint& p, 
     std::vector<render::StarSpot> spots;
     for (int gy = 0; gy < per_col; ++gy)
       for (int gx = 0; gx < per_row && placed < st.stars; ++gx, ++placed)
-        spots.push_back({margin + gx * spacing + u(), margin + gy * spacing + u(), crlb.flux_e});
+        spots.push_back({margin + gx * spacing + u(), first_row + gy * row_step + u(), crlb.flux_e});
     for (const auto& sp : spots) {
       const double peak = crlb.flux_e * psf_pixel_fraction(sp.x_px - std::round(sp.x_px), sigma) *
                           psf_pixel_fraction(sp.y_px - std::round(sp.y_px), sigma);
       saturated += peak + background_e > max_e;
     }
-    const render::DigitalImage dn = noise.apply(raster->draw(spots), rng(), no);
+    render::ElectronImage e = raster->draw(spots);
+    if (sloped)
+      for (int y = 0; y < h; ++y) {
+        const double ramp = std::clamp(gradient * (y - y_mid), -ramp_e, ramp_e) + ramp_e;
+        for (int x = 0; x < w; ++x) e.at(x, y) += static_cast<float>(ramp);
+      }
+    const render::DigitalImage dn = noise.apply(e, rng(), no);
     cv::Mat img(h, w, CV_32F);
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x) img.at<float>(y, x) = dn.at(x, y);
@@ -181,6 +215,7 @@ std::vector<TuneRow> run_tune_point(const TuneSettings& st, const TunePoint& p, 
         sum_dx[a] += dx;
         sum_dy[a] += dy;
         ++r.n_stars;
+        r.plane_fraction += m.fitted_plane;
         const double phase = s.x_px - std::round(s.x_px);  // [-0.5, 0.5]
         const int bin = std::clamp(static_cast<int>((phase + 0.5) * st.scurve_bins), 0, st.scurve_bins - 1);
         r.scurve_bias_px[static_cast<std::size_t>(bin)] += dx;
@@ -195,6 +230,8 @@ std::vector<TuneRow> run_tune_point(const TuneSettings& st, const TunePoint& p, 
     r.rms_error_px = std::sqrt(sum2[a] / (2.0 * r.n_stars));  // per axis
     r.ratio = r.rms_error_px / r.crlb_px;
     r.bias_px = std::hypot(sum_dx[a], sum_dy[a]) / r.n_stars;
+    r.bias_y_px = sum_dy[a] / r.n_stars;
+    r.plane_fraction /= r.n_stars;
     for (std::size_t b = 0; b < r.scurve_n.size(); ++b)
       if (r.scurve_n[b]) r.scurve_bias_px[b] /= r.scurve_n[b];
   }

@@ -125,6 +125,13 @@ double BackgroundMap::level(double x, double y) const {
 double BackgroundMap::rms(double x, double y) const {
   return sample(rms_, x, y);
 }
+std::pair<double, double> BackgroundMap::slope(double x, double y) const {
+  // Over a whole mesh, so that the slope is the one between mesh centres wherever the pixel sits (the bilinear map's
+  // own derivative jumps at every mesh centre).
+  const double h = 0.5 * mesh_px_;
+  return {(sample(level_, x + h, y) - sample(level_, x - h, y)) / (2.0 * h),
+          (sample(level_, x, y + h) - sample(level_, x, y - h)) / (2.0 * h)};
+}
 
 void BackgroundMap::interpolate_row(const cv::Mat& mesh, int y, float* out) const {
   // Bilinear between mesh centres, clamped at the edges (as sample()): first along y, then along x.

@@ -200,85 +200,95 @@ void psf_axis(double d0, int n, double sigma, double* e, double* de_dx0, double*
   }
 }
 
-// Weighted least squares of lambda_ij = F E(i - x) E(j - y) + b (and sigma when free) by Levenberg-Marquardt,
-// with weights 1/(rms^2 + gain * model star DN), re-evaluated from the model at every step (the Poisson ML
-// weighting). The covariance is the inverse Fisher matrix at the solution. NP = 4 (x, y, F, b) or 5 (+ sigma);
+// Weighted least squares of lambda_ij = F E(i - x) E(j - y) + b [+ g_x (i - c_x) + g_y (j - c_y)] (and sigma when
+// free) by Levenberg-Marquardt, with weights 1/(rms^2 + gain * model star DN), re-evaluated from the model at every
+// step (the Poisson ML weighting). The covariance is the inverse Fisher matrix at the solution. Parameters: x, y, F,
+// b, then the plane's slopes (DN/px, about the window's centre pixel c) when Plane, then sigma when FreeSigma;
 // fixed-size matrices keep the per-pixel work in registers.
-template <int NP>
-class GaussFitCentroider final : public Centroider {
+template <bool FreeSigma, bool Plane>
+struct GaussFit {
+  static constexpr int NP = 4 + (Plane ? 2 : 0) + (FreeSigma ? 1 : 0);
+  static constexpr int kSigma = NP - 1, kSlope = 4;
   using Vec = Eigen::Matrix<double, NP, 1>;
   using Mat = Eigen::Matrix<double, NP, NP>;
-  static constexpr bool kFreeSigma = NP == 5;
+  static constexpr int kMax = 64;  // the largest window side
 
- public:
-  explicit GaussFitCentroider(const CentroidOptions& o) : o_(o), size_(window_size(o, 3.5)) {}
+  GaussFit(const cv::Mat& image, const Window& window, int c_x, int c_y, const CentroidOptions& options)
+      : img(image), w(window), cx(c_x), cy(c_y), o(options) {}
 
-  CentroidResult measure(const cv::Mat& img, const BackgroundMap& bg, int x0, int y0) const override {
-    const auto [cx, cy] = brightest_near(img, x0, y0);
-    const Window w = window_at(img, bg, cx, cy, size_);
-    const CentroidResult start = cog(img, window_at(img, bg, cx, cy, 3), 0.0, o_.gain_dn_per_e, o_.prnu);
-    if (!start.ok) return CentroidResult{};
-    double f0 = 0.0;
-    for (int y = w.y0; y <= w.y1; ++y)
-      for (int x = w.x0; x <= w.x1; ++x) f0 += img.at<float>(y, x) - w.b;
-    Vec p;
-    p(0) = start.x;
-    p(1) = start.y;
-    p(2) = std::max(f0, 1.0);
-    p(3) = w.b;
-    if constexpr (kFreeSigma) p(4) = o_.psf_sigma_px;
+  const cv::Mat& img;
+  const Window& w;
+  int cx, cy;
+  const CentroidOptions& o;
+  int nx = w.x1 - w.x0 + 1, ny = w.y1 - w.y0 + 1;
+  double ex[kMax], ey[kMax], dex[kMax], dey[kMax], dsx[kMax], dsy[kMax];
 
-    const int nx = w.x1 - w.x0 + 1, ny = w.y1 - w.y0 + 1;
-    constexpr int kMax = 64;
-    if (nx > kMax || ny > kMax) return CentroidResult{};
-    double ex[kMax], ey[kMax], dex[kMax], dey[kMax], dsx[kMax], dsy[kMax];
-    const double rms2 = w.rms * w.rms;
-    // Normal equations and chi^2 at parameters q.
-    auto normal_equations = [&](const Vec& q, Mat& A, Vec& g) {
-      const double s = kFreeSigma ? q(NP - 1) : o_.psf_sigma_px;
-      psf_axis(w.x0 - q(0), nx, s, ex, dex, kFreeSigma ? dsx : nullptr);
-      psf_axis(w.y0 - q(1), ny, s, ey, dey, kFreeSigma ? dsy : nullptr);
-      A.setZero();
-      g.setZero();
-      double chi2 = 0.0;
-      Vec J;
-      for (int j = 0; j < ny; ++j) {
-        const float* row = img.ptr<float>(w.y0 + j) + w.x0;
-        for (int i = 0; i < nx; ++i) {
-          if (row[i] >= o_.saturation_dn) continue;  // a clipped pixel carries no position information we can model
-          const double star = q(2) * ex[i] * ey[j];
-          const double sp = std::max(0.0, star);
-          const double weight = 1.0 / std::max(rms2 + o_.gain_dn_per_e * sp + o_.prnu * o_.prnu * sp * sp, 1e-6);
-          const double r = row[i] - (star + q(3));
-          J(0) = q(2) * dex[i] * ey[j];
-          J(1) = q(2) * ex[i] * dey[j];
-          J(2) = ex[i] * ey[j];
-          J(3) = 1.0;
-          if constexpr (kFreeSigma) J(4) = q(2) * (dsx[i] * ey[j] + ex[i] * dsy[j]);
-          const Vec wJ = weight * J;
-          A.noalias() += wJ * J.transpose();
-          g += r * wJ;
-          chi2 += weight * r * r;
-        }
+  double sigma(const Vec& q) const {
+    if constexpr (FreeSigma) return q(kSigma);
+    return o.psf_sigma_px;
+  }
+  double weight(double star) const {
+    const double sp = std::max(0.0, star);
+    return 1.0 / std::max(w.rms * w.rms + o.gain_dn_per_e * sp + o.prnu * o.prnu * sp * sp, 1e-6);
+  }
+  double background(const Vec& q, int i, int j) const {
+    if constexpr (Plane) return q(3) + q(kSlope) * (w.x0 + i - cx) + q(kSlope + 1) * (w.y0 + j - cy);
+    return q(3);
+  }
+  // The pixel fractions of both axes at q; then jacobian() is that of pixel (i, j).
+  void evaluate_psf(const Vec& q) {
+    psf_axis(w.x0 - q(0), nx, sigma(q), ex, dex, FreeSigma ? dsx : nullptr);
+    psf_axis(w.y0 - q(1), ny, sigma(q), ey, dey, FreeSigma ? dsy : nullptr);
+  }
+  Vec jacobian(const Vec& q, int i, int j) const {
+    Vec J;
+    J(0) = q(2) * dex[i] * ey[j];
+    J(1) = q(2) * ex[i] * dey[j];
+    J(2) = ex[i] * ey[j];
+    J(3) = 1.0;
+    if constexpr (Plane) J(kSlope) = w.x0 + i - cx, J(kSlope + 1) = w.y0 + j - cy;
+    if constexpr (FreeSigma) J(kSigma) = q(2) * (dsx[i] * ey[j] + ex[i] * dsy[j]);
+    return J;
+  }
+  // Normal equations and chi^2 at q.
+  double normal_equations(const Vec& q, Mat& A, Vec& g) {
+    evaluate_psf(q);
+    A.setZero();
+    g.setZero();
+    double chi2 = 0.0;
+    for (int j = 0; j < ny; ++j) {
+      const float* row = img.ptr<float>(w.y0 + j) + w.x0;
+      for (int i = 0; i < nx; ++i) {
+        if (row[i] >= o.saturation_dn) continue;  // a clipped pixel carries no position information we can model
+        const double star = q(2) * ex[i] * ey[j];
+        const double wt = weight(star), r = row[i] - (star + background(q, i, j));
+        const Vec J = jacobian(q, i, j);
+        const Vec wJ = wt * J;
+        A.noalias() += wJ * J.transpose();
+        g += r * wJ;
+        chi2 += wt * r * r;
       }
-      return chi2;
-    };
+    }
+    return chi2;
+  }
 
-    int unsaturated = 0;
-    for (int y = w.y0; y <= w.y1; ++y)
-      for (int x = w.x0; x <= w.x1; ++x) unsaturated += img.at<float>(y, x) < o_.saturation_dn;
-    CentroidResult res;
+  struct Solution {
+    Vec p;
+    Mat fisher;
+    int iterations = 0;
+  };
+  Solution solve(Vec p) {
     Mat JtWJ, A2;
     Vec JtWr, g2;
     double lambda = 1e-3;
     double chi2 = normal_equations(p, JtWJ, JtWr);
     int it = 0;
-    for (; it < o_.max_iterations; ++it) {
+    for (; it < o.max_iterations; ++it) {
       Mat A = JtWJ;
       A.diagonal() *= 1.0 + lambda;
       const Vec step = A.ldlt().solve(JtWr);
       Vec q = p + step;
-      if constexpr (kFreeSigma) q(4) = std::clamp(q(4), 0.2, 10.0);
+      if constexpr (FreeSigma) q(kSigma) = std::clamp(q(kSigma), 0.2, 10.0);
       const double chi2_new = normal_equations(q, A2, g2);
       // Converged when the position moves by < 1e-6 px (far below any CRLB) or chi^2 stops changing.
       const bool tiny = std::abs(step(0)) < 1e-6 && std::abs(step(1)) < 1e-6;
@@ -295,9 +305,120 @@ class GaussFitCentroider final : public Centroider {
         if (tiny || lambda > 1e8) break;
       }
     }
+    return {p, JtWJ, it + 1};
+  }
+
+  // A level fit's position error, to first order, where the background has the slopes (s_x, s_y) DN/px instead:
+  // (J^T W J)^-1 J^T W s, the plane's part projected onto the fitted parameters. Needs evaluate_psf(p) first.
+  Eigen::Vector2d slope_bias(const Vec& p, const Mat& cov, double s_x, double s_y) const {
+    Vec proj = Vec::Zero();
+    for (int j = 0; j < ny; ++j) {
+      const float* row = img.ptr<float>(w.y0 + j) + w.x0;
+      for (int i = 0; i < nx; ++i) {
+        if (row[i] >= o.saturation_dn) continue;
+        const double slope = s_x * (w.x0 + i - cx) + s_y * (w.y0 + j - cy);
+        proj += weight(p(2) * ex[i] * ey[j]) * slope * jacobian(p, i, j);
+      }
+    }
+    return (cov * proj).template head<2>();
+  }
+
+  // Photon transfer on the star's own pixels (residual variance against the model), for cameras of unknown gain.
+  // Each squared residual is divided by 1 - h (h: the pixel's leverage in the fit), which makes it an unbiased
+  // estimate of the pixel's variance; the bright central pixels have the most leverage.
+  void photon_transfer(const Vec& p, const Mat& cov, CentroidResult& res) {
+    evaluate_psf(p);
+    for (int j = 0; j < ny; ++j) {
+      const float* row = img.ptr<float>(w.y0 + j) + w.x0;
+      for (int i = 0; i < nx; ++i) {
+        if (row[i] >= o.saturation_dn) continue;
+        const double star = p(2) * ex[i] * ey[j], r = row[i] - (star + background(p, i, j));
+        const double sp = std::max(0.0, star);
+        const Vec J = jacobian(p, i, j);
+        const double h = weight(star) * J.dot(cov * J);
+        if (h >= 0.95) continue;  // a pixel the fit passes through tells nothing of its noise
+        res.excess_var_dot_model += (r * r / (1.0 - h) - w.rms * w.rms) * sp;
+        res.model_squared += sp * sp;
+      }
+    }
+  }
+};
+
+// The Gaussian fit of a star, with a background level or a plane under it. A level is the better estimator on a
+// flat sky (the plane's two slopes cost ~3 % of the position sigma in a 7 x 7 window), but on a sloped background
+// (the limb glow) the level fit's position is pulled up the slope. Plane::kAuto fits the level, and fits again with
+// the plane where the background map's slope at the star would bias the level fit by more than
+// CentroidOptions::plane_bias_sigma: the decision comes from the map (hundreds of pixels), not from the star's own
+// noisy window, so it selects nothing on that noise.
+template <bool FreeSigma>
+class GaussFitCentroider final : public Centroider {
+ public:
+  enum class Background { kLevel, kPlane, kAuto };
+  GaussFitCentroider(const CentroidOptions& o, Background b, std::string name)
+      : o_(o), size_(window_size(o, 3.5)), background_(b), name_(std::move(name)) {}
+
+  CentroidResult measure(const cv::Mat& img, const BackgroundMap& bg, int x0, int y0) const override {
+    const auto [cx, cy] = brightest_near(img, x0, y0);
+    const Window w = window_at(img, bg, cx, cy, size_);
+    if (w.x1 - w.x0 + 1 > GaussFit<FreeSigma, false>::kMax || w.y1 - w.y0 + 1 > GaussFit<FreeSigma, false>::kMax)
+      return CentroidResult{};
+    const CentroidResult start = cog(img, window_at(img, bg, cx, cy, 3), 0.0, o_.gain_dn_per_e, o_.prnu);
+    if (!start.ok) return CentroidResult{};
+    double f0 = 0.0;
+    for (int y = w.y0; y <= w.y1; ++y)
+      for (int x = w.x0; x <= w.x1; ++x) f0 += img.at<float>(y, x) - w.b;
+    int unsaturated = 0;
+    for (int y = w.y0; y <= w.y1; ++y)
+      for (int x = w.x0; x <= w.x1; ++x) unsaturated += img.at<float>(y, x) < o_.saturation_dn;
+
+    using Level = GaussFit<FreeSigma, false>;
+    typename Level::Vec p;
+    p(0) = start.x;
+    p(1) = start.y;
+    p(2) = std::max(f0, 1.0);
+    p(3) = w.b;
+    if constexpr (FreeSigma) p(Level::kSigma) = o_.psf_sigma_px;
+    if (background_ == Background::kPlane) {
+      const auto [s_x, s_y] = bg.slope(cx, cy);
+      return plane_fit(img, w, cx, cy, p, s_x, s_y, unsaturated);
+    }
+    Level fit{img, w, cx, cy, o_};
+    const auto sol = fit.solve(p);
+    CentroidResult res = result(fit, sol, cx, cy, unsaturated);
+    if (!res.ok || background_ == Background::kLevel) return res;
+    const auto [s_x, s_y] = bg.slope(cx, cy);
+    fit.evaluate_psf(sol.p);
+    const typename Level::Mat cov = sol.fisher.inverse();
+    const Eigen::Vector2d bias = fit.slope_bias(sol.p, cov, s_x, s_y);
+    if (bias.dot(res.cov.inverse() * bias) <= o_.plane_bias_sigma * o_.plane_bias_sigma) return res;
+    return plane_fit(img, w, cx, cy, sol.p, s_x, s_y, unsaturated);
+  }
+  std::string name() const override { return name_; }
+
+ private:
+  // The fit with the plane, from a level fit's parameters (or the start) and the map's slopes.
+  CentroidResult plane_fit(const cv::Mat& img, const Window& w, int cx, int cy,
+                           const typename GaussFit<FreeSigma, false>::Vec& level, double s_x, double s_y,
+                           int unsaturated) const {
+    using Plane = GaussFit<FreeSigma, true>;
+    typename Plane::Vec p;
+    p.template head<4>() = level.template head<4>();
+    p(Plane::kSlope) = s_x;
+    p(Plane::kSlope + 1) = s_y;
+    if constexpr (FreeSigma) p(Plane::kSigma) = level(GaussFit<FreeSigma, false>::kSigma);
+    Plane fit{img, w, cx, cy, o_};
+    CentroidResult res = result(fit, fit.solve(p), cx, cy, unsaturated);
+    res.fitted_plane = true;
+    return res;
+  }
+
+  template <typename Fit>
+  CentroidResult result(Fit& fit, const typename Fit::Solution& sol, int cx, int cy, int unsaturated) const {
+    CentroidResult res;
+    const auto& p = sol.p;
     if (!(p(2) > 0.0) || std::abs(p(0) - cx) > size_ / 2.0 || std::abs(p(1) - cy) > size_ / 2.0) return res;
-    if (unsaturated < NP + 4) return res;  // too few pixels left to fit
-    const Mat cov = JtWJ.inverse();
+    if (unsaturated < Fit::NP + 4) return res;  // too few pixels left to fit
+    const typename Fit::Mat cov = sol.fisher.inverse();
     res.ok = cov.allFinite();
     res.x = p(0);
     res.y = p(1);
@@ -305,48 +426,22 @@ class GaussFitCentroider final : public Centroider {
     res.background_dn = p(3);
     res.cov = cov.template topLeftCorner<2, 2>();
     res.snr = p(2) / std::sqrt(cov(2, 2));
-    res.fitted_sigma_px = kFreeSigma ? p(NP - 1) : o_.psf_sigma_px;
-    res.iterations = it + 1;
-    if (o_.photon_transfer) {
-      // Photon transfer on the star's own pixels (residual variance against the model), for cameras of unknown
-      // gain. Each squared residual is divided by 1 - h (h: the pixel's leverage in the fit), which makes it an
-      // unbiased estimate of the pixel's variance; the bright central pixels have the most leverage.
-      const double s = kFreeSigma ? p(NP - 1) : o_.psf_sigma_px;
-      psf_axis(w.x0 - p(0), nx, s, ex, dex, kFreeSigma ? dsx : nullptr);
-      psf_axis(w.y0 - p(1), ny, s, ey, dey, kFreeSigma ? dsy : nullptr);
-      Vec J;
-      for (int j = 0; j < ny; ++j) {
-        const float* row = img.ptr<float>(w.y0 + j) + w.x0;
-        for (int i = 0; i < nx; ++i) {
-          if (row[i] >= o_.saturation_dn) continue;
-          const double star = p(2) * ex[i] * ey[j], r = row[i] - (star + p(3));
-          const double sp = std::max(0.0, star);
-          const double weight = 1.0 / std::max(rms2 + o_.gain_dn_per_e * sp + o_.prnu * o_.prnu * sp * sp, 1e-6);
-          J(0) = p(2) * dex[i] * ey[j];
-          J(1) = p(2) * ex[i] * dey[j];
-          J(2) = ex[i] * ey[j];
-          J(3) = 1.0;
-          if constexpr (kFreeSigma) J(4) = p(2) * (dsx[i] * ey[j] + ex[i] * dsy[j]);
-          const double h = weight * J.dot(cov * J);
-          if (h >= 0.95) continue;  // a pixel the fit passes through tells nothing of its noise
-          res.excess_var_dot_model += (r * r / (1.0 - h) - rms2) * sp;
-          res.model_squared += sp * sp;
-        }
-      }
-    }
+    res.fitted_sigma_px = fit.sigma(p);
+    res.iterations = sol.iterations;
+    if (o_.photon_transfer) fit.photon_transfer(p, cov, res);
     return res;
   }
-  std::string name() const override { return kFreeSigma ? "gauss_free" : "gauss"; }
 
- private:
   CentroidOptions o_;
   int size_;
+  Background background_;
+  std::string name_;
 };
 
 }  // namespace
 
 std::vector<std::string> centroider_names() {
-  return {"cog", "cog3", "cog5", "cog7", "tcog", "iwc", "gauss", "gauss_free"};
+  return {"cog", "cog3", "cog5", "cog7", "tcog", "iwc", "gauss", "gauss_level", "gauss_plane", "gauss_free"};
 }
 
 std::unique_ptr<Centroider> make_centroider(const std::string& name, const CentroidOptions& o) {
@@ -356,8 +451,12 @@ std::unique_ptr<Centroider> make_centroider(const std::string& name, const Centr
   if (name == "cog7") return std::make_unique<CogCentroider>(o, 7, true, false, name);
   if (name == "tcog") return std::make_unique<CogCentroider>(o, 7, false, true, name);
   if (name == "iwc") return std::make_unique<IwcCentroider>(o);
-  if (name == "gauss") return std::make_unique<GaussFitCentroider<4>>(o);
-  if (name == "gauss_free") return std::make_unique<GaussFitCentroider<5>>(o);
+  using Fixed = GaussFitCentroider<false>;
+  using Free = GaussFitCentroider<true>;
+  if (name == "gauss") return std::make_unique<Fixed>(o, Fixed::Background::kAuto, name);
+  if (name == "gauss_level") return std::make_unique<Fixed>(o, Fixed::Background::kLevel, name);
+  if (name == "gauss_plane") return std::make_unique<Fixed>(o, Fixed::Background::kPlane, name);
+  if (name == "gauss_free") return std::make_unique<Free>(o, Free::Background::kAuto, name);
   std::string list;
   for (const auto& n : centroider_names()) list += (list.empty() ? "" : ", ") + n;
   throw std::invalid_argument("unknown centroid algorithm '" + name + "' (known: " + list + ")");

@@ -58,5 +58,35 @@ TEST(CentroidTune, GaussAtTheBoundAndCog3ShowsItsSCurveFloor) {
   EXPECT_DOUBLE_EQ(rows[0].saturated_fraction, 0.0);
 }
 
+TEST(CentroidTune, GradientSweepShowsTheLevelFitsBiasAndThePlaneRemovesIt) {
+  // The limb glow 25 km up: 0.35 e- per pixel along y on 20 e- of dark and glow. 1400 stars of SNR 40.
+  TuneSettings s;
+  s.algorithms = {"gauss_level", "gauss", "cog5"};
+  s.stars = 1400;
+  s.rasterizer = "cpu";
+  TunePoint p;
+  p.params = {{"snr", 40.0}, {"background", 20.0}, {"gradient", 0.35}};
+  const auto rows = run_tune_point(s, p, 0);
+  ASSERT_EQ(rows.size(), 3u);
+  for (const auto& r : rows) {
+    EXPECT_EQ(r.n_stars, 1400) << r.algorithm;
+    EXPECT_DOUBLE_EQ(r.gradient_e_px, 0.35);
+  }
+  // Up the slope by ~0.15 sigma for the level fit; the plane (gauss chooses it from the background map) at 0.
+  EXPECT_GT(rows[0].bias_y_px / rows[0].crlb_px, 0.1);
+  EXPECT_DOUBLE_EQ(rows[0].plane_fraction, 0.0);
+  EXPECT_GT(rows[1].plane_fraction, 0.95);
+  // Three standard errors of the mean (rms error / sqrt(n), ~0.027 of the bound).
+  EXPECT_LT(std::abs(rows[1].bias_y_px / rows[1].crlb_px), 3.0 * rows[1].ratio / std::sqrt(1400.0));
+  // The plane's two slopes cost ~3 % of sigma: still at the bound within the Monte Carlo's ~2 %.
+  EXPECT_LT(rows[1].ratio, 1.1);
+  // A centre of gravity subtracts the level at the star: the slope moves it further than the level fit.
+  EXPECT_GT(rows[2].bias_y_px, rows[0].bias_y_px);
+
+  // The plane must stay above zero over the band: a background too small for the gradient is refused.
+  p.params = {{"snr", 40.0}, {"background", 5.0}, {"gradient", 0.35}};
+  EXPECT_THROW(run_tune_point(s, p, 0), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace starfix::sim

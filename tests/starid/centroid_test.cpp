@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <random>
 #include <string>
 
@@ -67,6 +68,31 @@ Field noisy_field(const SensorConfig& c, const std::vector<render::StarSpot>& sp
   return f;
 }
 
+// Stars on a background that rises along y by gradient_e electrons per pixel (the limb glow's shape near a star),
+// with the renderer's noise (seed) or noise-free (no seed).
+Field sloped_field(const SensorConfig& c, const std::vector<render::StarSpot>& spots, double gradient_e,
+                   std::optional<std::uint64_t> seed) {
+  const auto raster = render::make_cpu_rasterizer(kSize, kSize, c.optics.psf_sigma_px);
+  render::ElectronImage e = raster->draw(spots);
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x) e.at(x, y) += static_cast<float>(gradient_e * y);
+  Field f{cv::Mat(kSize, kSize, CV_32F), spots};
+  if (!seed) {
+    for (int y = 0; y < kSize; ++y)
+      for (int x = 0; x < kSize; ++x)
+        f.img.at<float>(y, x) =
+            static_cast<float>(c.detector.adc_gain_dn_per_e * e.at(x, y) + c.detector.adc_offset_dn);
+    return f;
+  }
+  render::NoiseOptions o;
+  o.fixed_patterns = false;
+  o.cosmic_rays = false;
+  const render::DigitalImage dn = render::SensorNoise(c).apply(e, *seed, o);
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x) f.img.at<float>(y, x) = dn.at(x, y);
+  return f;
+}
+
 CentroidOptions options_for(const SensorConfig& c) {
   CentroidOptions o;
   o.psf_sigma_px = c.optics.psf_sigma_px;
@@ -79,7 +105,7 @@ TEST(GaussFit, RecoversNoiseFreeStarsTo1e4Px) {
     const SensorConfig c = small_sensor(sigma);
     const Field f = noise_free_field(c, grid_spots(5000.0, 41));
     const BackgroundMap bg = estimate_background(f.img);
-    for (const char* name : {"gauss", "gauss_free"}) {
+    for (const char* name : {"gauss", "gauss_plane", "gauss_free"}) {
       const auto fit = make_centroider(name, options_for(c));
       double worst = 0.0;
       for (const auto& s : f.truth) {
@@ -230,6 +256,91 @@ TEST(GaussFit, PooledGainLeavesOutWildStars) {
   EXPECT_NEAR(pooled_gain(sums), 0.3, 1e-12);
   EXPECT_EQ(pooled_gain({}), 0.0);
   EXPECT_EQ(pooled_gain({{-1.0, 10.0}}), 0.0);  // no excess at all: no shot noise measured
+}
+
+// Mean error along y over sigma_y, share of stars with a plane, and the error's scatter over the reported sigma.
+struct SlopeScore {
+  double mean_z_y = 0.0, plane_share = 0.0, rms_z = 0.0;
+  int n = 0;
+};
+SlopeScore score_on(const Centroider& fit, const std::vector<Field>& fields) {
+  SlopeScore s;
+  double sz = 0.0, sz2 = 0.0;
+  for (const Field& f : fields) {
+    const BackgroundMap bg = estimate_background(f.img);
+    for (const auto& t : f.truth) {
+      const CentroidResult r =
+          fit.measure(f.img, bg, static_cast<int>(std::lround(t.x_px)), static_cast<int>(std::lround(t.y_px)));
+      if (!r.ok) continue;
+      const double zx = (r.x - t.x_px) / std::sqrt(r.cov(0, 0)), zy = (r.y - t.y_px) / std::sqrt(r.cov(1, 1));
+      sz += zy;
+      sz2 += zx * zx + zy * zy;
+      s.plane_share += r.fitted_plane;
+      ++s.n;
+    }
+  }
+  s.mean_z_y = sz / s.n;
+  s.plane_share /= s.n;
+  s.rms_z = std::sqrt(sz2 / (2.0 * s.n));
+  return s;
+}
+
+TEST(GaussFit, BackgroundPlaneRemovesTheSlopeBias) {
+  // A background rising 0.4 e- per pixel along y (the limb glow 20-30 km above the Earth: ~8 e- falling off over
+  // ~20 px) under 2000 e- stars. A level under the star leaves the slope's odd part to the position: the fit is
+  // pulled up the slope. The reference is the same fit on the noise-free image, whose error is that bias alone
+  // (weighted as the noisy fits are: with the noisy image's background rms).
+  const SensorConfig c = small_sensor(0.8);
+  constexpr double kGradient = 0.4, kFlux = 2000.0;
+  std::vector<Field> noisy;
+  for (int k = 0; k < 3; ++k) noisy.push_back(sloped_field(c, grid_spots(kFlux, 62 + k), kGradient, 70 + k));
+  const Field clean = sloped_field(c, grid_spots(kFlux, 61), kGradient, std::nullopt);
+  const BackgroundMap clean_bg = estimate_background(noisy[0].img);
+
+  const auto level = make_centroider("gauss_level", options_for(c));
+  double clean_bias = 0.0;
+  for (const auto& t : clean.truth)
+    clean_bias += (level
+                       ->measure(clean.img, clean_bg, static_cast<int>(std::lround(t.x_px)),
+                                 static_cast<int>(std::lround(t.y_px)))
+                       .y -
+                   t.y_px) /
+                  clean.truth.size();
+  EXPECT_GT(clean_bias, 0.002);  // up the slope: 0.0037 px, ~0.1 sigma
+  const SlopeScore lv = score_on(*level, noisy);
+  // 1200 stars: the mean of z is known to +-0.03; the noisy fits carry the noise-free bias.
+  double sigma_y = 0.0;
+  for (const auto& t : noisy[0].truth) {
+    const CentroidResult r =
+        level->measure(noisy[0].img, estimate_background(noisy[0].img), static_cast<int>(std::lround(t.x_px)),
+                       static_cast<int>(std::lround(t.y_px)));
+    sigma_y += std::sqrt(r.cov(1, 1)) / noisy[0].truth.size();
+  }
+  EXPECT_NEAR(lv.mean_z_y, clean_bias / sigma_y, 0.1);
+  EXPECT_GT(lv.mean_z_y, 0.1);
+  EXPECT_DOUBLE_EQ(lv.plane_share, 0.0);
+
+  // The plane fit: no bias (noise-free to 1e-4 px, noisy within the mean's +-3 sigma) and its covariance honest.
+  const auto plane = make_centroider("gauss_plane", options_for(c));
+  for (const auto& t : clean.truth) {
+    const CentroidResult r = plane->measure(clean.img, clean_bg, static_cast<int>(std::lround(t.x_px)),
+                                            static_cast<int>(std::lround(t.y_px)));
+    ASSERT_TRUE(r.ok);
+    EXPECT_NEAR(r.y, t.y_px, 1e-4);
+    EXPECT_NEAR(r.x, t.x_px, 1e-4);
+  }
+  const SlopeScore pl = score_on(*plane, noisy);
+  EXPECT_NEAR(pl.mean_z_y, 0.0, 0.09);
+  EXPECT_NEAR(pl.rms_z, 1.0, 0.06);
+  EXPECT_DOUBLE_EQ(pl.plane_share, 1.0);
+
+  // gauss: the background map sees the slope, so every star gets the plane; on a flat sky none does.
+  const auto autof = make_centroider("gauss", options_for(c));
+  const SlopeScore au = score_on(*autof, noisy);
+  EXPECT_EQ(au.plane_share, 1.0);
+  EXPECT_NEAR(au.mean_z_y, pl.mean_z_y, 1e-3);  // the same fit (started from the level fit's solution)
+  const SlopeScore flat = score_on(*autof, {noisy_field(c, grid_spots(kFlux, 66), 76)});
+  EXPECT_LE(flat.plane_share, 0.02);
 }
 
 TEST(Saturation, ReadFromTheImage) {

@@ -11,7 +11,8 @@
 namespace starfix::sim {
 
 // One parameter swept: psf_sigma (px), snr, mag (V, instead of snr), background (e-/px/frame), read_noise (e-),
-// window (px), threshold (sigma, for tcog).
+// window (px), threshold (sigma, for tcog), gradient (the background's slope along y, e-/px per px: the limb glow's;
+// the stars then sit in three rows about the image's middle, where the background is `background`).
 struct Sweep {
   std::string name;
   std::vector<double> values;
@@ -41,7 +42,11 @@ struct TuneRow {
   double threshold_sigma = 0;
   int n_stars = 0, failures = 0;
   double saturated_fraction = 0;  // stars whose brightest pixel exceeds full well or the ADC range
-  double rms_error_px = 0, crlb_px = 0, ratio = 0, bias_px = 0;
+  double gradient_e_px = 0;
+  double rms_error_px = 0, crlb_px = 0, ratio = 0;
+  double bias_px = 0;                  // |mean error|
+  double bias_y_px = 0;                // mean error along y (up a gradient: positive)
+  double plane_fraction = 0;           // share of the stars measured with a background plane (Gaussian fits)
   std::vector<double> scurve_bias_px;  // mean x error per sub-pixel phase bin
   std::vector<int> scurve_n;
 };

@@ -4,6 +4,7 @@
 // mesh is crowded); a median filter over the mesh grid removes meshes spoiled by bright stars or a limb edge;
 // the grids are interpolated bilinearly between mesh centres.
 #include <opencv2/core.hpp>
+#include <utility>
 #include <vector>
 
 namespace starfix::starid {
@@ -30,6 +31,8 @@ class BackgroundMap {
 
   double level(double x, double y) const;  // bilinear between mesh centres, pixel convention
   double rms(double x, double y) const;
+  // The level's slopes (d/dx, d/dy, DN/px) at a pixel: its mean gradient over one mesh centred there.
+  std::pair<double, double> slope(double x, double y) const;
   // One image row of the maps (width values), without allocating: the hot paths use these.
   void level_row(int y, float* out) const { interpolate_row(level_, y, out); }
   void rms_row(int y, float* out) const { interpolate_row(rms_, y, out); }
