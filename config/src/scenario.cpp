@@ -11,7 +11,10 @@
 namespace starfix::config {
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
-}
+// starid::centroider_names(): config does not link starid (tests/config checks that every one loads).
+const std::vector<std::string> kCentroiders{"cog", "cog3",  "cog5",        "cog7",        "tcog",
+                                            "iwc", "gauss", "gauss_level", "gauss_plane", "gauss_free"};
+}  // namespace
 
 double frames_per_window(const nav::ObservationWindow& w, double star_rate_hz) {
   return std::floor((w.end_s - w.start_s) * star_rate_hz + 1e-9) + 1.0;
@@ -113,6 +116,7 @@ Scenario load_scenario(const std::string& path_in, const std::vector<std::string
                       ": with calibration_darks, both 0 (no calibration) or both at least 2");
   img.set_required(false);  // newer than the scenario files users have: absent, auto
   img.read("rasterizer", sc.rasterizer, {"auto", "egl", "osmesa", "cpu"});
+  img.read("centroid", sc.centroid, kCentroiders);
   img.finish();
   ConfigSection sim = s.section("simulated");
   sim.read("fov_deg", sc.simulated.fov_deg, 0.1, 90.0);

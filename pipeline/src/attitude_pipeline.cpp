@@ -101,11 +101,20 @@ AttitudePipeline::AttitudePipeline(const SensorConfig& sensor, PipelineResources
   }
 }
 
+starid::ExtractOptions AttitudePipeline::extract_options() const {
+  starid::ExtractOptions o = extract_options_for(sensor_, centroid_);
+  if (calibration_) o.centroid.prnu = calibration_->gain_error;  // what the flat field leaves of the PRNU
+  return o;
+}
+
 void AttitudePipeline::set_calibration(std::shared_ptr<const starid::DetectorCalibration> c) {
-  starid::ExtractOptions o = extract_options_for(sensor_);
-  if (c && !c->empty()) o.centroid.prnu = c->gain_error;
-  extractor_ = starid::StarExtractor(o);
   calibration_ = c && !c->empty() ? std::move(c) : nullptr;
+  extractor_ = starid::StarExtractor(extract_options());
+}
+
+void AttitudePipeline::set_centroid(const std::string& algorithm) {
+  centroid_ = algorithm;
+  extractor_ = starid::StarExtractor(extract_options());  // make_centroider refuses an unknown name
 }
 
 FrameResult AttitudePipeline::process(const cv::Mat& dn, const Epoch& t, const Vec3& v_i, const Vec3& r_i,

@@ -92,6 +92,7 @@ ImageLoop::ImageLoop(const SensorConfig& sensor, const ImageLoopResources& resou
           .rasterizer);
   pipeline_ =
       std::make_unique<pipeline::AttitudePipeline>(sensor, resources.pipeline, pipeline::identify_options_for(sensor));
+  pipeline_->set_centroid(scenario.centroid);
   if (resources.calibration) pipeline_->set_calibration(resources.calibration);
 }
 
@@ -253,24 +254,22 @@ nav::StarSensorSource ImageLoop::replay(std::shared_ptr<const TrialImages> image
   // The window-common attitude error: N times its variance on each of a window's N frames, so that they weigh as
   // their mean with the common error (docs/e2e.md).
   const Vec3 common = Vec3(sc.correlated_cross_arcsec, sc.correlated_cross_arcsec, sc.correlated_roll_arcsec) * kArcsec;
-  // Each refraction star's common part: its sigma grows by sqrt(1 + N c^2), as if every star were seen in all N
-  // frames. The filter could weigh it by the frames it fuses of the star (as for the simulated sensor), but the
-  // images also carry an error shared by all their stars (a mean of -0.1 sigma: R too small, the centroids pulled
-  // towards the Earth, the side of the limb glow; docs/e2e.md) that such weighing leaves uncovered: NEES 16.2 against
-  // 15.2 this way.
+  // Each refraction star's common part (c of its centroid sigma, docs/e2e.md) goes to the filter with the star,
+  // which weighs it by the frames of the star it will fuse in the window (as for the simulated sensor). That was the
+  // all-frames weighing, sqrt(1 + N c^2) on every frame, while the images also carried an error shared by all their
+  // stars (a mean of -0.1 sigma: the centroids pulled up the limb glow's slope), gone since the centroid fits a
+  // background plane under them.
   std::vector<Mat3> extra;
-  std::vector<double> refraction_scale;
   for (const auto& w : truth.spec.windows) {
     const double n = config::frames_per_window(w, sc.nav.star_rate_hz);
     extra.push_back(n * Mat3(common.array().square().matrix().asDiagonal()));
-    refraction_scale.push_back(std::sqrt(1.0 + n * std::pow(sc.correlated_refraction_fraction, 2)));
   }
   std::map<std::size_t, int> window_of;  // truth sample -> window
   for (const auto& f : images->frames) window_of[static_cast<std::size_t>(std::llround(f.t_s / truth.dt))] = f.window;
   const double dt = truth.dt;
-  return [images, dt, extra = std::move(extra), refraction_scale = std::move(refraction_scale),
-          window_of = std::move(window_of)](const nav::TruthSample& t, const nav::NavSolution&,
-                                            std::size_t) -> std::optional<nav::StarEpoch> {
+  const double c = sc.correlated_refraction_fraction;
+  return [images, dt, c, extra = std::move(extra), window_of = std::move(window_of)](
+             const nav::TruthSample& t, const nav::NavSolution&, std::size_t) -> std::optional<nav::StarEpoch> {
     const std::size_t k = static_cast<std::size_t>(std::llround(t.t / dt));
     const auto it = images->epochs.find(k);
     if (it == images->epochs.end() || !it->second) return std::nullopt;
@@ -278,11 +277,8 @@ nav::StarSensorSource ImageLoop::replay(std::shared_ptr<const TrialImages> image
     if (const auto w = window_of.find(k); w != window_of.end()) {
       const auto iw = static_cast<std::size_t>(w->second);
       ep.cov_s += extra[iw];
-      for (auto& r : ep.refraction) {
-        r.sigma_rad *= refraction_scale[iw];
-        r.sigma_centroid_rad *= refraction_scale[iw];
-      }
     }
+    for (auto& r : ep.refraction) r.common_fraction = c;
     return ep;
   };
 }

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "starfix/config/error.hpp"
+#include "starfix/starid/centroid.hpp"
 #include "support/default_files.hpp"
 
 namespace starfix::config {
@@ -57,6 +58,19 @@ TEST(Scenario, OverridesAndErrors) {
       config::load_scenario(test::default_scenario_file(),
                             {"star_sensor.images.calibration_darks=0", "star_sensor.images.calibration_flats=0"});
   EXPECT_EQ(uncalibrated.calibration_darks, 0);
+}
+
+TEST(Scenario, CentroidIsAnyOfStaridsCentroiders) {
+  EXPECT_EQ(config::load_scenario(test::default_scenario_file()).centroid, "gauss");
+  for (const std::string& name : starid::centroider_names())
+    EXPECT_EQ(config::load_scenario(test::default_scenario_file(), {"star_sensor.images.centroid=" + name}).centroid,
+              name);
+  try {
+    config::load_scenario(test::default_scenario_file(), {"star_sensor.images.centroid=gaus"});
+    FAIL() << "an unknown centroider was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("star_sensor.images.centroid"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -144,9 +144,10 @@ TEST(EndToEnd, ReplayWeighsTheWindowCommonRefractionError) {
     const auto replayed = source(r.truth.samples[k], nav::NavSolution{}, 0);
     ASSERT_TRUE(replayed.has_value());
     ASSERT_EQ(replayed->refraction.size(), ep->refraction.size());
-    // 7 frames in the window: sigma^2 (1 + 7 c^2).
-    EXPECT_NEAR(replayed->refraction[0].sigma_centroid_rad / ep->refraction[0].sigma_centroid_rad,
-                std::sqrt(1.0 + 7.0 * 0.04), 1e-12);
+    // The sigmas as measured, and the common part for the filter to weigh by the frames it fuses of the star.
+    EXPECT_EQ(replayed->refraction[0].sigma_centroid_rad, ep->refraction[0].sigma_centroid_rad);
+    EXPECT_EQ(replayed->refraction[0].sigma_rad, ep->refraction[0].sigma_rad);
+    EXPECT_EQ(replayed->refraction[0].common_fraction, 0.2);
     ++checked;
   }
   EXPECT_GT(checked, 0);

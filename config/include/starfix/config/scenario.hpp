@@ -31,6 +31,8 @@ struct Scenario {
   int calibration_flats = 0;
   // Images: how the stars are drawn (render::make_rasterizer): auto, egl, osmesa or cpu.
   std::string rasterizer = "auto";
+  // Images: the centroider of the image pipeline (starid::make_centroider's names).
+  std::string centroid = "gauss";
 };
 
 // Loads a scenario file with "--set a.b=value" overrides; unknown keys and values out

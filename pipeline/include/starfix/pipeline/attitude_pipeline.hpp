@@ -65,6 +65,9 @@ class AttitudePipeline {
   // Dark and flat-field correction of every frame before extraction (the centroider's PRNU term becomes what the
   // calibration leaves, its gain error). An empty calibration switches it off. Shared: calibrations are large.
   void set_calibration(std::shared_ptr<const starid::DetectorCalibration> c);
+  // The centroider (starid::make_centroider's names; "gauss" unless set). Throws std::invalid_argument for an
+  // unknown name.
+  void set_centroid(const std::string& algorithm);
   const starid::DetectorCalibration* calibration() const { return calibration_.get(); }
 
   // One frame: extraction, then identification (track from the prior when given and asked for, lost-in-space
@@ -93,6 +96,8 @@ class AttitudePipeline {
   std::shared_ptr<const starid::DetectorCalibration> calibration_;
   cv::Mat corrected_, luminance_;
   double floor_px_ = 0.0;
+  std::string centroid_ = "gauss";
+  starid::ExtractOptions extract_options() const;
   std::vector<double> sky_vmag_sorted_;  // geometry-only sensors: for the verification depth of each image
 };
 

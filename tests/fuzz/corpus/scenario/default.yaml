@@ -71,13 +71,17 @@ star_sensor:
     # how the stars are drawn: auto (a GPU through EGL, else OSMesa, else EGL on the CPU, else the CPU reference),
     # egl, osmesa or cpu (docs/render.md)
     rasterizer: auto
+    # the image pipeline's centroider: gauss (a Gaussian fit on a background level, or on a plane where the
+    # background slopes: the limb glow under refraction stars; docs/starid.md), gauss_level, gauss_plane, iwc, ...
+    centroid: gauss
     # attitude error common to a window's frames (docs/e2e.md), added N times to each frame's covariance
     correlated_cross_arcsec: 0.02
     correlated_roll_arcsec: 0.3
-    # each refraction star's centroid error common to its frames in a window, in its sigmas (docs/e2e.md: 0.152
-    # measured on 8580 star-windows; 0.091 with the 13 e- detector), added N times to each frame's variance; the
-    # simulated sensor (refraction_noise: crlb) draws it too
-    correlated_refraction_fraction: 0.15
+    # each refraction star's centroid error common to its frames in a window, in its sigmas (docs/e2e.md: 0.038
+    # measured on 857 star-windows since the centroid fits a background plane under the limb glow; 0.152 before),
+    # weighed by the filter by the frames of the star it fuses; the simulated sensor (refraction_noise: crlb) draws
+    # it too
+    correlated_refraction_fraction: 0.04
   simulated:          # the measurement model without images (from limb frames of the default sensor)
     fov_deg: 12.0
     sigma_cross_arcsec: 0.23
