@@ -346,8 +346,8 @@ struct GaussFit {
 
 // The Gaussian fit of a star, with a background level or a plane under it. A level is the better estimator on a
 // flat sky (the plane's two slopes cost ~3 % of the position sigma in a 7 x 7 window), but on a sloped background
-// (the limb glow) the level fit's position is pulled up the slope. Plane::kAuto fits the level, and fits again with
-// the plane where the background map's slope at the star would bias the level fit by more than
+// (the limb glow) the level fit's position is pulled up the slope. Background::kAuto fits the level, and fits again
+// with the plane where the background map's slope at the star would bias the level fit by more than
 // CentroidOptions::plane_bias_sigma: the decision comes from the map (hundreds of pixels), not from the star's own
 // noisy window, so it selects nothing on that noise.
 template <bool FreeSigma>
