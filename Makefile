@@ -21,17 +21,21 @@ all: build
 deps:
 	@scripts/install-deps
 
+# Ninja for a new build folder: it schedules every target's files together, without Make's recursive per-target
+# steps. A folder configured before keeps its generator (CMake refuses to switch one).
+generator   = $(if $(wildcard $(1)/CMakeCache.txt),,-G Ninja)
+
 $(BUILD)/CMakeCache.txt: | deps
-	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release > $(BUILD).configure.log 2>&1 || (cat $(BUILD).configure.log; exit 1)
+	@cmake -S . -B $(BUILD) $(call generator,$(BUILD)) -DCMAKE_BUILD_TYPE=Release > $(BUILD).configure.log 2>&1 || (cat $(BUILD).configure.log; exit 1)
 
 configure: deps $(BUILD)/CMakeCache.txt
 
 build: configure
-	@cmake --build $(BUILD) -j $(JOBS) -- --no-print-directory
+	@cmake --build $(BUILD) -j $(JOBS)
 
 # The command alone (and the libraries under it): what the demo and the catalogue import need, not the tests.
 command: configure
-	@cmake --build $(BUILD) -j $(JOBS) --target starfix -- --no-print-directory
+	@cmake --build $(BUILD) -j $(JOBS) --target starfix
 
 $(KSTARS_DAT):
 	@scripts/fetch-catalog $(dir $@)
@@ -47,9 +51,9 @@ test: build catalog
 # ASan + UBSan (RelWithDebInfo): the unit and command tests with every finding fatal; leaks inside third-party
 # libraries are suppressed in tests/sanitize/lsan.supp, each with its reason.
 test-sanitize: catalog
-	@cmake -S . -B $(SANITIZE) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSTARFIX_SANITIZE=ON -DSTARFIX_PYTHON=OFF \
+	@cmake -S . -B $(SANITIZE) $(call generator,$(SANITIZE)) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSTARFIX_SANITIZE=ON -DSTARFIX_PYTHON=OFF \
 	  -DSTARFIX_MPI=OFF > $(SANITIZE).configure.log 2>&1 || (cat $(SANITIZE).configure.log; exit 1)
-	@cmake --build $(SANITIZE) -j $(JOBS) -- --no-print-directory
+	@cmake --build $(SANITIZE) -j $(JOBS)
 	@mkdir -p $(SANITIZE)/data && cp -u $(CATALOG) $(SANITIZE)/data/
 	@cd $(SANITIZE) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 \
 	  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitize/lsan.supp:print_suppressions=0 \
@@ -61,10 +65,10 @@ test-sanitize: catalog
 # it to tests/fuzz/regressions/<reader>/ once fixed, and ctest replays it from then on.
 fuzz:
 	@scripts/install-deps fuzz
-	@cmake -S . -B $(FUZZ) -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	@cmake -S . -B $(FUZZ) $(call generator,$(FUZZ)) -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DSTARFIX_FUZZ=ON -DSTARFIX_WERROR=OFF -DSTARFIX_BUILD_TESTS=OFF -DSTARFIX_PYTHON=OFF -DSTARFIX_MPI=OFF \
 	  > $(FUZZ).configure.log 2>&1 || (cat $(FUZZ).configure.log; exit 1)
-	@cmake --build $(FUZZ) -j $(JOBS) --target fuzzers -- --no-print-directory
+	@cmake --build $(FUZZ) -j $(JOBS) --target fuzzers
 	@fail=0; for r in $(FUZZ_READERS); do \
 	  rm -rf $(FUZZ)/findings/$$r; mkdir -p $(FUZZ)/corpus/$$r $(FUZZ)/findings/$$r; \
 	  ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitize/lsan.supp \
@@ -79,7 +83,7 @@ demo: command $(CATALOG)
 	@$(STARFIX) demo --out $(BUILD)/demo
 
 bench: build catalog
-	@cmake --build $(BUILD) -j $(JOBS) --target benches -- --no-print-directory
+	@cmake --build $(BUILD) -j $(JOBS) --target benches
 	@scripts/run-bench $(BUILD)
 
 clean:

@@ -9,6 +9,9 @@ starfix_add_library(apps
   PRIVATE_LINKS opencv_imgproc opencv_imgcodecs
   NO_INSTALL NO_PCH)
 starfix_precompile(starfix_apps HEADERS <CLI/CLI.hpp> <iomanip> <iostream>)
+# Two unity sources of ten subcommands: each file spent ~9 s instantiating the same CLI11 and library templates (170 s
+# of a clean build's 730 CPU-s); together they take ~50 s. One edited subcommand recompiles its ten.
+set_target_properties(starfix_apps PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 10)
 
 add_executable(starfix src/main.cpp)
 target_link_libraries(starfix PRIVATE starfix::apps)

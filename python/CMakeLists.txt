@@ -11,7 +11,9 @@ starfix_warnings(starfix_python)
 target_compile_options(starfix_python PRIVATE -Wno-shadow -Wno-conversion)
 starfix_precompile(starfix_python HEADERS <pybind11/pybind11.h> <pybind11/numpy.h> <pybind11/stl.h>)
 set(package_dir ${CMAKE_BINARY_DIR}/python/starfix)
-set_target_properties(starfix_python PROPERTIES OUTPUT_NAME _starfix LIBRARY_OUTPUT_DIRECTORY ${package_dir})
+# Two unity sources of three files each: the pybind11 casters are instantiated twice instead of once per file.
+set_target_properties(starfix_python PROPERTIES OUTPUT_NAME _starfix LIBRARY_OUTPUT_DIRECTORY ${package_dir}
+  UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 3)
 
 set(STARFIX_PYTHON_FILES __init__.py _paths.py nav.py __init__.pyi nav.pyi py.typed)
 foreach(f IN LISTS STARFIX_PYTHON_FILES)
