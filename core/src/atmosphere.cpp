@@ -1,9 +1,10 @@
 #include "starfix/core/atmosphere.hpp"
-#include "starfix/core/units.hpp"
 
 #include <array>
 #include <cmath>
 #include <numbers>
+
+#include "starfix/core/units.hpp"
 
 namespace starfix {
 
@@ -90,8 +91,9 @@ RefractionAtmosphere RefractionAtmosphere::exponential(double rho0, double H, do
 
 namespace {
 
-// Bending and column integrals for one tangent height (without the derivative).
-void integrate(const RefractionAtmosphere& atm, double h_g, double r0, double& R, double& tau, double& n_g) {
+// Bending and (with_column) column integrals for one tangent height (without the derivative).
+void integrate(const RefractionAtmosphere& atm, double h_g, double r0, bool with_column, double& R, double& tau,
+               double& n_g) {
   const double r_g = r0 + h_g;
   n_g = 1.0 + atm.refractivity(h_g);
   const double a = n_g * r_g;
@@ -115,6 +117,7 @@ void integrate(const RefractionAtmosphere& atm, double h_g, double r0, double& R
     if (nr_minus_a <= 0.0) continue;
     const double sq = std::sqrt(nr_minus_a * (n * r + a));
     R += -2.0 * a * dn_dr / n / sq * 2.0 * t * dt;
+    if (!with_column) continue;
     // Column along the ray (straight-line geometry): 2 int N r / sqrt(r^2 - r_g^2) dr, r^2 - r_g^2 = t^2 (r + r_g).
     const double column =
         us76_number_density(z) * kRayleighCrossSection + atm.ozone_scale * ozone_number_density(z) * kOzoneCrossSection;
@@ -128,13 +131,13 @@ GrazingRay trace_grazing_ray(const RefractionAtmosphere& atm, double h_g, double
   GrazingRay g;
   g.tangent_height_m = h_g;
   double tau = 0.0, n_g = 1.0;
-  integrate(atm, h_g, r0, g.bending_rad, tau, n_g);
+  integrate(atm, h_g, r0, true, g.bending_rad, tau, n_g);
   g.apparent_height_m = n_g * (r0 + h_g) - r0;
   g.transmission = std::exp(-tau);
   constexpr double dh = 50.0;
   double Rp = 0.0, Rm = 0.0, tp = 0.0, np = 0.0;
-  integrate(atm, h_g + dh, r0, Rp, tp, np);
-  integrate(atm, h_g - dh, r0, Rm, tp, np);
+  integrate(atm, h_g + dh, r0, false, Rp, tp, np);  // the bending alone: its derivative is all that is wanted
+  integrate(atm, h_g - dh, r0, false, Rm, tp, np);
   g.dR_dh = (Rp - Rm) / (2.0 * dh);
   return g;
 }

@@ -52,6 +52,11 @@ RefractionTable::RefractionTable(const RefractionAtmosphere& atm, double r0_m) :
   for (double h = h0_; h <= 100000.0 + 1.0; h += dh_) rays_.push_back(trace_grazing_ray(atm, h, r0_m));
 }
 
+std::shared_ptr<const RefractionTable> RefractionTable::us76() {
+  static const auto table = std::make_shared<const RefractionTable>();  // thread-safe initialisation
+  return table;
+}
+
 GrazingRay RefractionTable::at(double h) const {
   if (h >= max_height_m()) {
     GrazingRay g;

@@ -133,7 +133,7 @@ class Trial {
     gate1_ = fc_.gate_probability > 0.0 ? chi2_quantile(fc_.gate_probability, 1) : 0.0;
     gate3_ = fc_.gate_probability > 0.0 ? chi2_quantile(fc_.gate_probability, 3) : 0.0;
     if (fc_.raytraced_refraction_model)
-      height_model_ = std::make_unique<RayTracedHeightModel>(std::make_shared<const RefractionTable>());
+      height_model_ = std::make_unique<RayTracedHeightModel>(RefractionTable::us76());
     else
       height_model_ = std::make_unique<FittedHeightModel>();
     constraint_noise_ = {cfg.imu.vrw(), fc_.constraint_interval_s, fc_.constraint_extra_sigma_ug};

@@ -31,10 +31,9 @@ double FrameRenderer::vignetting(const Pixel& p) const {
 }
 
 namespace {
-// The ray-traced refraction table is the same for every renderer: built once, on first use (it takes ~0.5 s).
+// The ray-traced refraction table is the same for every renderer (and the rest of the process).
 const RefractionTable& refraction_table() {
-  static const RefractionTable table;
-  return table;
+  return *RefractionTable::us76();
 }
 }  // namespace
 

@@ -66,7 +66,7 @@ std::function<double(double, double)> refraction_centroid_sigma(const SensorConf
 
 nav::ViewScore refraction_information_score(const CatalogueDirections& stars, const config::Scenario& sc,
                                             const SensorConfig& sensor) {
-  auto atmosphere = std::make_shared<const RefractionTable>();
+  auto atmosphere = RefractionTable::us76();
   const auto sigma = refraction_centroid_sigma(sensor);
   const double fov_deg = CameraModel(sensor.camera).fov_x_rad() * 180.0 / std::numbers::pi;
   const double min_km = sc.nav.filter.refraction_min_km, max_km = sc.nav.filter.refraction_max_km;
@@ -101,7 +101,7 @@ nav::SourceFactory simulated_sensor_factory(const nav::Trajectory& truth, const 
     // The images' window-common refraction error, so that simulated and image rows see the same error structure.
     cfg.correlated_refraction_fraction = sc.correlated_refraction_fraction;
   }
-  auto atmosphere = std::make_shared<const RefractionTable>();
+  auto atmosphere = RefractionTable::us76();
   const nav::Trajectory* tr = &truth;
   auto cache = std::make_shared<nav::GrazingStarCache>();
   return [tr, stars, atmosphere, cfg, cache](std::uint64_t seed) -> nav::StarSensorSource {

@@ -81,7 +81,7 @@ std::string frame_report(const std::vector<std::shared_ptr<const TrialImages>>& 
      << sc.simulated.sigma_cross_arcsec << " / " << sc.simulated.sigma_roll_arcsec << " | " << refr / std::max(1.0, ok)
      << " | " << render / std::max(1.0, n) << " / " << process / std::max(1.0, n)
      << " |\n\nAttitude NEES per frame (diagonal): " << nees / std::max(1.0, ok) << " (3 expected).\n";
-  const RefractionTable atmosphere;
+  const RefractionTable& atmosphere = *RefractionTable::us76();
   RefractionErrorStats refraction;
   for (const auto& t : trials) refraction.add(refraction_error_stats(*t, truth, atmosphere));
   os << "\nRefraction stars against the truth at the true pose: " << refraction.stars

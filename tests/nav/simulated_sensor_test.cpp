@@ -34,7 +34,7 @@ struct WindowStats {
 
 WindowStats run(double c) {
   const Trajectory& tr = truth();
-  auto atmosphere = std::make_shared<const RefractionTable>();
+  auto atmosphere = RefractionTable::us76();
   SimulatedSensorConfig cfg;
   cfg.refraction_sigma_arcsec = 1.0;
   cfg.correlated_refraction_fraction = c;
@@ -101,7 +101,7 @@ TEST(SimulatedStarSensor, WithoutTheCommonPartWindowMeansAverageDown) {
 TEST(SimulatedStarSensor, SharedCacheChangesNothing) {
   // Sensors that share the ray-traced stars of each epoch give, seed for seed, the epochs of one that traces its own.
   const Trajectory& tr = truth();
-  auto atmosphere = std::make_shared<const RefractionTable>();
+  auto atmosphere = RefractionTable::us76();
   auto sky = random_sky(80000);
   SimulatedSensorConfig cfg;
   cfg.correlated_refraction_fraction = 0.15;

@@ -87,7 +87,7 @@ TEST(EndToEnd, FilterWithImagesConvergesAsWithSimulatedMeasurements) {
 
 TEST(EndToEnd, RefractionStarErrorsMatchTheirReportedSigma) {
   const ShortRun& r = run();
-  const RefractionErrorStats st = refraction_error_stats(*r.images, r.truth, RefractionTable());
+  const RefractionErrorStats st = refraction_error_stats(*r.images, r.truth, *RefractionTable::us76());
   ASSERT_GE(st.stars, 15);
   // Normalised by the centroid sigma, against the ray-traced truth at the true pose (chi-square bounds for ~40).
   EXPECT_GT(st.rms_normalised, 0.6);
@@ -99,7 +99,7 @@ TEST(EndToEnd, RefractionStarErrorsMatchTheirReportedSigma) {
 RefractionErrorStats synthetic_stats(double bias) {
   const nav::Trajectory& tr = test_support::paper_trajectory();
   const auto sky = test_support::random_sky(80000);
-  auto atmosphere = std::make_shared<const RefractionTable>();
+  auto atmosphere = RefractionTable::us76();
   nav::SimulatedSensorConfig cfg;
   cfg.refraction_sigma_arcsec = 1.0;
   cfg.correlated_refraction_fraction = 0.3;

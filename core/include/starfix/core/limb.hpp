@@ -2,6 +2,7 @@
 // Earth-limb geometry on the WGS84 ellipsoid and the refracted apparent direction of a grazing star.
 // Tangent heights are geodetic heights above the ellipsoid (not a sphere: the geocentric radius varies by 21 km),
 // computed in the Earth-fixed frame at the frame's epoch.
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -38,6 +39,9 @@ class RefractionModel {
 class RefractionTable final : public RefractionModel {
  public:
   explicit RefractionTable(const RefractionAtmosphere& atm = RefractionAtmosphere::us76(), double r0_m = 6371000.0);
+  // The default table (US76, 6371 km), built once per process on first use and shared: ray tracing its 381 heights
+  // costs ~1 s, and a command used to build it up to four times.
+  static std::shared_ptr<const RefractionTable> us76();
   GrazingRay at(double h_g_m) const override;  // linear interpolation; above the top R = 0
   double min_height_m() const override { return h0_; }
   double max_height_m() const override { return h0_ + dh_ * static_cast<double>(rays_.size() - 1); }
