@@ -23,6 +23,7 @@
 #include "starfix/pipeline/process_rows.hpp"
 #include "starfix/pipeline/sensor_options.hpp"
 #include "starfix/pipeline/sequence.hpp"
+#include "starfix/starid/centroid.hpp"
 
 namespace starfix::apps {
 
@@ -31,6 +32,7 @@ namespace {
 struct ProcessCliOptions {
   std::vector<std::string> inputs, sets;
   std::string out, sensor, catalog, pattern_db, mode = "auto", stars_out, refraction_out, calibration, epoch;
+  std::string centroid = "gauss";
   double track_sigma_deg = 0.5;
   int pattern_stars = 0, max_candidates = 0;
   double fov_tolerance = -1.0;  // < 0: the sensor file's camera.fov_tolerance
@@ -54,6 +56,7 @@ int run_process(const ProcessCliOptions& o) {
   if (o.verify_stars >= 0) io.verify_stars = o.verify_stars;
   pipeline::AttitudePipeline pipe(
       sensor, pipeline::load_pipeline_resources(sensor, resolve_catalog(o.catalog), o.pattern_db, &std::cerr), io);
+  pipe.set_centroid(o.centroid);
   if (!o.calibration.empty()) {
     auto c = std::make_shared<const starid::DetectorCalibration>(pipeline::read_calibration_fits(o.calibration));
     if (c->dark_dn.cols != sensor.camera.width_px || c->dark_dn.rows != sensor.camera.height_px)
@@ -176,6 +179,11 @@ void add_process_command(CLI::App& parent, CommandList& out) {
       ->check(CLI::Range(0.0, 0.3));
   cmd->add_option("--calibration", o->calibration,
                   "Dark and flat-field calibration FITS (starfix calibrate): applied to every frame first");
+  cmd->add_option("--centroid", o->centroid,
+                  "Centroider: gauss (a background plane where the background slopes), gauss_level, gauss_plane, "
+                  "gauss_free, iwc, cog, ... (docs/starid.md)")
+      ->check(CLI::IsMember(starid::centroider_names()))
+      ->capture_default_str();
   cmd->add_option("--stars-out", o->stars_out, "Per-star CSV: frame,id,x,y,residual_x_px,residual_y_px");
   cmd->add_option(
       "--refraction-out", o->refraction_out,

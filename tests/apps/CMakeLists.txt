@@ -81,6 +81,9 @@ starfix_add_cli_test(process_geometry_only RC 0 REGEX "20 of 20 frames solved" R
 starfix_add_cli_test(calibrate_camera_no_images RC 1 REGEX "at least 2 solved images" ARGS calibrate-camera ${CMAKE_CURRENT_SOURCE_DIR}/data/poses_missing_column.csv --out ${CMAKE_BINARY_DIR}/cli_test_camera_none.yaml)
 starfix_add_cli_test(calibrate_one_flat RC 2 REGEX "--flats" ARGS calibrate --flats 1 --out ${CMAKE_BINARY_DIR}/cli_test_calibration_bad.fits)
 starfix_add_cli_test(process_calibrated RC 0 REGEX "3 of 3 frames solved" REQUIRES "rendered_frames;calibration" ARGS process ${CMAKE_BINARY_DIR}/cli_test_render_random --calibration ${CMAKE_BINARY_DIR}/cli_test_calibration.fits --out ${CMAKE_BINARY_DIR}/cli_test_process_calibrated.csv)
+# The centroider by name (a level fit on the same frames solves them too); a misspelt one is refused by name.
+starfix_add_cli_test(process_centroid_level RC 0 REGEX "3 of 3 frames solved" REQUIRES rendered_frames ARGS process ${CMAKE_BINARY_DIR}/cli_test_render_random --centroid gauss_level --out ${CMAKE_BINARY_DIR}/cli_test_process_level.csv)
+starfix_add_cli_test(process_bad_centroid RC 2 REGEX "--centroid: gaus not in" ARGS process ${CMAKE_BINARY_DIR}/cli_test_render_random --centroid gaus --out ${CMAKE_BINARY_DIR}/cli_test_process_bad_centroid.csv)
 starfix_add_cli_test(process_missing_calibration RC 1 REGEX "/nonexistent.fits: no such calibration file" REQUIRES rendered_frames ARGS process ${CMAKE_BINARY_DIR}/cli_test_render_random --calibration /nonexistent.fits --out ${CMAKE_BINARY_DIR}/cli_test_process_nocal.csv)
 starfix_add_cli_test(detect_frames RC 0 REGEX "3 images, [0-9]+ stars, 0 failed" REQUIRES rendered_frames ARGS detect ${CMAKE_BINARY_DIR}/cli_test_render_random --out ${CMAKE_BINARY_DIR}/cli_test_detect.csv)
 # An image with no date of its own and no --epoch: one warning naming the fallback date.
