@@ -380,6 +380,8 @@ MonteCarloResult run_monte_carlo(const Trajectory& truth, const NavConfig& cfg, 
   mc.constraint = constraint;
   mc.trials = trials;
   mc.nees_final.assign(trials, 0.0);
+  mc.error_final.assign(trials, StateVec::Zero());
+  mc.sigma_final.assign(trials, StateVec::Zero());
   std::vector<double> pos2, vel2, att2, pos3, vel3, att3;
   int consistent = 0, twin_consistent = 0, twin_trials = 0;
   double twin_nees_sum = 0.0, expected_sum = 0.0;
@@ -403,6 +405,10 @@ MonteCarloResult run_monte_carlo(const Trajectory& truth, const NavConfig& cfg, 
       att3[j] += 3.0 * s.segment<3>(ix::th).norm();
     }
     mc.nees_final[i] = r.nees_final;
+    if (!r.t.empty()) {
+      mc.error_final[i] = r.error.back();
+      mc.sigma_final[i] = r.sigma.back();
+    }
     int outside = 0;
     std::uint32_t any = 0;
     for (std::uint32_t m : r.outside_3sigma_window_end) {

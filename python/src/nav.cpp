@@ -24,6 +24,7 @@ struct MonteCarlo {
   py::dict summary;
   py::dict series;
   py::array_t<double> nees;
+  py::dict final;
   py::dict consistency;
 };
 
@@ -70,6 +71,10 @@ overrides) reads another, with overrides as `--set` on the command line.)doc");
                     "The time series as numpy arrays (the timeseries CSV columns): t_s, pos_rmse_m, pos_3sigma_m, "
                     "vel_rmse_mps, vel_3sigma_mps, att_rmse_arcsec, att_3sigma_arcsec.")
       .def_readonly("nees", &MonteCarlo::nees, "Each trial's NEES at the end (15 states).")
+      .def_readonly("final", &MonteCarlo::final,
+                    "Each trial at the end time as numpy arrays (the final CSV columns): trial, pos_err_m, "
+                    "vel_err_mps, att_err_arcsec, the filter's pos_sigma_m, vel_sigma_mps, att_sigma_arcsec "
+                    "(sqrt of the block's trace), nees_final.")
       .def_readonly("consistency", &MonteCarlo::consistency,
                     "Per state component (drx ... baz): the trials in which it left 3 sigma at a window end.")
       .def("__repr__", [](const MonteCarlo& r) {
@@ -109,6 +114,8 @@ overrides) reads another, with overrides as `--set` on the command line.)doc");
         for (sim::SeriesColumn& col : sim::series_columns(row.mc))
           out.series[py::str(col.name)] = to_numpy(std::move(col.values));
         out.nees = to_numpy(std::vector<double>(row.mc.nees_final));
+        for (sim::SeriesColumn& col : sim::final_columns(row.mc))
+          out.final[py::str(col.name)] = to_numpy(std::move(col.values));
         static const char* blocks[] = {"dr", "dv", "th", "bg", "ba"};
         for (int j = 0; j < nav::kNavStates; ++j)
           out.consistency[py::str(std::string(blocks[j / 3]) + "xyz"[j % 3])] = row.mc.trials_outside_by_component[j];
@@ -117,7 +124,7 @@ overrides) reads another, with overrides as `--set` on the command line.)doc");
       py::arg("scenario") = py::none(), py::arg("case") = "rcns", py::arg("constraint") = true, py::arg("trials") = 10,
       py::arg("seed") = 1, py::arg("threads") = 0, py::arg("catalog") = py::none(),
       R"doc(Runs one row of the `starfix nav` Monte Carlo (simulated star-sensor measurements); returns a
-MonteCarloResult (.summary dict, .series numpy arrays, .nees, .consistency).
+MonteCarloResult (.summary dict, .series numpy arrays, .nees, .final, .consistency).
 
 scenario: a Scenario (None: the default). case: sins, cns or rcns. constraint: the weightlessness constraint.
 trials, seed: as `starfix nav --trials --seed` (the same seed gives the same numbers). threads: workers (0: all

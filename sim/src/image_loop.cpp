@@ -186,6 +186,10 @@ void RefractionErrorStats::add(const RefractionErrorStats& o) {
   sum_n += o.sum_n;
   sum_pairs += o.sum_pairs;
   pairs += o.pairs;
+  beyond_3 += o.beyond_3;
+  beyond_5 += o.beyond_5;
+  windows_beyond_3 += o.windows_beyond_3;
+  max_window_z = std::max(max_window_z, o.max_window_z);
   mean_normalised = stars > 0 ? sum_e / stars : 0.0;
   cross_star = pairs > 0.0 ? sum_pairs / pairs : 0.0;
   rms_normalised = stars > 0 ? std::sqrt(sum_e2 / stars) : 0.0;
@@ -219,6 +223,8 @@ RefractionErrorStats refraction_error_stats(const TrialImages& images, const nav
       ++out.stars;
       out.sum_e += e;
       out.sum_e2 += e * e;
+      out.beyond_3 += std::abs(e) > 3.0 ? 1 : 0;
+      out.beyond_5 += std::abs(e) > 5.0 ? 1 : 0;
       auto& g = groups[{window, std::lround(r.u_star_i.x() * 1e4), std::lround(r.u_star_i.y() * 1e4),
                         std::lround(r.u_star_i.z() * 1e4)}];
       g.first += e;
@@ -234,6 +240,9 @@ RefractionErrorStats refraction_error_stats(const TrialImages& images, const nav
     if (g.second < 10) continue;
     ++out.star_windows;
     out.sum_z2 += g.first * g.first / g.second;
+    const double z = std::abs(g.first) / std::sqrt(static_cast<double>(g.second));
+    out.windows_beyond_3 += z > 3.0 ? 1 : 0;
+    out.max_window_z = std::max(out.max_window_z, z);
     out.sum_n += g.second;
     const double m = g.first / g.second;
     WindowSums& w = windows[std::get<0>(key)];

@@ -198,6 +198,26 @@ std::vector<SeriesColumn> series_columns(const nav::MonteCarloResult& mc) {
           {"att_3sigma_arcsec", arcsec(mc.att_sigma3_rad)}};
 }
 
+std::vector<SeriesColumn> final_columns(const nav::MonteCarloResult& mc) {
+  namespace ix = nav::ix;
+  std::vector<SeriesColumn> cols = {
+      {"trial", {}},       {"pos_err_m", {}},     {"vel_err_mps", {}},      {"att_err_arcsec", {}},
+      {"pos_sigma_m", {}}, {"vel_sigma_mps", {}}, {"att_sigma_arcsec", {}}, {"nees_final", mc.nees_final}};
+  for (std::size_t i = 0; i < mc.error_final.size(); ++i) {
+    const nav::StateVec& e = mc.error_final[i];
+    const nav::StateVec& s = mc.sigma_final[i];
+    const double values[] = {static_cast<double>(i),
+                             e.segment<3>(ix::r).norm(),
+                             e.segment<3>(ix::v).norm(),
+                             e.segment<3>(ix::th).norm() / kArcsec,
+                             s.segment<3>(ix::r).norm(),
+                             s.segment<3>(ix::v).norm(),
+                             s.segment<3>(ix::th).norm() / kArcsec};
+    for (std::size_t c = 0; c < std::size(values); ++c) cols[c].values.push_back(values[c]);
+  }
+  return cols;
+}
+
 std::string summary_table(const std::vector<SummaryRow>& rows) {
   bool twin = false;
   for (const auto& r : rows) twin |= !std::isnan(r.mc.twin_consistent_fraction);
@@ -237,10 +257,15 @@ void write_series(const std::string& dir, const std::string& stem, const nav::Mo
     ts << '\n';
   }
   write_text_atomic(dir + "/timeseries_" + stem + ".csv", ts.str());
-  std::ostringstream ne;
-  ne << "trial,nees_final\n" << std::setprecision(6);
-  for (std::size_t i = 0; i < mc.nees_final.size(); ++i) ne << i << ',' << mc.nees_final[i] << '\n';
-  write_text_atomic(dir + "/nees_" + stem + ".csv", ne.str());
+  std::ostringstream fin;
+  const std::vector<SeriesColumn> finals = final_columns(mc);
+  for (std::size_t c = 0; c < finals.size(); ++c) fin << (c ? "," : "") << finals[c].name;
+  fin << '\n' << std::setprecision(7);
+  for (std::size_t i = 0; i < finals.front().values.size(); ++i) {
+    for (std::size_t c = 0; c < finals.size(); ++c) fin << (c ? "," : "") << finals[c].values[i];
+    fin << '\n';
+  }
+  write_text_atomic(dir + "/final_" + stem + ".csv", fin.str());
   // Which components leave 3 sigma: the trials in which each one does so at least once.
   std::ostringstream co;
   co << "component,trials_outside_3sigma,trials\n";

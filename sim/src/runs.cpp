@@ -51,9 +51,25 @@ std::string frames_csv(const std::vector<std::shared_ptr<const TrialImages>>& tr
   return os.str();
 }
 
+// Each trial's refraction errors against the truth at the true pose (refraction_errors.csv): which trials carry
+// the tails.
+std::string refraction_errors_csv(const std::vector<RefractionErrorStats>& per_trial) {
+  std::ostringstream os;
+  os << "trial,star_frames,mean_sigma,rms_sigma,beyond_3,beyond_5,star_windows,rms_window_z,windows_beyond_3,"
+        "max_window_z\n"
+     << std::setprecision(6);
+  for (std::size_t i = 0; i < per_trial.size(); ++i) {
+    const RefractionErrorStats& r = per_trial[i];
+    os << i << ',' << r.stars << ',' << r.mean_normalised << ',' << r.rms_normalised << ',' << r.beyond_3 << ','
+       << r.beyond_5 << ',' << r.star_windows << ',' << r.rms_window_z << ',' << r.windows_beyond_3 << ','
+       << r.max_window_z << '\n';
+  }
+  return os.str();
+}
+
 // Frame statistics for the report: what the image pipeline delivered against what the simulator assumes.
-std::string frame_report(const std::vector<std::shared_ptr<const TrialImages>>& trials, const config::Scenario& sc,
-                         const nav::Trajectory& truth) {
+std::string frame_report(const std::vector<std::shared_ptr<const TrialImages>>& trials,
+                         const std::vector<RefractionErrorStats>& refraction_per_trial, const config::Scenario& sc) {
   double n = 0, ok = 0, e_cross2 = 0, e_roll2 = 0, s_cross2 = 0, s_roll2 = 0, refr = 0, render = 0, process = 0,
          nees = 0;
   for (const auto& t : trials)
@@ -81,16 +97,20 @@ std::string frame_report(const std::vector<std::shared_ptr<const TrialImages>>& 
      << sc.simulated.sigma_cross_arcsec << " / " << sc.simulated.sigma_roll_arcsec << " | " << refr / std::max(1.0, ok)
      << " | " << render / std::max(1.0, n) << " / " << process / std::max(1.0, n)
      << " |\n\nAttitude NEES per frame (diagonal): " << nees / std::max(1.0, ok) << " (3 expected).\n";
-  const RefractionTable& atmosphere = *RefractionTable::us76();
   RefractionErrorStats refraction;
-  for (const auto& t : trials) refraction.add(refraction_error_stats(*t, truth, atmosphere));
+  for (const auto& t : refraction_per_trial) refraction.add(t);
   os << "\nRefraction stars against the truth at the true pose: " << refraction.stars
      << " star-frames, normalised error RMS " << refraction.rms_normalised << "; over " << refraction.star_windows
      << " star-windows of " << std::setprecision(1) << refraction.mean_frames << " frames on average, RMS of sum(e) / "
      << "sqrt(N) " << std::setprecision(3) << refraction.rms_window_z << " (1 if independent): a common part of "
      << refraction.common_sigma << " sigma per star and window. Mean error " << refraction.mean_normalised
      << " sigma; between two stars of a window, mean product of their window means " << std::setprecision(4)
-     << refraction.cross_star << " sigma^2 (0 if each star's common part is its own).\n";
+     << refraction.cross_star << " sigma^2 (0 if each star's common part is its own). Tails: " << refraction.beyond_3
+     << " star-frames beyond 3 sigma (" << std::setprecision(3)
+     << 100.0 * refraction.beyond_3 / std::max(1, refraction.stars) << " %; Gaussian 0.27 %), " << refraction.beyond_5
+     << " beyond 5; " << refraction.windows_beyond_3 << " star-windows with |sum(e) / sqrt(N)| > 3 ("
+     << 100.0 * refraction.windows_beyond_3 / std::max(1, refraction.star_windows) << " %), the largest "
+     << refraction.max_window_z << " (per trial: refraction_errors.csv).\n";
   return os.str();
 }
 
@@ -312,7 +332,11 @@ E2eStudyResult run_e2e_study(const StudySetup& setup, const E2eStudyOptions& o, 
 
   // 3. Report.
   out.table = summary_table(out.summary);
-  out.frames_report = frame_report(trials.images, setup.scenario, setup.truth);
+  std::vector<RefractionErrorStats> refraction;
+  for (const auto& t : trials.images)
+    refraction.push_back(refraction_error_stats(*t, setup.truth, *RefractionTable::us76()));
+  write_text_atomic(o.out_dir + "/refraction_errors.csv", refraction_errors_csv(refraction));
+  out.frames_report = frame_report(trials.images, refraction, setup.scenario);
   write_text_atomic(o.out_dir + "/report.md", e2e_report(setup, o, out, epochs.size(), png_dir));
   return out;
 }

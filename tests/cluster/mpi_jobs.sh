@@ -28,7 +28,8 @@ same() {  # same DIR_A DIR_B FILE [columns]: the file alike in both (only the gi
 same_e2e() {
   same "$1" "$2" summary.csv 1-28
   same "$1" "$2" frames.csv 1-14
-  for f in timeseries nees consistency trial0; do same "$1" "$2" "${f}_images_rcns_on.csv"; done
+  for f in timeseries final consistency trial0; do same "$1" "$2" "${f}_images_rcns_on.csv"; done
+  same "$1" "$2" refraction_errors.csv
   same "$1" "$2" truth.csv
 }
 
@@ -37,7 +38,7 @@ nav=(nav --case sins --constraint on --trials 6 --seed 4)
 mpirun -n 3 --oversubscribe "$starfix" "${nav[@]}" --out "$work/nav3" > "$work/nav3.log" 2>&1 ||
   { cat "$work/nav3.log"; fail "nav on 3 ranks failed"; }
 same "$work/nav1" "$work/nav3" summary.csv 1-28
-for f in timeseries_sins_on.csv nees_sins_on.csv consistency_sins_on.csv trial0_sins_on.csv truth.csv; do
+for f in timeseries_sins_on.csv final_sins_on.csv consistency_sins_on.csv trial0_sins_on.csv truth.csv; do
   same "$work/nav1" "$work/nav3" "$f"
 done
 

@@ -82,6 +82,15 @@ TEST(Navigator, ShortMonteCarloIsConsistent) {
     EXPECT_GT(mean, chi2_quantile(0.005, kNavStates * trials) / trials);
     EXPECT_LT(mean, chi2_quantile(0.995, kNavStates * trials) / trials);
     EXPECT_LT(mc->att_rmse_rad.back(), 1.5 * kArcsec);
+    // Each trial's end state, kept per trial, folds into the row's end-time RMSE and mean 3 sigma.
+    ASSERT_EQ(mc->error_final.size(), static_cast<std::size_t>(trials));
+    double pos2 = 0.0, vel3 = 0.0;
+    for (int i = 0; i < trials; ++i) {
+      pos2 += mc->error_final[i].segment<3>(ix::r).squaredNorm() / trials;
+      vel3 += 3.0 * mc->sigma_final[i].segment<3>(ix::v).norm() / trials;
+    }
+    EXPECT_NEAR(std::sqrt(pos2), mc->pos_rmse_m.back(), 1e-9 * mc->pos_rmse_m.back());
+    EXPECT_NEAR(vel3, mc->vel_sigma3_mps.back(), 1e-9 * vel3);
   }
   EXPECT_LT(on.pos_rmse_m.back(), 0.6 * off.pos_rmse_m.back());
 }

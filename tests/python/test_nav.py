@@ -16,8 +16,8 @@ def cli_row(tmp_path_factory):
     starfix_cli("nav", "--case", "rcns", "--constraint", "on", "--trials", TRIALS, "--seed", SEED, "--out", out)
     summary = next(csv.DictReader(open(out / "summary.csv")))
     series = list(csv.DictReader(open(out / "timeseries_rcns_on.csv")))
-    nees = [float(r["nees_final"]) for r in csv.DictReader(open(out / "nees_rcns_on.csv"))]
-    return summary, series, nees
+    final = list(csv.DictReader(open(out / "final_rcns_on.csv")))
+    return summary, series, final
 
 
 @pytest.fixture(scope="module")
@@ -41,13 +41,16 @@ def test_summary_row_is_the_commands(cli_row, result):
     assert result.summary["case"] == "rcns" and result.summary["trials"] == TRIALS
 
 
-def test_series_and_nees_are_the_commands(cli_row, result):
-    _, series, nees = cli_row
+def test_series_and_final_states_are_the_commands(cli_row, result):
+    _, series, final = cli_row
     assert list(result.series) == list(series[0])
     for key, values in result.series.items():
         assert values.dtype == np.float64 and len(values) == len(series)
         np.testing.assert_allclose(values, [float(r[key]) for r in series], rtol=1e-6, err_msg=key)
-    np.testing.assert_allclose(result.nees, nees, rtol=1e-5)
+    assert list(result.final) == list(final[0]) and len(final) == TRIALS
+    for key, values in result.final.items():
+        np.testing.assert_allclose(values, [float(r[key]) for r in final], rtol=1e-6, err_msg=key)
+    np.testing.assert_allclose(result.nees, result.final["nees_final"])
     assert sum(result.consistency.values()) >= 0 and list(result.consistency)[:3] == ["drx", "dry", "drz"]
 
 

@@ -95,8 +95,9 @@ TEST(EndToEnd, RefractionStarErrorsMatchTheirReportedSigma) {
 }
 
 // Simulated refraction stars on the paper's trajectory (a dense random sky, 10 Hz in the six windows) with a part
-// 0.3 sigma common to each star's frames in a window and a bias of `bias` sigma shared by all stars.
-RefractionErrorStats synthetic_stats(double bias) {
+// 0.3 sigma common to each star's frames in a window and a bias of `bias` sigma shared by all stars; `outlier`
+// sigma more on the first star of the first frame.
+RefractionErrorStats synthetic_stats(double bias, double outlier = 0.0) {
   const nav::Trajectory& tr = test_support::paper_trajectory();
   const auto sky = test_support::random_sky(80000);
   auto atmosphere = RefractionTable::us76();
@@ -112,7 +113,8 @@ RefractionErrorStats synthetic_stats(double bias) {
       const Mat3 C_i_s = s.q_i_b.toRotationMatrix() * tr.C_b_s;
       for (auto& o : ep->refraction) {
         const double R = nav::refraction_angle(s.r_i, o.u_star_i, C_i_s * o.u_obs_s);
-        o.u_obs_s = C_i_s.transpose() * nav::raised_direction(s.r_i, o.u_star_i, R + bias * o.sigma_centroid_rad);
+        const double shift = bias + (images.epochs.empty() && &o == &ep->refraction.front() ? outlier : 0.0);
+        o.u_obs_s = C_i_s.transpose() * nav::raised_direction(s.r_i, o.u_star_i, R + shift * o.sigma_centroid_rad);
       }
       images.epochs[k] = ep;
     }
@@ -120,9 +122,10 @@ RefractionErrorStats synthetic_stats(double bias) {
 }
 
 TEST(EndToEnd, RefractionStatsSeparateEachStarsCommonPartFromOneSharedByAll) {
-  // Per star and window m = bias + 0.3 n_star + white / sqrt(N): the mean error is the bias, and two stars of a
-  // window share only it, E[m_a m_b] = bias^2. ~120 star-windows: the bounds are ~4 sigma.
-  const RefractionErrorStats shared = synthetic_stats(0.5);
+  // Per star and window m = bias + 0.3 n_star + white / sqrt(N) (and one error 10 sigma out in `shared`): the mean
+  // error is the bias, and two stars of a window share only it, E[m_a m_b] = bias^2. ~120 star-windows: the bounds are
+  // ~4 sigma.
+  const RefractionErrorStats shared = synthetic_stats(0.5, 10.0);
   ASSERT_GE(shared.star_windows, 30);
   EXPECT_NEAR(shared.mean_normalised, 0.5, 0.2);
   EXPECT_NEAR(shared.cross_star, 0.25, 0.15);
@@ -131,6 +134,12 @@ TEST(EndToEnd, RefractionStatsSeparateEachStarsCommonPartFromOneSharedByAll) {
   EXPECT_NEAR(own.cross_star, 0.0, 0.1);
   // Each star's own common part: c from the window RMS, sqrt(0.3^2) without the bias.
   EXPECT_NEAR(own.common_sigma, 0.3, 0.1);
+  // The tails of Gaussian errors of sigma sqrt(1 + 0.3^2): 0.41 % beyond 3 (Poisson bounds ~3 sigma), none beyond 5;
+  // the one error put 10 sigma out (with the bias: 4.5 / 1.04 sigma for the next, ~0.1 expected) is counted there.
+  const double expected_3 = std::erfc(3.0 / std::sqrt(1.09) / std::sqrt(2.0)) * own.stars;
+  EXPECT_NEAR(own.beyond_3, expected_3, 3.0 * std::sqrt(expected_3) + 1.0);
+  EXPECT_EQ(own.beyond_5, 0);
+  EXPECT_EQ(shared.beyond_5, 1);
 }
 
 TEST(EndToEnd, ReplayWeighsTheWindowCommonRefractionError) {

@@ -107,6 +107,7 @@ struct MonteCarloResult {
   std::vector<double> pos_rmse_m, vel_rmse_mps, att_rmse_rad;        // RMS over trials of the error norm
   std::vector<double> pos_sigma3_m, vel_sigma3_mps, att_sigma3_rad;  // mean over trials of 3 sqrt(trace)
   std::vector<double> nees_final;                                    // per trial
+  std::vector<StateVec> error_final, sigma_final;                    // per trial, at the last output epoch
   std::vector<TrialResult> examples;                                 // the first trial's full series
   double consistent_fraction = 0.0;        // trials with every component within 3 sigma at every window end
   double component_within_fraction = 0.0;  // of all (trial, window end, component) checks

@@ -83,6 +83,10 @@ struct RefractionErrorStats {
   // Between two stars of the same window, the mean product of their window-mean errors (in sigma^2): 0 when each
   // star's common part is its own, c'^2 when a part c' is common to all the window's stars.
   double cross_star = 0.0;
+  // The tails, which the RMS figures hide: star-frames beyond 3 and 5 sigma (Gaussian: 0.27 % and 5.7e-7 of
+  // them), star-windows whose sum(e) / sqrt(N) is beyond 3, and the largest such |z|.
+  int beyond_3 = 0, beyond_5 = 0, windows_beyond_3 = 0;
+  double max_window_z = 0.0;
   void add(const RefractionErrorStats& o);  // pools another trial's
   // sums for pooling
   double sum_e = 0.0, sum_e2 = 0.0, sum_z2 = 0.0, sum_n = 0.0, sum_pairs = 0.0, pairs = 0.0;

@@ -70,9 +70,13 @@ struct SeriesColumn {
   std::vector<double> values;
 };
 std::vector<SeriesColumn> series_columns(const nav::MonteCarloResult& mc);
+// One row per trial at the end time (the final_*.csv columns): trial, the error norms, the filter's sqrt(trace)
+// of each block, and the NEES; what a paired comparison of two rows over the same trials needs.
+std::vector<SeriesColumn> final_columns(const nav::MonteCarloResult& mc);
 // The table printed on the terminal and in report.md, with the paper's values beside.
 std::string summary_table(const std::vector<SummaryRow>& rows);
-// Time series (RMSE and mean 3 sigma), per-trial NEES, and the first trial's per-axis errors with 3 sigma.
+// Time series (RMSE and mean 3 sigma), each trial's end state (final_*.csv), and the first trial's per-axis errors with
+// 3 sigma.
 void write_series(const std::string& dir, const std::string& stem, const nav::MonteCarloResult& mc);
 // The 95 % interval of the mean NEES over `trials` trials of `dof` states.
 std::pair<double, double> nees_interval(int dof, int trials);
