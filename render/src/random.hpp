@@ -143,9 +143,10 @@ int poisson(Rng& rng, double mean) {
 // skewness 1/sqrt(mean) to O(1/mean), and its distribution function differs from the Poisson's by at most 3e-4 at
 // a mean of 30 and 3e-5 at 300 (invisible in a million draws; tests/render/random_test.cpp). One ziggurat draw
 // instead of a rejection loop with a square root: the pixels of the Earth's disk (300 e-) cost a third.
+constexpr double kOneNormalPoissonMin = 30.0;  // the mean from which poisson_pixel draws one normal
 template <class Rng>
 int poisson_pixel(Rng& rng, const Ziggurat& normal, double mean) {
-  if (mean < 30.0) return poisson(rng, mean);
+  if (mean < kOneNormalPoissonMin) return poisson(rng, mean);
   const double z = normal(rng);
   const double k = mean + std::sqrt(mean - 5.0 / 36.0) * z + (z * z - 1.0) / 6.0 + 0.5;
   return k > 0.0 ? static_cast<int>(k) : 0;

@@ -73,6 +73,44 @@ TEST(SensorNoise, PhotonTransferMatchesTheLinearModel) {
   EXPECT_NEAR(slope, K, 0.01 * K);
 }
 
+// A dim lit pixel (limb glow, a star's wings) holds Poisson(dark + signal) electrons, whatever path draws it: the
+// tabulated dark + j and inversion of the rest below a total of 30, one normal above. One electron per DN, no read
+// noise or fixed patterns: the codes minus the offset are the electrons; their distribution function against the
+// Poisson's (Kolmogorov distance, 1 % level 1.63 / sqrt(n) over the ~1M pixels).
+TEST(SensorNoise, DimLitPixelsArePoissonOfDarkPlusSignal) {
+  SensorConfig c;
+  c.detector.adc_gain_dn_per_e = 1.0;
+  const SensorNoise noise(c);
+  NoiseOptions o;
+  o.fixed_patterns = o.read_noise = o.cosmic_rays = false;
+  const double dark = noise.dark_mean_e();
+  ASSERT_GT(dark, 5.0);
+  for (double signal : {0.37, 3.5, 9.99, 29.9 - dark, 31.0 - dark}) {
+    const DigitalImage img = noise.apply(flat(c, signal), 7, o);
+    const double mean = dark + static_cast<float>(signal);
+    std::vector<double> hist;
+    for (const std::uint16_t code : img.dn) {
+      const auto k = static_cast<std::size_t>(code - c.detector.adc_offset_dn);
+      if (k >= hist.size()) hist.resize(k + 1, 0.0);
+      hist[k] += 1.0;
+    }
+    const double n = static_cast<double>(img.dn.size());
+    double empirical = 0.0, cdf = 0.0, pmf = std::exp(-mean), distance = 0.0, sum = 0.0, sum2 = 0.0;
+    for (std::size_t k = 0; k < hist.size() + 20; ++k) {
+      if (k > 0) pmf *= mean / static_cast<double>(k);
+      cdf += pmf;
+      const double count = k < hist.size() ? hist[k] : 0.0;
+      empirical += count / n;
+      sum += count * k;
+      sum2 += count * k * k;
+      distance = std::max(distance, std::abs(empirical - cdf));
+    }
+    EXPECT_LT(distance, 1.63 / std::sqrt(n)) << "signal " << signal;
+    EXPECT_NEAR(sum / n, mean, 4.0 * std::sqrt(mean / n)) << "signal " << signal;
+    EXPECT_NEAR((sum2 / n - (sum / n) * (sum / n)) / mean, 1.0, 4.0 * std::sqrt(2.0 / n)) << "signal " << signal;
+  }
+}
+
 TEST(SensorNoise, ReadNoiseIsGaussianIntoTheTails) {
   // Only read noise: DN - offset = round(N(0, K sigma_r)). Tail fractions test the normal sampler, at a sigma of
   // several DN so that the rounding does not blur the tails.

@@ -52,6 +52,7 @@ class SensorNoise {
   double max_dn() const { return max_dn_; }
 
  private:
+  struct PixelLoop;
   SensorConfig c_;
   int w_, h_;
   double dark_mean_e_ = 0.0, max_dn_ = 0.0;
@@ -59,9 +60,14 @@ class SensorNoise {
   std::vector<float> dsnu_e_;     // fixed dark offset per pixel, e-
   std::vector<HotPixel> hot_;     // sorted by index
   std::vector<std::uint8_t> is_hot_;
-  // Inversion table for Poisson(dark_mean_e_): the constant-rate background of every ordinary pixel.
-  std::vector<double> dark_cdf_;
-  std::vector<std::uint16_t> dark_guide_;
+  // Inversion tables for Poisson(dark_mean_e_ + j), j = 0, 1, ... below the one-normal range: the first is the
+  // constant-rate background of every ordinary pixel, the others the dim lit ones (limb glow, star wings), which
+  // draw Poisson(dark + j) from a table and the fraction above j by inversion (a sum of independent Poissons).
+  struct PoissonTable {
+    std::vector<double> cdf;
+    std::vector<std::uint16_t> guide;
+  };
+  std::vector<PoissonTable> tables_;
 };
 
 }  // namespace starfix::render
