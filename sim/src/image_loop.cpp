@@ -190,6 +190,11 @@ void RefractionErrorStats::add(const RefractionErrorStats& o) {
   beyond_5 += o.beyond_5;
   windows_beyond_3 += o.windows_beyond_3;
   max_window_z = std::max(max_window_z, o.max_window_z);
+  for (int b = 0; b < kHeightBands; ++b) {
+    band_stars[b] += o.band_stars[b];
+    band_sum_e[b] += o.band_sum_e[b];
+    band_sum_e2[b] += o.band_sum_e2[b];
+  }
   mean_normalised = stars > 0 ? sum_e / stars : 0.0;
   cross_star = pairs > 0.0 ? sum_pairs / pairs : 0.0;
   rms_normalised = stars > 0 ? std::sqrt(sum_e2 / stars) : 0.0;
@@ -225,6 +230,13 @@ RefractionErrorStats refraction_error_stats(const TrialImages& images, const nav
       out.sum_e2 += e * e;
       out.beyond_3 += std::abs(e) > 3.0 ? 1 : 0;
       out.beyond_5 += std::abs(e) > 5.0 ? 1 : 0;
+      const int band = static_cast<int>(
+          std::floor((rs.tangent_height_m - RefractionErrorStats::kBandLowM) / RefractionErrorStats::kBandWidthM));
+      if (band >= 0 && band < RefractionErrorStats::kHeightBands) {
+        ++out.band_stars[band];
+        out.band_sum_e[band] += e;
+        out.band_sum_e2[band] += e * e;
+      }
       auto& g = groups[{window, std::lround(r.u_star_i.x() * 1e4), std::lround(r.u_star_i.y() * 1e4),
                         std::lround(r.u_star_i.z() * 1e4)}];
       g.first += e;

@@ -110,7 +110,15 @@ std::string frame_report(const std::vector<std::shared_ptr<const TrialImages>>& 
      << 100.0 * refraction.beyond_3 / std::max(1, refraction.stars) << " %; Gaussian 0.27 %), " << refraction.beyond_5
      << " beyond 5; " << refraction.windows_beyond_3 << " star-windows with |sum(e) / sqrt(N)| > 3 ("
      << 100.0 * refraction.windows_beyond_3 / std::max(1, refraction.star_windows) << " %), the largest "
-     << refraction.max_window_z << " (per trial: refraction_errors.csv).\n";
+     << refraction.max_window_z << " (per trial: refraction_errors.csv).\n\n"
+     << "| tangent height (km) | star-frames | mean error (sigma) | RMS (sigma) |\n|---|---|---|---|\n";
+  for (int b = 0; b < RefractionErrorStats::kHeightBands; ++b) {
+    const double lo = (RefractionErrorStats::kBandLowM + b * RefractionErrorStats::kBandWidthM) / 1e3;
+    const double n_b = std::max(1, refraction.band_stars[b]);
+    os << std::setprecision(0) << "| " << lo << "-" << lo + RefractionErrorStats::kBandWidthM / 1e3 << " | "
+       << refraction.band_stars[b] << " | " << std::setprecision(3) << refraction.band_sum_e[b] / n_b << " | "
+       << std::sqrt(refraction.band_sum_e2[b] / n_b) << " |\n";
+  }
   return os.str();
 }
 

@@ -140,6 +140,17 @@ TEST(EndToEnd, RefractionStatsSeparateEachStarsCommonPartFromOneSharedByAll) {
   EXPECT_NEAR(own.beyond_3, expected_3, 3.0 * std::sqrt(expected_3) + 1.0);
   EXPECT_EQ(own.beyond_5, 0);
   EXPECT_EQ(shared.beyond_5, 1);
+  // By tangent height the bias is in every band, and the bands hold the stars grazing 20-50 km (the simulator's).
+  int in_bands = 0, checked = 0;
+  for (int b = 0; b < RefractionErrorStats::kHeightBands; ++b) {
+    in_bands += own.band_stars[b];
+    if (own.band_stars[b] < 200) continue;
+    ++checked;
+    EXPECT_NEAR(shared.band_sum_e[b] / shared.band_stars[b], 0.5, 0.25) << "band " << b;
+    EXPECT_NEAR(own.band_sum_e[b] / own.band_stars[b], 0.0, 0.25) << "band " << b;
+  }
+  EXPECT_GE(in_bands, own.stars * 9 / 10);
+  EXPECT_GE(checked, 4);
 }
 
 TEST(EndToEnd, ReplayWeighsTheWindowCommonRefractionError) {

@@ -4,6 +4,7 @@
 // (detection, centroiding, tracking with a lost-in-space fallback, attitude with covariance, refraction stars);
 // the results become the navigator's StarEpochs. The frames do not depend on the filter, so one trial's images
 // serve every case.
+#include <array>
 #include <iosfwd>
 #include <map>
 #include <memory>
@@ -87,6 +88,12 @@ struct RefractionErrorStats {
   // them), star-windows whose sum(e) / sqrt(N) is beyond 3, and the largest such |z|.
   int beyond_3 = 0, beyond_5 = 0, windows_beyond_3 = 0;
   double max_window_z = 0.0;
+  // By tangent height, 5-km bands from 20 km: a bias that changes as a star sinks through the glow is no window
+  // constant, and its trend along the track is what the velocity sees.
+  static constexpr int kHeightBands = 6;
+  static constexpr double kBandLowM = 20e3, kBandWidthM = 5e3;
+  std::array<int, kHeightBands> band_stars{};
+  std::array<double, kHeightBands> band_sum_e{}, band_sum_e2{};
   void add(const RefractionErrorStats& o);  // pools another trial's
   // sums for pooling
   double sum_e = 0.0, sum_e2 = 0.0, sum_z2 = 0.0, sum_n = 0.0, sum_pairs = 0.0, pairs = 0.0;
