@@ -8,6 +8,7 @@
 #include <optional>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "starfix/render/noise.hpp"
 #include "starfix/render/rasterizer.hpp"
@@ -189,23 +190,29 @@ TEST(GaussFit, SitsAtTheCramerRaoBound) {
 TEST(Centroiders, ReportedCovarianceMatchesScatter) {
   // The Gaussian fit's inverse-Fisher covariance is what attitude determination will weight by.
   const SensorConfig c = small_sensor(0.8);
-  const Field f = noisy_field(c, grid_spots(3000.0, 51), 52);
-  const BackgroundMap bg = estimate_background(f.img);
+  constexpr int kFields = 6;  // 4800 samples: the mean's statistical error ~0.02 (one field's 800: ~0.05)
+  std::vector<Field> fields;
+  for (int k = 0; k < kFields; ++k) fields.push_back(noisy_field(c, grid_spots(3000.0, 51 + 2 * k), 52 + 2 * k));
   for (const char* name : {"gauss", "cog5", "iwc"}) {
     const auto m = make_centroider(name, options_for(c));
     double z2 = 0.0;
     int n = 0;
-    for (const auto& s : f.truth) {
-      const CentroidResult r =
-          m->measure(f.img, bg, static_cast<int>(std::lround(s.x_px)), static_cast<int>(std::lround(s.y_px)));
-      ASSERT_TRUE(r.ok) << name;
-      z2 += std::pow(r.x - s.x_px, 2) / r.cov(0, 0) + std::pow(r.y - s.y_px, 2) / r.cov(1, 1);
-      n += 2;
+    for (const Field& f : fields) {
+      const BackgroundMap bg = estimate_background(f.img);
+      for (const auto& s : f.truth) {
+        const CentroidResult r =
+            m->measure(f.img, bg, static_cast<int>(std::lround(s.x_px)), static_cast<int>(std::lround(s.y_px)));
+        ASSERT_TRUE(r.ok) << name;
+        z2 += std::pow(r.x - s.x_px, 2) / r.cov(0, 0) + std::pow(r.y - s.y_px, 2) / r.cov(1, 1);
+        n += 2;
+      }
     }
-    // Mean normalised squared error ~1 (+-0.07 for 800 samples). The CoG S-curve adds to cog5, and IWC keeps a
-    // little of its own: measured 0.97 / 1.14 / 1.12 (gauss / cog5 / iwc; iwc was 1.26 with ERRX2WIN's D = sum w I /
-    // 2).
-    EXPECT_NEAR(z2 / n, 1.0, std::string(name) == "cog5" ? 0.25 : 0.15) << name;
+    // Mean normalised squared error ~1 for the fit. The CoG S-curve adds to cog5, and IWC keeps a little of its
+    // own: over 30 fields 0.99-1.01 / 1.11-1.15 / 1.14-1.15 (gauss / cog5 / iwc, two noise streams; iwc was 1.26
+    // with ERRX2WIN's D = sum w I / 2).
+    const std::string id(name);
+    EXPECT_NEAR(z2 / n, 1.0, id == "gauss" ? 0.1 : id == "cog5" ? 0.25 : 0.2) << name;
+    RecordProperty("z2_" + id, std::to_string(z2 / n));
   }
 }
 
