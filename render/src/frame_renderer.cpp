@@ -31,13 +31,6 @@ double FrameRenderer::vignetting(const Pixel& p) const {
 }
 
 namespace {
-// The ray-traced refraction table is the same for every renderer (and the rest of the process).
-const RefractionTable& refraction_table() {
-  return *RefractionTable::us76();
-}
-}  // namespace
-
-namespace {
 
 // Height above the ellipsoid (scaled to a sphere of radius a: z times a/b) of the closest approach of the ray
 // from r_e along u_e (any length); +inf when the ray points away. <= 0: the ray meets the Earth.
@@ -72,6 +65,8 @@ std::vector<TruthStar> FrameRenderer::sources(const Pose& pose, const RenderOpti
   // The Earth matters for an observer away from the geocentre: refraction can raise stars from below the field.
   const bool earth = o.earth && pose.r_i.norm() > wgs84::kA;
   const Mat3 C_e_i_now = earth ? C_e_i(pose.t) : Mat3::Identity();
+  // The process's one ray-traced table (built on first use), fetched once for the field rather than per star.
+  const RefractionTable* atmosphere = earth ? RefractionTable::us76().get() : nullptr;
   const double refraction_margin = earth ? 0.6 * std::numbers::pi / 180.0 : 0.0;
   catalog::FieldOfView fov{
       pose.q_i_s, camera_.fov_x_rad(), camera_.fov_y_rad(),
@@ -84,8 +79,7 @@ std::vector<TruthStar> FrameRenderer::sources(const Pose& pose, const RenderOpti
     double attenuation = 1.0;
     TruthStar t;
     if (earth) {
-      const RefractedStar rs =
-          refract_star(pose.r_i, u_i, C_e_i_now, refraction_table(), o.min_tangent_height_km * 1e3);
+      const RefractedStar rs = refract_star(pose.r_i, u_i, C_e_i_now, *atmosphere, o.min_tangent_height_km * 1e3);
       if (rs.grazing) {
         if (!rs.visible) continue;  // occulted by the Earth, or grazing too low
         u_i = rs.u_obs_i;

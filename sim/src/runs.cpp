@@ -340,9 +340,9 @@ E2eStudyResult run_e2e_study(const StudySetup& setup, const E2eStudyOptions& o, 
 
   // 3. Report.
   out.table = summary_table(out.summary);
+  const RefractionTable& atmosphere = *RefractionTable::us76();
   std::vector<RefractionErrorStats> refraction;
-  for (const auto& t : trials.images)
-    refraction.push_back(refraction_error_stats(*t, setup.truth, *RefractionTable::us76()));
+  for (const auto& t : trials.images) refraction.push_back(refraction_error_stats(*t, setup.truth, atmosphere));
   write_text_atomic(o.out_dir + "/refraction_errors.csv", refraction_errors_csv(refraction));
   out.frames_report = frame_report(trials.images, refraction, setup.scenario);
   write_text_atomic(o.out_dir + "/report.md", e2e_report(setup, o, out, epochs.size(), png_dir));

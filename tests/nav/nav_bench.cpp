@@ -14,7 +14,7 @@ struct Fixture {
   std::shared_ptr<std::vector<Vec3>> stars = std::make_shared<std::vector<Vec3>>();
   ViewScore score;
   Trajectory truth;
-  std::shared_ptr<const RefractionTable> atmosphere = std::make_shared<const RefractionTable>();
+  std::shared_ptr<const RefractionTable> atmosphere = RefractionTable::us76();
   NavConfig cfg;
   Fixture() {
     const catalog::ApparentPlace ap(Epoch::parse_utc("2015-01-01T00:00:00"));

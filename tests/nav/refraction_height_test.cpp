@@ -37,10 +37,10 @@ Scene scene() {
 
 TEST(ApparentHeight, GeometricSideIsTheRayTracersApparentHeight) {
   const Scene s = scene();
-  const RefractionTable table;
-  const RefractedStar rs = refract_star(s.r_s, s.u_star, s.C_e_i, table);
+  const auto table = RefractionTable::us76();  // the truth and the model from one table, traced once
+  const RefractedStar rs = refract_star(s.r_s, s.u_star, s.C_e_i, *table);
   ASSERT_TRUE(rs.grazing && rs.visible);
-  const RayTracedHeightModel exact(std::make_shared<const RefractionTable>());
+  const RayTracedHeightModel exact(table);
   const HeightMeasurement m = apparent_height_measurement(s.r_s, s.C_e_i, {s.u_star, rs.bending_rad, 1e-6}, exact, 0.0);
   EXPECT_NEAR(m.h_a_geometric_m, rs.apparent_height_m, 2.0);
   EXPECT_NEAR(m.z_m, 0.0, 3.0);  // the ray-traced model has no model error
@@ -81,11 +81,10 @@ TEST(ApparentHeight, SensitivityToRIsTheLeverArmPlusTheModelSlope) {
 
 TEST(PredictedRefraction, RayTracedModelPredictsTheRayTracersBending) {
   const Scene s = scene();
-  const RefractionTable table;
-  const RefractedStar rs = refract_star(s.r_s, s.u_star, s.C_e_i, table);
+  const auto table = RefractionTable::us76();
+  const RefractedStar rs = refract_star(s.r_s, s.u_star, s.C_e_i, *table);
   ASSERT_TRUE(rs.grazing && rs.visible);
-  const RefractionPrediction p = predict_refraction(
-      s.r_s, s.C_e_i, s.u_star, RayTracedHeightModel(std::make_shared<const RefractionTable>()), 0.0);
+  const RefractionPrediction p = predict_refraction(s.r_s, s.C_e_i, s.u_star, RayTracedHeightModel(table), 0.0);
   ASSERT_TRUE(p.valid);
   constexpr double arcsec = std::numbers::pi / 180.0 / 3600.0;
   EXPECT_NEAR(p.R_rad / arcsec, rs.bending_rad / arcsec, 0.01 * rs.bending_rad / arcsec);
