@@ -186,6 +186,7 @@ void RefractionErrorStats::add(const RefractionErrorStats& o) {
   sum_n += o.sum_n;
   sum_pairs += o.sum_pairs;
   pairs += o.pairs;
+  sum_slope_z2 += o.sum_slope_z2;
   beyond_3 += o.beyond_3;
   beyond_5 += o.beyond_5;
   windows_beyond_3 += o.windows_beyond_3;
@@ -199,6 +200,7 @@ void RefractionErrorStats::add(const RefractionErrorStats& o) {
   cross_star = pairs > 0.0 ? sum_pairs / pairs : 0.0;
   rms_normalised = stars > 0 ? std::sqrt(sum_e2 / stars) : 0.0;
   rms_window_z = star_windows > 0 ? std::sqrt(sum_z2 / star_windows) : 0.0;
+  rms_window_slope_z = star_windows > 0 ? std::sqrt(sum_slope_z2 / star_windows) : 0.0;
   mean_frames = star_windows > 0 ? sum_n / star_windows : 0.0;
   const double excess = rms_window_z * rms_window_z - 1.0;
   common_sigma = mean_frames > 1.0 && excess > 0.0 ? std::sqrt(excess / (mean_frames - 1.0)) : 0.0;
@@ -208,7 +210,11 @@ RefractionErrorStats refraction_error_stats(const TrialImages& images, const nav
                                             const RefractionTable& atmosphere) {
   RefractionErrorStats out;
   // A star is known across frames by its catalogue direction (to ~20"; the vehicle's aberration moves it < 0.1").
-  std::map<std::tuple<int, long, long, long>, std::pair<double, int>> groups;  // (window, direction) -> (sum e, N)
+  struct StarWindow {
+    double sum_e = 0.0, sum_t = 0.0, sum_t2 = 0.0, sum_et = 0.0;  // t from the window's start
+    int n = 0;
+  };
+  std::map<std::tuple<int, long, long, long>, StarWindow> groups;  // by (window, direction)
   const double dt = truth.dt;
   for (const auto& [k, ep] : images.epochs) {
     if (!ep) continue;
@@ -239,8 +245,12 @@ RefractionErrorStats refraction_error_stats(const TrialImages& images, const nav
       }
       auto& g = groups[{window, std::lround(r.u_star_i.x() * 1e4), std::lround(r.u_star_i.y() * 1e4),
                         std::lround(r.u_star_i.z() * 1e4)}];
-      g.first += e;
-      ++g.second;
+      const double t = window >= 0 ? s.t - truth.spec.windows[static_cast<std::size_t>(window)].start_s : s.t;
+      g.sum_e += e;
+      g.sum_t += t;
+      g.sum_t2 += t * t;
+      g.sum_et += e * t;
+      ++g.n;
     }
   }
   struct WindowSums {
@@ -249,14 +259,16 @@ RefractionErrorStats refraction_error_stats(const TrialImages& images, const nav
   };
   std::map<int, WindowSums> windows;
   for (const auto& [key, g] : groups) {
-    if (g.second < 10) continue;
+    if (g.n < 10) continue;
     ++out.star_windows;
-    out.sum_z2 += g.first * g.first / g.second;
-    const double z = std::abs(g.first) / std::sqrt(static_cast<double>(g.second));
+    out.sum_z2 += g.sum_e * g.sum_e / g.n;
+    const double z = std::abs(g.sum_e) / std::sqrt(static_cast<double>(g.n));
+    const double stt = g.sum_t2 - g.sum_t * g.sum_t / g.n, set = g.sum_et - g.sum_e * g.sum_t / g.n;
+    if (stt > 0.0) out.sum_slope_z2 += set * set / stt;
     out.windows_beyond_3 += z > 3.0 ? 1 : 0;
     out.max_window_z = std::max(out.max_window_z, z);
-    out.sum_n += g.second;
-    const double m = g.first / g.second;
+    out.sum_n += g.n;
+    const double m = g.sum_e / g.n;
     WindowSums& w = windows[std::get<0>(key)];
     w.sum += m;
     w.sum2 += m * m;

@@ -201,8 +201,21 @@ std::vector<SeriesColumn> series_columns(const nav::MonteCarloResult& mc) {
 std::vector<SeriesColumn> final_columns(const nav::MonteCarloResult& mc) {
   namespace ix = nav::ix;
   std::vector<SeriesColumn> cols = {
-      {"trial", {}},       {"pos_err_m", {}},     {"vel_err_mps", {}},      {"att_err_arcsec", {}},
-      {"pos_sigma_m", {}}, {"vel_sigma_mps", {}}, {"att_sigma_arcsec", {}}, {"nees_final", mc.nees_final}};
+      {"trial", {}},
+      {"pos_err_m", {}},
+      {"vel_err_mps", {}},
+      {"att_err_arcsec", {}},
+      {"pos_sigma_m", {}},
+      {"vel_sigma_mps", {}},
+      {"att_sigma_arcsec", {}},
+      {"nees_final", mc.nees_final},
+      // The error's components (inertial axes): their mean over trials is a bias the norms cannot show.
+      {"drx_m", {}},
+      {"dry_m", {}},
+      {"drz_m", {}},
+      {"dvx_mps", {}},
+      {"dvy_mps", {}},
+      {"dvz_mps", {}}};
   for (std::size_t i = 0; i < mc.error_final.size(); ++i) {
     const nav::StateVec& e = mc.error_final[i];
     const nav::StateVec& s = mc.sigma_final[i];
@@ -214,6 +227,11 @@ std::vector<SeriesColumn> final_columns(const nav::MonteCarloResult& mc) {
                              s.segment<3>(ix::v).norm(),
                              s.segment<3>(ix::th).norm() / kArcsec};
     for (std::size_t c = 0; c < std::size(values); ++c) cols[c].values.push_back(values[c]);
+    constexpr std::size_t kDr = 8, kDv = 11;  // the columns drx_m and dvx_mps
+    for (int j = 0; j < 3; ++j) {
+      cols[kDr + j].values.push_back(e(ix::r + j));
+      cols[kDv + j].values.push_back(e(ix::v + j));
+    }
   }
   return cols;
 }

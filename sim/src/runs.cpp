@@ -56,13 +56,13 @@ std::string frames_csv(const std::vector<std::shared_ptr<const TrialImages>>& tr
 std::string refraction_errors_csv(const std::vector<RefractionErrorStats>& per_trial) {
   std::ostringstream os;
   os << "trial,star_frames,mean_sigma,rms_sigma,beyond_3,beyond_5,star_windows,rms_window_z,windows_beyond_3,"
-        "max_window_z\n"
+        "max_window_z,rms_window_slope_z\n"
      << std::setprecision(6);
   for (std::size_t i = 0; i < per_trial.size(); ++i) {
     const RefractionErrorStats& r = per_trial[i];
     os << i << ',' << r.stars << ',' << r.mean_normalised << ',' << r.rms_normalised << ',' << r.beyond_3 << ','
        << r.beyond_5 << ',' << r.star_windows << ',' << r.rms_window_z << ',' << r.windows_beyond_3 << ','
-       << r.max_window_z << '\n';
+       << r.max_window_z << ',' << r.rms_window_slope_z << '\n';
   }
   return os.str();
 }
@@ -110,7 +110,8 @@ std::string frame_report(const std::vector<std::shared_ptr<const TrialImages>>& 
      << 100.0 * refraction.beyond_3 / std::max(1, refraction.stars) << " %; Gaussian 0.27 %), " << refraction.beyond_5
      << " beyond 5; " << refraction.windows_beyond_3 << " star-windows with |sum(e) / sqrt(N)| > 3 ("
      << 100.0 * refraction.windows_beyond_3 / std::max(1, refraction.star_windows) << " %), the largest "
-     << refraction.max_window_z << " (per trial: refraction_errors.csv).\n\n"
+     << refraction.max_window_z << ". Trend along a star's frames of a window (its slope over its white sigma): RMS "
+     << refraction.rms_window_slope_z << " (1 if none; per trial: refraction_errors.csv).\n\n"
      << "| tangent height (km) | star-frames | mean error (sigma) | RMS (sigma) |\n|---|---|---|---|\n";
   for (int b = 0; b < RefractionErrorStats::kHeightBands; ++b) {
     const double lo = (RefractionErrorStats::kBandLowM + b * RefractionErrorStats::kBandWidthM) / 1e3;

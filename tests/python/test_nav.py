@@ -51,6 +51,10 @@ def test_series_and_final_states_are_the_commands(cli_row, result):
     for key, values in result.final.items():
         np.testing.assert_allclose(values, [float(r[key]) for r in final], rtol=1e-6, err_msg=key)
     np.testing.assert_allclose(result.nees, result.final["nees_final"])
+    # The error's components per inertial axis make up its norms.
+    for axes, norm in ((("drx_m", "dry_m", "drz_m"), "pos_err_m"), (("dvx_mps", "dvy_mps", "dvz_mps"), "vel_err_mps")):
+        components = np.array([result.final[k] for k in axes])
+        np.testing.assert_allclose(np.linalg.norm(components, axis=0), result.final[norm], rtol=1e-5, err_msg=norm)
     assert sum(result.consistency.values()) >= 0 and list(result.consistency)[:3] == ["drx", "dry", "drz"]
 
 

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <numbers>
 
@@ -96,29 +97,43 @@ TEST(EndToEnd, RefractionStarErrorsMatchTheirReportedSigma) {
 
 // Simulated refraction stars on the paper's trajectory (a dense random sky, 10 Hz in the six windows) with a part
 // 0.3 sigma common to each star's frames in a window and a bias of `bias` sigma shared by all stars; `outlier`
-// sigma more on the first star of the first frame.
-RefractionErrorStats synthetic_stats(double bias, double outlier = 0.0) {
+// sigma more on the first star of the first frame, and a trend rising by `trend` sigma across each window (nil at
+// its middle).
+// The simulator's epochs, traced once for every variant below.
+const TrialImages& synthetic_epochs() {
+  static const TrialImages images = [] {
+    const nav::Trajectory& tr = test_support::paper_trajectory();
+    nav::SimulatedSensorConfig cfg;
+    cfg.refraction_sigma_arcsec = 1.0;
+    cfg.correlated_refraction_fraction = 0.3;
+    nav::SimulatedStarSensor sensor(tr, test_support::random_sky(80000), RefractionTable::us76(), cfg, 21);
+    TrialImages out;
+    for (std::size_t w = 0; w < tr.spec.windows.size(); ++w)
+      for (std::size_t k = tr.index(tr.spec.windows[w].start_s); k <= tr.index(tr.spec.windows[w].end_s); k += 20)
+        out.epochs[k] = sensor(tr.samples[k], nav::NavSolution{}, w);
+    return out;
+  }();
+  return images;
+}
+
+RefractionErrorStats synthetic_stats(double bias, double outlier = 0.0, double trend = 0.0) {
   const nav::Trajectory& tr = test_support::paper_trajectory();
-  const auto sky = test_support::random_sky(80000);
-  auto atmosphere = RefractionTable::us76();
-  nav::SimulatedSensorConfig cfg;
-  cfg.refraction_sigma_arcsec = 1.0;
-  cfg.correlated_refraction_fraction = 0.3;
-  nav::SimulatedStarSensor sensor(tr, sky, atmosphere, cfg, 21);
-  TrialImages images;
-  for (std::size_t w = 0; w < tr.spec.windows.size(); ++w)
-    for (std::size_t k = tr.index(tr.spec.windows[w].start_s); k <= tr.index(tr.spec.windows[w].end_s); k += 20) {
-      const nav::TruthSample& s = tr.samples[k];
-      std::optional<nav::StarEpoch> ep = sensor(s, nav::NavSolution{}, w);
-      const Mat3 C_i_s = s.q_i_b.toRotationMatrix() * tr.C_b_s;
-      for (auto& o : ep->refraction) {
-        const double R = nav::refraction_angle(s.r_i, o.u_star_i, C_i_s * o.u_obs_s);
-        const double shift = bias + (images.epochs.empty() && &o == &ep->refraction.front() ? outlier : 0.0);
-        o.u_obs_s = C_i_s.transpose() * nav::raised_direction(s.r_i, o.u_star_i, R + shift * o.sigma_centroid_rad);
-      }
-      images.epochs[k] = ep;
+  TrialImages images = synthetic_epochs();
+  bool first = true;
+  for (auto& [k, ep] : images.epochs) {
+    const nav::TruthSample& s = tr.samples[k];
+    const Mat3 C_i_s = s.q_i_b.toRotationMatrix() * tr.C_b_s;
+    const auto& win = *std::find_if(tr.spec.windows.begin(), tr.spec.windows.end(),
+                                    [&](const auto& w) { return s.t >= w.start_s - tr.dt && s.t <= w.end_s + tr.dt; });
+    for (auto& o : ep->refraction) {
+      const double R = nav::refraction_angle(s.r_i, o.u_star_i, C_i_s * o.u_obs_s);
+      const double shift = bias + (first && &o == &ep->refraction.front() ? outlier : 0.0) +
+                           trend * ((s.t - win.start_s) / (win.end_s - win.start_s) - 0.5);
+      o.u_obs_s = C_i_s.transpose() * nav::raised_direction(s.r_i, o.u_star_i, R + shift * o.sigma_centroid_rad);
     }
-  return refraction_error_stats(images, tr, *atmosphere);
+    first = false;
+  }
+  return refraction_error_stats(images, tr, *RefractionTable::us76());
 }
 
 TEST(EndToEnd, RefractionStatsSeparateEachStarsCommonPartFromOneSharedByAll) {
@@ -151,6 +166,20 @@ TEST(EndToEnd, RefractionStatsSeparateEachStarsCommonPartFromOneSharedByAll) {
   }
   EXPECT_GE(in_bands, own.stars * 9 / 10);
   EXPECT_GE(checked, 4);
+}
+
+TEST(EndToEnd, RefractionStatsSeeATrendAlongAStarsFramesThatItsWindowMeanHides) {
+  // White errors give a normalised slope of RMS 1 whatever part is common to the window (0.3 here: it cancels).
+  // A trend of d sigma across the window adds d^2 N / 12 for a star followed through all its N frames (less for
+  // one followed through part of it). ~120 star-windows: RMS within ~0.25 (4 sigma).
+  const RefractionErrorStats own = synthetic_stats(0.0);
+  ASSERT_GE(own.star_windows, 30);
+  EXPECT_NEAR(own.rms_window_slope_z, 1.0, 0.25);
+  const double d = 1.0;
+  const RefractionErrorStats trend = synthetic_stats(0.0, 0.0, d);
+  EXPECT_GT(trend.rms_window_slope_z * trend.rms_window_slope_z, 1.0 + 0.25 * d * d * trend.mean_frames / 12.0)
+      << "N " << trend.mean_frames;
+  EXPECT_LT(trend.rms_window_slope_z * trend.rms_window_slope_z, 1.5 + d * d * trend.mean_frames / 12.0);
 }
 
 TEST(EndToEnd, ReplayWeighsTheWindowCommonRefractionError) {

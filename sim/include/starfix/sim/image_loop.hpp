@@ -94,9 +94,14 @@ struct RefractionErrorStats {
   static constexpr double kBandLowM = 20e3, kBandWidthM = 5e3;
   std::array<int, kHeightBands> band_stars{};
   std::array<double, kHeightBands> band_sum_e{}, band_sum_e2{};
+  // A trend along each star's frames of a window, which neither the window mean nor the bands see and the velocity
+  // does (it reads the rate of R): per star-window the least-squares slope of e over time, normalised by its white
+  // sigma, z_s = sum(e (t - t_mean)) / sqrt(sum((t - t_mean)^2)). White errors give RMS(z_s) = 1, whatever part of
+  // them is common to the window (it cancels).
+  double rms_window_slope_z = 0.0;
   void add(const RefractionErrorStats& o);  // pools another trial's
   // sums for pooling
-  double sum_e = 0.0, sum_e2 = 0.0, sum_z2 = 0.0, sum_n = 0.0, sum_pairs = 0.0, pairs = 0.0;
+  double sum_e = 0.0, sum_e2 = 0.0, sum_z2 = 0.0, sum_n = 0.0, sum_pairs = 0.0, pairs = 0.0, sum_slope_z2 = 0.0;
 };
 RefractionErrorStats refraction_error_stats(const TrialImages& images, const nav::Trajectory& truth,
                                             const RefractionTable& atmosphere);
