@@ -74,6 +74,9 @@ star_sensor:
     # the image pipeline's centroider: gauss (a Gaussian fit on a background level, or on a plane where the
     # background slopes: the limb glow under refraction stars; docs/starid.md), gauss_level, gauss_plane, iwc, ...
     centroid: gauss
+    # a diagnostic of the replay (docs/e2e.md): refraction or attitude replays the images with the simulator's
+    # errors in place of theirs on that measurement (the same stars, sigmas and covariances); none (the images')
+    replay_simulated: none
     # attitude error common to a window's frames (docs/e2e.md), added N times to each frame's covariance
     correlated_cross_arcsec: 0.02
     correlated_roll_arcsec: 0.3

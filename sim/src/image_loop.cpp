@@ -8,6 +8,7 @@
 #include <numbers>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <random>
 #include <sstream>
 #include <tuple>
 
@@ -55,6 +56,33 @@ void write_annotated_png(const std::string& path, const render::DigitalImage& im
   write_text_atomic(path, std::string(buf.begin(), buf.end()));
 }
 
+// The replay's diagnostic (Scenario::replay_simulated): the simulator's errors in place of the images' on the
+// refraction stars (atmosphere given: each star's R drawn about the ray-traced truth with its reported centroid sigma,
+// along the vertical, as nav::SimulatedStarSensor does) or on the attitude (drawn with the reported covariance). The
+// draws depend on the trial and the epoch only.
+void substitute_simulated_errors(nav::StarEpoch& ep, const nav::StarEpoch& measured, const nav::TruthSample& t,
+                                 const nav::Trajectory& truth, const RefractionTable* atmosphere, int trial,
+                                 std::size_t k) {
+  std::mt19937_64 rng((static_cast<std::uint64_t>(trial) + 1) * 0x9e3779b97f4a7c15ULL ^ k);
+  std::normal_distribution<double> normal;
+  const Mat3 C_i_s = t.q_i_b.toRotationMatrix() * truth.C_b_s;
+  if (atmosphere) {
+    std::vector<nav::RefractionObservation> kept;
+    for (nav::RefractionObservation r : ep.refraction) {
+      if (!r.has_sensor_direction) continue;  // (every one the pipeline measured has it)
+      const RefractedStar rs = refract_star(t.r_i, r.u_star_i, truth.C_e_i(t.t), *atmosphere);
+      if (!rs.grazing || !rs.visible) continue;  // a false match: no truth to draw about
+      const double R = rs.bending_rad + r.sigma_centroid_rad * normal(rng);
+      r.u_obs_s = C_i_s.transpose() * nav::raised_direction(t.r_i, r.u_star_i, R);
+      kept.push_back(r);
+    }
+    ep.refraction = std::move(kept);
+  } else {
+    const Eigen::LLT<Mat3> llt(measured.cov_s);
+    const Vec3 d = llt.matrixL() * Vec3(normal(rng), normal(rng), normal(rng));
+    ep.q_i_s = quat_from_dcm(C_i_s * dcm_from_rotvec(d));  // C~_i_s = C_i_s exp([d x]), as the simulator's
+  }
+}
 }  // namespace
 
 std::vector<std::pair<std::size_t, int>> star_epochs(const nav::Trajectory& truth, double star_rate_hz) {
@@ -301,8 +329,13 @@ nav::StarSensorSource ImageLoop::replay(std::shared_ptr<const TrialImages> image
   for (const auto& f : images->frames) window_of[static_cast<std::size_t>(std::llround(f.t_s / truth.dt))] = f.window;
   const double dt = truth.dt;
   const double c = sc.correlated_refraction_fraction;
-  return [images, dt, c, extra = std::move(extra), window_of = std::move(window_of)](
-             const nav::TruthSample& t, const nav::NavSolution&, std::size_t) -> std::optional<nav::StarEpoch> {
+  const bool sim_refraction = sc.replay_simulated == "refraction", sim_attitude = sc.replay_simulated == "attitude";
+  std::shared_ptr<const RefractionTable> atmosphere;
+  if (sim_refraction) atmosphere = RefractionTable::us76();
+  const nav::Trajectory* tr = &truth;
+  return [images, dt, c, extra = std::move(extra), window_of = std::move(window_of), sim_refraction, sim_attitude,
+          atmosphere,
+          tr](const nav::TruthSample& t, const nav::NavSolution&, std::size_t) -> std::optional<nav::StarEpoch> {
     const std::size_t k = static_cast<std::size_t>(std::llround(t.t / dt));
     const auto it = images->epochs.find(k);
     if (it == images->epochs.end() || !it->second) return std::nullopt;
@@ -312,6 +345,9 @@ nav::StarSensorSource ImageLoop::replay(std::shared_ptr<const TrialImages> image
       ep.cov_s += extra[iw];
     }
     for (auto& r : ep.refraction) r.common_fraction = c;
+    if (sim_refraction || sim_attitude)
+      substitute_simulated_errors(ep, *it->second, t, *tr, atmosphere.get(),
+                                  images->frames.empty() ? 0 : images->frames.front().trial, k);
     return ep;
   };
 }

@@ -284,8 +284,12 @@ std::string e2e_report(const StudySetup& setup, const E2eStudyOptions& o, const 
   report << "# starfix e2e\n\nScenario `" << sc.path << "`, " << o.trials << " trials, seed " << o.seed << ", "
          << frames_per_trial << " frames per trial at " << sc.nav.star_rate_hz << " Hz in "
          << setup.truth.spec.windows.size() << " windows; " << out.failed_frames
-         << " frames gave nothing to the filter (reported in frames.csv, never fused).\n\n"
-         << "## Navigation at " << sc.trajectory.end_s << " s (RMSE over trials of the error norm)\n\n"
+         << " frames gave nothing to the filter (reported in frames.csv, never fused).\n\n";
+  if (sc.replay_simulated != "none")
+    report << "The `images` rows are a diagnostic (`star_sensor.images.replay_simulated: " << sc.replay_simulated
+           << "`): the simulator's errors in place of the images' on their "
+           << (sc.replay_simulated == "refraction" ? "refraction stars" : "attitudes") << ".\n\n";
+  report << "## Navigation at " << sc.trajectory.end_s << " s (RMSE over trials of the error norm)\n\n"
          << out.table << "\n![errors](nav_rmse.png)\n\n## Frames\n\n"
          << out.frames_report << "\nAnnotated frames (grey: detections, "
          << "green: identified, red: refraction stars):\n\n";

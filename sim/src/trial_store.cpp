@@ -35,6 +35,9 @@ std::string trial_run_key(const config::Scenario& sc, const std::string& catalog
   std::ostringstream q;
   q << std::setprecision(17) << trial_seed << ',' << sc.star_mag_limit << ',' << sc.calibration_darks << ','
     << sc.calibration_flats;
+  // The centroider processed the frames too; the default adds nothing, so that runs keyed before it was keyed (a
+  // 100-trial run is an hour here) stay valid.
+  if (sc.centroid != "gauss") q << ",centroid=" << sc.centroid;
   for (const auto& [k, w] : star_epochs(truth, sc.nav.star_rate_hz)) {
     const nav::TruthSample& s = truth.samples[k];
     q << ';' << k << ',' << w << ',' << s.r_i.x() << ',' << s.r_i.y() << ',' << s.r_i.z() << ',' << s.v_i.x() << ','

@@ -202,12 +202,64 @@ TEST(EndToEnd, ReplayWeighsTheWindowCommonRefractionError) {
   EXPECT_GT(checked, 0);
 }
 
+TEST(EndToEnd, ReplayPutsTheSimulatorsErrorsInPlaceOfTheImagesOnOneMeasurement) {
+  const ShortRun& r = run();
+  config::Scenario sc = r.sc;
+  sc.replay_simulated = "refraction";
+  const auto refraction = ImageLoop::replay(r.images, r.truth, sc);
+  sc.replay_simulated = "attitude";
+  const auto attitude = ImageLoop::replay(r.images, r.truth, sc);
+  const auto atmosphere = RefractionTable::us76();
+  double sum_e2 = 0.0, sum_nees = 0.0;
+  int stars = 0, frames = 0;
+  for (const auto& [k, measured] : r.images->epochs) {
+    if (!measured) continue;
+    const nav::TruthSample& s = r.truth.samples[k];
+    const Mat3 C_i_s = s.q_i_b.toRotationMatrix() * r.truth.C_b_s;
+    const auto with_refraction = refraction(s, nav::NavSolution{}, 0);
+    const auto with_attitude = attitude(s, nav::NavSolution{}, 0);
+    ASSERT_TRUE(with_refraction && with_attitude);
+    // Refraction: the images' attitude and stars with their sigmas, each R a draw about the ray-traced truth along
+    // the star's vertical (no error across it), the same at every call.
+    EXPECT_EQ(with_refraction->q_i_s.coeffs(), measured->q_i_s.coeffs());
+    ASSERT_EQ(with_refraction->refraction.size(), measured->refraction.size());
+    EXPECT_EQ(refraction(s, nav::NavSolution{}, 0)->refraction.front().u_obs_s,
+              with_refraction->refraction.front().u_obs_s);
+    for (std::size_t i = 0; i < measured->refraction.size(); ++i) {
+      const nav::RefractionObservation& o = with_refraction->refraction[i];
+      EXPECT_EQ(o.u_star_i, measured->refraction[i].u_star_i);
+      EXPECT_EQ(o.sigma_centroid_rad, measured->refraction[i].sigma_centroid_rad);
+      const Vec3 u_obs_i = C_i_s * o.u_obs_s, up = (s.r_i - s.r_i.dot(o.u_star_i) * o.u_star_i).normalized();
+      EXPECT_LT(std::abs(u_obs_i.dot(o.u_star_i.cross(up))), 1e-12);
+      const RefractedStar rs = refract_star(s.r_i, o.u_star_i, r.truth.C_e_i(s.t), *atmosphere);
+      const double e = (nav::refraction_angle(s.r_i, o.u_star_i, u_obs_i) - rs.bending_rad) / o.sigma_centroid_rad;
+      sum_e2 += e * e;
+      ++stars;
+    }
+    // Attitude: the images' refraction stars as measured, the attitude a draw with the reported covariance.
+    ASSERT_EQ(with_attitude->refraction.size(), measured->refraction.size());
+    EXPECT_EQ(with_attitude->refraction.front().u_obs_s, measured->refraction.front().u_obs_s);
+    EXPECT_GT(rotation_angle_between(with_attitude->q_i_s, measured->q_i_s), 0.0);
+    const Vec3 d = rotvec_from_dcm(C_i_s.transpose() * with_attitude->q_i_s.toRotationMatrix());
+    sum_nees += d.dot(measured->cov_s.ldlt().solve(d));
+    ++frames;
+  }
+  // Chi-square bounds (99.9 %): ~50 refraction stars; 7 frames, 21 degrees of freedom.
+  ASSERT_GE(stars, 20);
+  EXPECT_GT(sum_e2 / stars, 0.4);
+  EXPECT_LT(sum_e2 / stars, 1.9);
+  ASSERT_EQ(frames, 7);
+  EXPECT_GT(sum_nees, nav::chi2_quantile(0.0005, 21));
+  EXPECT_LT(sum_nees, nav::chi2_quantile(0.9995, 21));
+}
+
 TEST(EndToEnd, RunKeyFollowsWhatTheImagesDependOn) {
   const ShortRun& r = run();
   const std::string key = trial_run_key(r.sc, test::built_catalog_file(), r.truth, r.seed);
   config::Scenario filter_changed = r.sc;
   filter_changed.nav.filter.refraction_model_sigma_m *= 2.0;
   filter_changed.correlated_refraction_fraction = 0.5;
+  filter_changed.replay_simulated = "refraction";
   EXPECT_EQ(trial_run_key(filter_changed, test::built_catalog_file(), r.truth, r.seed), key);
   EXPECT_NE(trial_run_key(r.sc, test::built_catalog_file(), r.truth, r.seed + 1), key);
   config::Scenario faster = r.sc;
@@ -216,6 +268,9 @@ TEST(EndToEnd, RunKeyFollowsWhatTheImagesDependOn) {
   config::Scenario uncalibrated = r.sc;
   uncalibrated.calibration_darks = uncalibrated.calibration_flats = 0;
   EXPECT_NE(trial_run_key(uncalibrated, test::built_catalog_file(), r.truth, r.seed), key);
+  config::Scenario level = r.sc;
+  level.centroid = "gauss_level";
+  EXPECT_NE(trial_run_key(level, test::built_catalog_file(), r.truth, r.seed), key);
 }
 
 TEST(EndToEnd, TrialImagesRoundTripThroughTheResumeFile) {

@@ -33,6 +33,10 @@ struct Scenario {
   std::string rasterizer = "auto";
   // Images: the centroider of the image pipeline (starid::make_centroider's names).
   std::string centroid = "gauss";
+  // Images, a diagnostic of the replay: "refraction" puts the simulator's errors in place of the images' on their
+  // refraction stars (the same stars and sigmas), "attitude" on their attitudes (the same covariance), "none" keeps
+  // what the images measured. Which of the images' measurements sets the navigation (docs/e2e.md).
+  std::string replay_simulated = "none";
 };
 
 // Loads a scenario file with "--set a.b=value" overrides; unknown keys and values out
