@@ -96,15 +96,13 @@ cv::Mat median_filter(const cv::Mat& m, int size) {
 
 BackgroundMap::BackgroundMap(cv::Mat level_mesh, cv::Mat rms_mesh, int width, int height, int mesh_px)
     : level_(std::move(level_mesh)), rms_(std::move(rms_mesh)), width_(width), height_(height), mesh_px_(mesh_px) {
-  col0_.resize(static_cast<std::size_t>(width_));
-  col1_.resize(static_cast<std::size_t>(width_));
   col_t_.resize(static_cast<std::size_t>(width_));
   for (int x = 0; x < width_; ++x) {
     const double fc = std::clamp((x + 0.5) / mesh_px_ - 0.5, 0.0, level_.cols - 1.0);
     const int c0 = std::min(static_cast<int>(fc), level_.cols - 1);
-    col0_[x] = c0;
-    col1_[x] = std::min(c0 + 1, level_.cols - 1);
     col_t_[x] = static_cast<float>(fc - c0);
+    if (runs_.empty() || runs_.back().c0 != c0) runs_.push_back({x, x, c0, std::min(c0 + 1, level_.cols - 1)});
+    runs_.back().end = x + 1;
   }
 }
 
@@ -148,7 +146,12 @@ void BackgroundMap::interpolate_row(const cv::Mat& mesh, int y, float* out) cons
     a = wide.data();
   }
   for (int c = 0; c < mesh.cols; ++c) a[c] = static_cast<float>((1 - tr) * m0[c] + tr * m1[c]);
-  for (int x = 0; x < width_; ++x) out[x] = a[col0_[x]] + col_t_[x] * (a[col1_[x]] - a[col0_[x]]);
+  const float* __restrict t = col_t_.data();
+  float* __restrict o = out;
+  for (const ColumnRun& run : runs_) {
+    const float a0 = a[run.c0], d = a[run.c1] - a0;
+    for (int x = run.begin, end = run.end; x < end; ++x) o[x] = a0 + t[x] * d;
+  }
 }
 
 cv::Mat BackgroundMap::upsample(const cv::Mat& mesh) const {

@@ -3,7 +3,11 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
 #include <opencv2/imgproc.hpp>
+#include <vector>
 
 #include "starfix/core/psf.hpp"
 
@@ -16,6 +20,32 @@ namespace {
 double sharpness_limit(const DetectionOptions& o) {
   const double e0 = psf_pixel_fraction(0.0, o.psf_sigma_px), e1 = psf_pixel_fraction(1.0, o.psf_sigma_px);
   return o.sharpness_factor * e0 * e0 / ((4.0 * e0 * e1 + 4.0 * e1 * e1) / 8.0);
+}
+
+// flags = 1 where v > level + k rms (the candidates of cleaning), vectorised as threshold_row.
+void above_level_row(const float* __restrict v, const float* __restrict level, const float* __restrict rms,
+                     std::uint8_t* __restrict flags, int n, float k) {
+  for (int x = 0; x < n; ++x) flags[x] = v[x] > level[x] + k * rms[x];
+}
+
+// dst = src where finite (|v| <= FLT_MAX), else the background level.
+void copy_finite_row(const float* __restrict src, const float* __restrict level, float* __restrict dst, int n) {
+  for (int x = 0; x < n; ++x) dst[x] = std::abs(src[x]) <= std::numeric_limits<float>::max() ? src[x] : level[x];
+}
+
+// Calls f(x) for each x < n with flags[x] != 0, in order, passing over eight zeros at a time (they are most).
+template <class F>
+void for_each_set(const std::uint8_t* flags, int n, F&& f) {
+  int x = 0;
+  for (; x + 8 <= n; x += 8) {
+    std::uint64_t word;
+    std::memcpy(&word, flags + x, 8);
+    if (!word) continue;
+    for (int i = x; i < x + 8; ++i)
+      if (flags[i]) f(i);
+  }
+  for (; x < n; ++x)
+    if (flags[x]) f(x);
 }
 
 }  // namespace
@@ -48,19 +78,21 @@ void clean_sharp_pixels(const cv::Mat& img, const BackgroundMap& bg, const Detec
   cv::parallel_for_(cv::Range(0, img.rows), [&](const cv::Range& rows) {
     float nb[8];
     int local_cleaned = 0;
+    std::vector<std::uint8_t> flags(static_cast<std::size_t>(img.cols));
     for (int y = rows.start; y < rows.end; ++y) {
       const float* src = img.ptr<float>(y);
       const float* level = ws.level.ptr<float>(y);
       const float* rms = ws.rms.ptr<float>(y);
       float* dst = out.ptr<float>(y);
       const std::uint8_t* excl = ws.exclude.empty() ? nullptr : ws.exclude.ptr<std::uint8_t>(y >> ws.exclude_shift);
-      for (int x = 0; x < img.cols; ++x) {
-        const float v = std::isfinite(src[x]) ? src[x] : level[x];
-        dst[x] = v;
+      // The copy first, in a loop the compiler vectorises, then the rare candidates.
+      copy_finite_row(src, level, dst, img.cols);
+      if (!o.reject_hot_pixels) continue;
+      above_level_row(dst, level, rms, flags.data(), img.cols, 5.0f);
+      for_each_set(flags.data(), img.cols, [&](int x) {
+        const float v = dst[x];
         // (Excluded pixels, the masked disk, are all far above the sky's level and never detected.)
-        if (!o.reject_hot_pixels || v <= level[x] + 5.0f * rms[x] || v >= o.saturation_dn ||
-            (excl && excl[x >> ws.exclude_shift]))
-          continue;
+        if (v >= o.saturation_dn || (excl && excl[x >> ws.exclude_shift])) return;
         const double b = level[x];
         int n = 0;
         double sum = 0.0;
@@ -76,7 +108,7 @@ void clean_sharp_pixels(const cv::Mat& img, const BackgroundMap& bg, const Detec
           dst[x] = nb[n / 2];
           ++local_cleaned;
         }
-      }
+      });
     }
     cleaned += local_cleaned;
   });
@@ -118,6 +150,16 @@ MatchedFilter matched_filter(double psf_sigma_px, bool binomial_prefiltered) {
   return m;
 }
 
+// One row of the mask, 1 where above the threshold. Restrict pointers and values (not the lambda's references):
+// a byte store may alias anything, and without them the loop stays scalar, reloading its bounds at every pixel.
+void threshold_row(const float* __restrict f, const float* __restrict level, const float* __restrict rms,
+                   std::uint8_t* __restrict m, int n, float k_thr) {
+  for (int x = 0; x < n; ++x) {
+    // The floor keeps noise-free (synthetic) images from turning flat areas into one component.
+    m[x] = f[x] > level[x] + std::max(k_thr * rms[x], 1e-4f * (1.0f + std::abs(level[x])));
+  }
+}
+
 // Threshold: background + k * rms * gain. Pixels above it are few: each stripe of rows lists them (in the mask and
 // as indices), and components are grown from that list (a full-image labelling pass would cost more than the rest).
 std::vector<std::vector<int>> pixels_above_threshold(const cv::Mat& filtered, const DetectionWorkspace& ws, float k_thr,
@@ -134,13 +176,13 @@ std::vector<std::vector<int>> pixels_above_threshold(const cv::Mat& filtered, co
         const float* rms = ws.rms.ptr<float>(y);
         std::uint8_t* m = mask.ptr<std::uint8_t>(y);
         const std::uint8_t* excl = ws.exclude.empty() ? nullptr : ws.exclude.ptr<std::uint8_t>(y >> ws.exclude_shift);
-        for (int x = 0; x < cols; ++x) {
-          // The floor keeps noise-free (synthetic) images from turning flat areas into one component.
-          m[x] = f[x] > level[x] + std::max(k_thr * rms[x], 1e-4f * (1.0f + std::abs(level[x])));
-          // Excluded pixels (the masked disk and its band) are never grown: the disk would be one huge component.
-          if (excl && excl[x >> ws.exclude_shift]) m[x] = 0;
-          if (m[x]) above[sidx].push_back(y * cols + x);
-        }
+        // The mask in a loop the compiler vectorises, then the few pixels above listed.
+        threshold_row(f, level, rms, m, cols, k_thr);
+        // Excluded pixels (the masked disk and its band) are never grown: the disk would be one huge component.
+        if (excl)
+          for (int x = 0; x < cols; ++x)
+            if (excl[x >> ws.exclude_shift]) m[x] = 0;
+        for_each_set(m, cols, [&](int x) { above[sidx].push_back(y * cols + x); });
       }
     }
   });

@@ -48,8 +48,12 @@ class BackgroundMap {
   cv::Mat upsample(const cv::Mat& mesh) const;
   cv::Mat level_, rms_;  // CV_64F, one value per mesh
   int width_ = 0, height_ = 0, mesh_px_ = 1;
-  // Per image column: the two mesh columns and the weight of the second (precomputed for row interpolation).
-  std::vector<int> col0_, col1_;
+  // Per image column the weight of the second of its two mesh columns, and the runs of columns between the same
+  // two (precomputed for row interpolation: each run is one contiguous, vectorisable loop).
+  struct ColumnRun {
+    int begin = 0, end = 0, c0 = 0, c1 = 0;
+  };
+  std::vector<ColumnRun> runs_;
   std::vector<float> col_t_;
 };
 
