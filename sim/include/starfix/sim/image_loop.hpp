@@ -57,7 +57,8 @@ class ImageLoop {
   // png_dir non-empty: writes an annotated PNG of the first frame of every window there.
   TrialImages run(int trial, std::uint64_t trial_seed, const std::string& png_dir = "");
   // A source for nav::run_trial that replays a trial's epochs, each frame's attitude covariance increased by the
-  // scenario's window-common error (star_sensor.images.correlated_*).
+  // scenario's window-common error (star_sensor.images.correlated_*); with star_sensor.images.replay_simulated, the
+  // simulator's errors on one measurement. It refers to truth, which must outlive it.
   static nav::StarSensorSource replay(std::shared_ptr<const TrialImages> images, const nav::Trajectory& truth,
                                       const config::Scenario& sc);
 
