@@ -7,6 +7,7 @@
 #include <cstring>
 #include <limits>
 #include <opencv2/imgproc.hpp>
+#include <stdexcept>
 #include <vector>
 
 #include "starfix/core/psf.hpp"
@@ -67,6 +68,8 @@ void clean_sharp_pixels(const cv::Mat& img, const BackgroundMap& bg, const Detec
   DetectionWorkspace& ws = workspace ? *workspace : local;
   if (ws.level.size() != img.size()) render_background(bg, img.cols, img.rows, ws);
   out.create(img.rows, img.cols, CV_32F);
+  // The row loops read img while they write out (restrict pointers): in place they would read cleaned neighbours.
+  if (out.data == img.data) throw std::invalid_argument("clean_sharp_pixels: out must be another image than img");
   const double limit = sharpness_limit(o);
   // Neighbours are read from the input (NaN -> background) and replacements written to out: rows can run in
   // parallel and the result does not depend on the order.

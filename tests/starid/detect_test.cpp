@@ -1,9 +1,13 @@
+#include "starfix/starid/detect.hpp"
+
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
+#include <stdexcept>
 
 #include "starfix/catalog/io.hpp"
 #include "starfix/render/frame_renderer.hpp"
@@ -123,6 +127,32 @@ TEST(DetectionEdgeCases, BlankNanAndZeroImagesDoNotCrash) {
   EXPECT_LE(extract_stars(partly, o).stars.size(), 1u);
   const cv::Mat saturated(256, 256, CV_32F, cv::Scalar(4095.0f));
   EXPECT_TRUE(extract_stars(saturated, o).stars.empty());
+}
+
+TEST(Cleaning, AHotPixelTakesItsNeighboursMedianANanTheBackgroundAndTheRestIsCopied) {
+  cv::Mat img(64, 64, CV_32F);
+  cv::RNG rng(7);
+  rng.fill(img, cv::RNG::NORMAL, 100.0, 3.0);
+  img.at<float>(20, 30) = 1000.0f;  // a hot pixel: far sharper than the PSF
+  img.at<float>(40, 10) = std::nanf("");
+  const BackgroundMap bg = estimate_background(img);
+  cv::Mat out;
+  DetectionStats stats;
+  clean_sharp_pixels(img, bg, DetectionOptions{}, out, &stats);
+  std::vector<float> nb;
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx)
+      if (dx || dy) nb.push_back(img.at<float>(20 + dy, 30 + dx));
+  std::nth_element(nb.begin(), nb.begin() + 4, nb.end());
+  EXPECT_EQ(out.at<float>(20, 30), nb[4]);
+  EXPECT_NEAR(out.at<float>(40, 10), bg.level(10, 40), 1e-3);
+  EXPECT_EQ(stats.cleaned_pixels, 1);  // no 5-sigma noise pixel among 4096 (2.9e-7 each)
+  int changed = 0;
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x) changed += !(out.at<float>(y, x) == img.at<float>(y, x));
+  EXPECT_EQ(changed, 2);
+  cv::Mat same = img;  // shares its pixels: cleaning in place would read cleaned neighbours
+  EXPECT_THROW(clean_sharp_pixels(img, bg, DetectionOptions{}, same), std::invalid_argument);
 }
 
 TEST_F(DetectionOnRenderedFrames, Real8BitPngInputWorks) {

@@ -78,7 +78,8 @@ void render_background(const BackgroundMap& bg, int width, int height, Detection
 
 // Cosmetic correction: pixels far sharper than the PSF allows (hot pixels, single-pixel cosmic-ray hits) are
 // replaced by the median of their neighbours, so that a star next to a hot pixel is still found and measured.
-// Writes the cleaned copy into out (NaNs become the local background); counts go to stats->cleaned_pixels.
+// Writes the cleaned copy into out, another image than img (NaNs become the local background); counts go to
+// stats->cleaned_pixels.
 void clean_sharp_pixels(const cv::Mat& img, const BackgroundMap& bg, const DetectionOptions& o, cv::Mat& out,
                         DetectionStats* stats = nullptr, DetectionWorkspace* workspace = nullptr);
 
