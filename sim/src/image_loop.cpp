@@ -56,32 +56,38 @@ void write_annotated_png(const std::string& path, const render::DigitalImage& im
   write_text_atomic(path, std::string(buf.begin(), buf.end()));
 }
 
-// The replay's diagnostic (Scenario::replay_simulated): the simulator's errors in place of the images' on the
-// refraction stars (atmosphere given: each star's R drawn about the ray-traced truth with its reported centroid sigma,
-// along the vertical, as nav::SimulatedStarSensor does) or on the attitude (drawn with the reported covariance). The
-// draws depend on the trial and the epoch only.
-void substitute_simulated_errors(nav::StarEpoch& ep, const nav::StarEpoch& measured, const nav::TruthSample& t,
-                                 const nav::Trajectory& truth, const RefractionTable* atmosphere, int trial,
-                                 std::size_t k) {
-  std::mt19937_64 rng((static_cast<std::uint64_t>(trial) + 1) * 0x9e3779b97f4a7c15ULL ^ k);
+// The replay's diagnostics (Scenario::replay_simulated), with draws that depend on the trial and the epoch only.
+std::mt19937_64 replay_rng(int trial, std::size_t k) {
+  return std::mt19937_64((static_cast<std::uint64_t>(trial) + 1) * 0x9e3779b97f4a7c15ULL ^ k);
+}
+
+// The simulator's errors in place of the images' on the refraction stars: each star's R drawn about the ray-traced
+// truth with its reported centroid sigma, along the vertical, as nav::SimulatedStarSensor does.
+void simulate_refraction_errors(nav::StarEpoch& ep, const nav::TruthSample& t, const nav::Trajectory& truth,
+                                const RefractionTable& atmosphere, int trial, std::size_t k) {
+  std::mt19937_64 rng = replay_rng(trial, k);
+  std::normal_distribution<double> normal;
+  const Mat3 C_i_s = t.q_i_b.toRotationMatrix() * truth.C_b_s, C_e_i = truth.C_e_i(t.t);
+  std::vector<nav::RefractionObservation> kept;
+  for (nav::RefractionObservation r : ep.refraction) {
+    if (!r.has_sensor_direction) continue;  // (every one the pipeline measured has it)
+    const RefractedStar rs = refract_star(t.r_i, r.u_star_i, C_e_i, atmosphere);
+    if (!rs.grazing || !rs.visible) continue;  // a false match: no truth to draw about
+    const double R = rs.bending_rad + r.sigma_centroid_rad * normal(rng);
+    r.u_obs_s = C_i_s.transpose() * nav::raised_direction(t.r_i, r.u_star_i, R);
+    kept.push_back(r);
+  }
+  ep.refraction = std::move(kept);
+}
+
+// The simulator's error in place of the image's on the attitude, drawn with the reported covariance cov_s.
+void simulate_attitude_error(nav::StarEpoch& ep, const Mat3& cov_s, const nav::TruthSample& t,
+                             const nav::Trajectory& truth, int trial, std::size_t k) {
+  std::mt19937_64 rng = replay_rng(trial, k);
   std::normal_distribution<double> normal;
   const Mat3 C_i_s = t.q_i_b.toRotationMatrix() * truth.C_b_s;
-  if (atmosphere) {
-    std::vector<nav::RefractionObservation> kept;
-    for (nav::RefractionObservation r : ep.refraction) {
-      if (!r.has_sensor_direction) continue;  // (every one the pipeline measured has it)
-      const RefractedStar rs = refract_star(t.r_i, r.u_star_i, truth.C_e_i(t.t), *atmosphere);
-      if (!rs.grazing || !rs.visible) continue;  // a false match: no truth to draw about
-      const double R = rs.bending_rad + r.sigma_centroid_rad * normal(rng);
-      r.u_obs_s = C_i_s.transpose() * nav::raised_direction(t.r_i, r.u_star_i, R);
-      kept.push_back(r);
-    }
-    ep.refraction = std::move(kept);
-  } else {
-    const Eigen::LLT<Mat3> llt(measured.cov_s);
-    const Vec3 d = llt.matrixL() * Vec3(normal(rng), normal(rng), normal(rng));
-    ep.q_i_s = quat_from_dcm(C_i_s * dcm_from_rotvec(d));  // C~_i_s = C_i_s exp([d x]), as the simulator's
-  }
+  const Vec3 d = Eigen::LLT<Mat3>(cov_s).matrixL() * Vec3(normal(rng), normal(rng), normal(rng));
+  ep.q_i_s = quat_from_dcm(C_i_s * dcm_from_rotvec(d));  // C~_i_s = C_i_s exp([d x]), as the simulator's
 }
 }  // namespace
 
@@ -333,9 +339,10 @@ nav::StarSensorSource ImageLoop::replay(std::shared_ptr<const TrialImages> image
   std::shared_ptr<const RefractionTable> atmosphere;
   if (sim_refraction) atmosphere = RefractionTable::us76();
   const nav::Trajectory* tr = &truth;
+  const int trial = images->frames.empty() ? 0 : images->frames.front().trial;
   return [images, dt, c, extra = std::move(extra), window_of = std::move(window_of), sim_refraction, sim_attitude,
-          atmosphere,
-          tr](const nav::TruthSample& t, const nav::NavSolution&, std::size_t) -> std::optional<nav::StarEpoch> {
+          atmosphere, tr,
+          trial](const nav::TruthSample& t, const nav::NavSolution&, std::size_t) -> std::optional<nav::StarEpoch> {
     const std::size_t k = static_cast<std::size_t>(std::llround(t.t / dt));
     const auto it = images->epochs.find(k);
     if (it == images->epochs.end() || !it->second) return std::nullopt;
@@ -345,9 +352,8 @@ nav::StarSensorSource ImageLoop::replay(std::shared_ptr<const TrialImages> image
       ep.cov_s += extra[iw];
     }
     for (auto& r : ep.refraction) r.common_fraction = c;
-    if (sim_refraction || sim_attitude)
-      substitute_simulated_errors(ep, *it->second, t, *tr, atmosphere.get(),
-                                  images->frames.empty() ? 0 : images->frames.front().trial, k);
+    if (sim_refraction) simulate_refraction_errors(ep, t, *tr, *atmosphere, trial, k);
+    if (sim_attitude) simulate_attitude_error(ep, it->second->cov_s, t, *tr, trial, k);  // the covariance as reported
     return ep;
   };
 }

@@ -81,7 +81,9 @@ void clean_sharp_pixels(const cv::Mat& img, const BackgroundMap& bg, const Detec
   cv::parallel_for_(cv::Range(0, img.rows), [&](const cv::Range& rows) {
     float nb[8];
     int local_cleaned = 0;
-    std::vector<std::uint8_t> flags(static_cast<std::size_t>(img.cols));
+    // Per thread, not per call: cv::parallel_for_ calls this once per row.
+    thread_local std::vector<std::uint8_t> flags;
+    flags.resize(static_cast<std::size_t>(img.cols));
     for (int y = rows.start; y < rows.end; ++y) {
       const float* src = img.ptr<float>(y);
       const float* level = ws.level.ptr<float>(y);
