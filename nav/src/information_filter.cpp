@@ -1,8 +1,9 @@
 #include "starfix/nav/information_filter.hpp"
 
-#include <Eigen/Cholesky>
 #include <cmath>
 #include <stdexcept>
+
+#include "starfix/core/linalg.hpp"
 
 namespace starfix::nav {
 namespace {
@@ -37,9 +38,9 @@ double gamma_p(double a, double x) {
 }
 
 StateMat symmetric_inverse(const StateMat& A) {
-  Eigen::LDLT<StateMat> ldlt(0.5 * (A + A.transpose()));
-  if (ldlt.info() != Eigen::Success) throw std::runtime_error("information filter: matrix not invertible");
-  return ldlt.solve(StateMat::Identity());
+  const StateMat inverse = inverse_symmetric(0.5 * (A + A.transpose()));
+  if (!inverse.allFinite()) throw std::runtime_error("information filter: matrix not invertible");
+  return inverse;
 }
 
 }  // namespace
@@ -82,10 +83,10 @@ InformationFilter::GateResult InformationFilter::add(const Eigen::MatrixXd& H, c
   const Eigen::VectorXd nu = z - Hs * x_pred_;
   const Eigen::MatrixXd Sinn = Hs * P_pred_ * Hs.transpose() + R;
   GateResult g;
-  g.d2 = nu.dot(Sinn.ldlt().solve(nu));
+  g.d2 = nu.dot(solve_symmetric(Sinn, nu).col(0));
   g.accepted = gate <= 0.0 || g.d2 <= gate;
   if (!g.accepted) return g;
-  const Eigen::MatrixXd Rinv_H = R.ldlt().solve(Hs);
+  const Eigen::MatrixXd Rinv_H = solve_symmetric(R, Hs);
   Y_ += Hs.transpose() * Rinv_H;
   y_ += Rinv_H.transpose() * z;
   pending_ = true;

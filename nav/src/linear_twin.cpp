@@ -1,15 +1,16 @@
 #include "starfix/nav/linear_twin.hpp"
 
-#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <stdexcept>
+
+#include "starfix/core/linalg.hpp"
 
 namespace starfix::nav {
 
 LinearTwin::LinearTwin(const StateMat& P0, const StateVec& scale, std::uint64_t seed)
     : s_(scale), filter_(P0, scale), rng_(seed) {
-  const StateMat L = Eigen::LLT<StateMat>(P0).matrixL();
+  const StateMat L = cholesky_lower(P0);
   StateVec n;
   for (int i = 0; i < kStates; ++i) n(i) = normal_(rng_);
   x_ = L * n;
@@ -24,7 +25,7 @@ void LinearTwin::predict(const Discrete& d) {
 }
 
 void LinearTwin::add(const Eigen::MatrixXd& H, const Eigen::MatrixXd& R) {
-  const Eigen::MatrixXd L = Eigen::LLT<Eigen::MatrixXd>(R).matrixL();
+  const Eigen::MatrixXd L = cholesky_lower(R);
   Eigen::VectorXd v(R.rows());
   for (Eigen::Index i = 0; i < v.size(); ++i) v(i) = normal_(rng_);
   filter_.add(H, R, H * x_ + L * v, 0.0);  // the navigator has gated it already
@@ -36,7 +37,7 @@ void LinearTwin::update() {
   x_ -= filter_.update_and_reset();
   if (!check_P_s_.empty()) {
     // I - K H = P+ (P-)^-1; both symmetric, so it is the transpose of (P-)^-1 P+.
-    const StateMat I_KH = P_minus.ldlt().solve(filter_.prior_covariance_scaled()).transpose();
+    const StateMat I_KH = solve_symmetric(P_minus, filter_.prior_covariance_scaled()).transpose();
     psi_s_ = I_KH * psi_s_;
   }
 }

@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "starfix/core/bytes.hpp"
+#include "starfix/core/linalg.hpp"
 #include "starfix/core/parallel.hpp"
 #include "starfix/core/units.hpp"
 #include "starfix/nav/information_filter.hpp"
@@ -259,7 +260,7 @@ class Trial {
     const Eigen::Matrix<double, kNavStates, kNavStates> Pn =
         s.cwiseInverse().asDiagonal() * P.topLeftCorner<kNavStates, kNavStates>() * s.cwiseInverse().asDiagonal();
     const Eigen::Matrix<double, kNavStates, 1> es = en.cwiseQuotient(s);
-    res_.nees_window_end.push_back(es.dot(Pn.ldlt().solve(es)));
+    res_.nees_window_end.push_back(es.dot(solve_symmetric(Pn, es).col(0)));
     const auto sd = P.diagonal().head<kNavStates>().cwiseSqrt();
     auto outside_3sigma = [&sd](const StateVec& err) {
       std::uint32_t mask = 0;
@@ -275,7 +276,7 @@ class Trial {
         twin_->mark_check();
       }
       const Eigen::Matrix<double, kNavStates, 1> ets = et.head<kNavStates>().cwiseQuotient(s);
-      res_.twin_nees_final = ets.dot(Pn.ldlt().solve(ets));
+      res_.twin_nees_final = ets.dot(solve_symmetric(Pn, ets).col(0));
     }
   }
 

@@ -1,11 +1,12 @@
 #include "starfix/pipeline/camera_fit.hpp"
 
-#include <Eigen/Cholesky>
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 
+#include "starfix/core/linalg.hpp"
 #include "starfix/core/rotation.hpp"
 #include "starfix/core/units.hpp"
 
@@ -101,7 +102,7 @@ Solved solve(const Problem& pb, const double* v0, const Eigen::VectorXd& phi0, i
       Eigen::MatrixXd Ad = A;
       Ad.diagonal() *= 1.0 + lambda;
       // r = measured - projected, J = d r / d x: the Gauss-Newton step solves (J^T J) dx = -J^T r.
-      const Eigen::VectorXd dx = Ad.ldlt().solve(-g);
+      const Eigen::VectorXd dx = solve_symmetric(Ad, -g);
       double v[kCameraParameters];
       std::copy(s.v, s.v + kCameraParameters, v);
       for (int c = 0; c < nf; ++c) v[pb.free[static_cast<std::size_t>(c)]] += dx(c);
@@ -125,7 +126,7 @@ Solved solve(const Problem& pb, const double* v0, const Eigen::VectorXd& phi0, i
   }
   s.chi2 = chi2;
   const int dof = std::max(1, pb.residuals - n);
-  s.covariance = (J.transpose() * J).ldlt().solve(Eigen::MatrixXd::Identity(n, n)) * (chi2 / dof);
+  s.covariance = inverse_symmetric(J.transpose() * J) * (chi2 / dof);
   return s;
 }
 
@@ -181,7 +182,7 @@ CameraFit fit_camera_once(const CameraConfig& initial, const std::vector<Calibra
   Problem pb{initial, images, {}, {}, 0};
   for (const auto& im : images)
     for (const auto& m : im.matches) {
-      const Eigen::Matrix2d L = m.cov_px.llt().matrixL();
+      const Eigen::Matrix2d L = cholesky_lower(m.cov_px);
       pb.whiten.push_back(L.inverse());
       pb.residuals += 2;
     }

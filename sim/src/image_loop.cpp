@@ -14,6 +14,7 @@
 
 #include "starfix/catalog/io.hpp"
 #include "starfix/config/sensor_yaml.hpp"
+#include "starfix/core/linalg.hpp"
 #include "starfix/core/text_file.hpp"
 #include "starfix/core/units.hpp"
 #include "starfix/pipeline/sensor_options.hpp"
@@ -86,7 +87,7 @@ void simulate_attitude_error(nav::StarEpoch& ep, const Mat3& cov_s, const nav::T
   std::mt19937_64 rng = replay_rng(trial, k);
   std::normal_distribution<double> normal;
   const Mat3 C_i_s = t.q_i_b.toRotationMatrix() * truth.C_b_s;
-  const Vec3 d = Eigen::LLT<Mat3>(cov_s).matrixL() * Vec3(normal(rng), normal(rng), normal(rng));
+  const Vec3 d = Mat3(cholesky_lower(cov_s)) * Vec3(normal(rng), normal(rng), normal(rng));
   ep.q_i_s = quat_from_dcm(C_i_s * dcm_from_rotvec(d));  // C~_i_s = C_i_s exp([d x]), as the simulator's
 }
 }  // namespace

@@ -1,8 +1,11 @@
 #include "starfix/starid/attitude.hpp"
 
-#include <Eigen/Dense>
+#include <Eigen/LU>
+#include <Eigen/SVD>
 #include <array>
 #include <cmath>
+
+#include "starfix/core/linalg.hpp"
 
 namespace starfix::starid {
 
@@ -115,7 +118,7 @@ AttitudeEstimate refine_attitude(const std::vector<StarMatch>& matches, const Ca
       est.residuals_px.push_back(r);
     }
     if (it == iterations) break;
-    const Eigen::Vector3d theta = info.ldlt().solve(g);
+    const Eigen::Vector3d theta = solve_symmetric(info, g);
     // The residual r = p_meas - p(theta=0) ~ H theta: the measured attitude is exp(-[theta x]) C_s_i.
     est.C_s_i = orthonormalize(dcm_from_rotvec(-theta) * est.C_s_i);
   }

@@ -1,12 +1,13 @@
 #include "starfix/starid/identify.hpp"
 
-#include <Eigen/Cholesky>
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <optional>
 
 #include "starfix/core/earth.hpp"
 #include "starfix/core/limb.hpp"
+#include "starfix/core/linalg.hpp"
 
 namespace starfix::starid {
 
@@ -141,7 +142,7 @@ struct ScaledAttitude {
 ScaledAttitude fit_attitude_and_focal(const std::vector<StarMatch>& m, const CameraModel& cam, const Mat3& C0,
                                       double f0) {
   std::vector<Eigen::Matrix2d> whiten;
-  for (const auto& s : m) whiten.push_back(Eigen::Matrix2d(s.cov_px.llt().matrixL()).inverse());
+  for (const auto& s : m) whiten.push_back(Eigen::Matrix2d(cholesky_lower(s.cov_px)).inverse());
   const int rows = 2 * static_cast<int>(m.size());
   auto residuals = [&](const Eigen::Vector4d& x) {
     const Mat3 C = dcm_from_rotvec(-x.head<3>()) * C0;
@@ -165,14 +166,14 @@ ScaledAttitude fit_attitude_and_focal(const std::vector<StarMatch>& m, const Cam
       xm(c) -= h[c];
       J.col(c) = (residuals(xp) - residuals(xm)) / (2.0 * h[c]);
     }
-    const Eigen::Vector4d dx = (J.transpose() * J).ldlt().solve(-J.transpose() * r);
+    const Eigen::Vector4d dx = solve_symmetric(J.transpose() * J, -J.transpose() * r);
     x += dx;
     if (std::abs(dx(3)) < 1e-6 * x(3) && dx.head<3>().norm() < 1e-10) break;
   }
   ScaledAttitude out;
   out.C_s_i = dcm_from_rotvec(-x.head<3>()) * C0;
   out.focal_px = x(3);
-  out.covariance = (J.transpose() * J).inverse();
+  out.covariance = inverse_symmetric(J.transpose() * J);
   return out;
 }
 

@@ -2,7 +2,7 @@
 // The filter's three measurements as pure functions of the navigation state: each returns the linearised
 // observation {H, R, z} of the error state x = x^ - x_true (z = H x + v, v ~ N(0, R)), as the information
 // filter fuses it. docs/nav.md derives each.
-#include <Eigen/Dense>
+#include <Eigen/Core>
 #include <functional>
 #include <optional>
 
