@@ -6,6 +6,8 @@
 
 #include <random>
 
+#include "starfix/core/linalg.hpp"
+
 namespace starfix::nav {
 namespace {
 
@@ -30,7 +32,7 @@ struct CovarianceKf {
   }
   void update(const Eigen::MatrixXd& H, const Eigen::MatrixXd& R, const Eigen::VectorXd& z) {
     const Eigen::MatrixXd S = H * P * H.transpose() + R;
-    const Eigen::MatrixXd K = P * H.transpose() * S.inverse();
+    const Eigen::MatrixXd K = P * H.transpose() * inverse_symmetric(S);
     x += K * (z - H * x);
     const StateMat IKH = StateMat::Identity() - K * H;
     P = IKH * P * IKH.transpose() + K * R * K.transpose();

@@ -10,6 +10,8 @@
 #include <cmath>
 #include <vector>
 
+#include "starfix/core/linalg.hpp"
+
 namespace starfix::nav {
 namespace {
 
@@ -47,7 +49,7 @@ struct CovarianceKf {
   StateMat P;
   void predict(const StateMat& Phi, const StateMat& Q) { P = Phi * P * Phi.transpose() + Q; }
   void update(const Eigen::MatrixXd& H, const Eigen::MatrixXd& R) {
-    const Eigen::MatrixXd K = P * H.transpose() * (H * P * H.transpose() + R).inverse();
+    const Eigen::MatrixXd K = P * H.transpose() * inverse_symmetric(H * P * H.transpose() + R);
     const StateMat IKH = StateMat::Identity() - K * H;
     P = IKH * P * IKH.transpose() + K * R * K.transpose();
   }
@@ -81,7 +83,7 @@ TEST(LinearTwin, ErrorsHaveTheReportedCovariance) {
     }
     const StateVec e = twin.error();
     second += e * e.transpose();
-    nees += e.dot(kf.P.ldlt().solve(e));
+    nees += e.dot(solve_symmetric(kf.P, e).col(0));
   }
   second /= runs;
   for (int i = 0; i < kStates; ++i) {
