@@ -9,29 +9,54 @@ namespace starfix {
 
 TangentPoint tangent_point(const Vec3& r_s_i, const Vec3& u_i, const Mat3& C_e_i) {
   const Vec3 r = C_e_i * r_s_i, u = (C_e_i * u_i).normalized();
-  auto height = [&](double s) { return geodetic_from_ecef(r + s * u).h_m; };
   TangentPoint tp;
-  // Start from the sphere's answer and refine on the ellipsoid by golden-section search (h(s) is unimodal there).
-  double s0 = -r.dot(u);
+  double s0 = -r.dot(u);  // the sphere's answer
   if (s0 <= 0.0) {
     tp.ahead = false;
     s0 = 0.0;
   }
-  double lo = std::max(0.0, s0 - 3.0e5), hi = s0 + 3.0e5;
-  constexpr double g = 0.6180339887498949;
-  double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
-  double f1 = height(x1), f2 = height(x2);
-  while (hi - lo > 0.5) {
-    if (f1 < f2) {
-      hi = x2, x2 = x1, f2 = f1, x1 = hi - g * (hi - lo), f1 = height(x1);
-    } else {
-      lo = x1, x1 = x2, f1 = f2, x2 = lo + g * (hi - lo), f2 = height(x2);
+  const double lo = std::max(0.0, s0 - 3.0e5), hi = s0 + 3.0e5;
+  // The gradient of the geodetic height is the ellipsoid's unit normal n at the foot, so the lowest point is where
+  // h'(s) = n . u = 0, and h'' = (1 - (n . u)^2) / rho with rho the ray's radius of curvature there, within 2 % of the
+  // geocentric distance: Newton's steps with that slope gain ~2 digits each (7 conversions to 1 mm, where a
+  // golden-section search needs 30 to 0.5 m).
+  double s = s0;
+  Geodetic geo;
+  bool converged = false;
+  for (int it = 0; it < 30 && tp.ahead; ++it) {
+    const Vec3 p = r + s * u;
+    geo = geodetic_from_ecef(p);
+    const Vec3 n(std::cos(geo.lat_rad) * std::cos(geo.lon_rad), std::cos(geo.lat_rad) * std::sin(geo.lon_rad),
+                 std::sin(geo.lat_rad));
+    const double slope = n.dot(u);
+    const double step = -slope * p.norm() / std::max(1.0 - slope * slope, 1e-3);
+    s = std::clamp(s + step, lo, hi);
+    if (std::abs(step) < 1e-3) {
+      converged = true;
+      break;
     }
   }
-  tp.s_m = 0.5 * (lo + hi);
+  if (!converged) {
+    // The ray climbs from the observer (or Newton's steps left the bracket): golden-section search on h(s), which
+    // is unimodal.
+    auto height = [&](double x) { return geodetic_from_ecef(r + x * u).h_m; };
+    double a = lo, b = hi;
+    constexpr double g = 0.6180339887498949;
+    double x1 = b - g * (b - a), x2 = a + g * (b - a);
+    double f1 = height(x1), f2 = height(x2);
+    while (b - a > 0.5) {
+      if (f1 < f2) {
+        b = x2, x2 = x1, f2 = f1, x1 = b - g * (b - a), f1 = height(x1);
+      } else {
+        a = x1, x1 = x2, f1 = f2, x2 = a + g * (b - a), f2 = height(x2);
+      }
+    }
+    s = 0.5 * (a + b);
+  }
+  tp.s_m = s;
   if (tp.s_m < 1.0) tp.ahead = false;
   const Vec3 p_e = r + tp.s_m * u;
-  const Geodetic geo = geodetic_from_ecef(p_e);
+  geo = geodetic_from_ecef(p_e);
   tp.height_m = geo.h_m;
   tp.local_radius_m = ecef_from_geodetic({geo.lat_rad, geo.lon_rad, 0.0}).norm();
   tp.r_i = C_e_i.transpose() * p_e;

@@ -42,6 +42,11 @@ TEST(Limb, TangentHeightAgreesWithBruteForceOnTheEllipsoid) {
     const TangentPoint tp = tangent_point(r, u, C);
     EXPECT_TRUE(tp.ahead);
     EXPECT_NEAR(tp.height_m, brute_force_height(r, u, C), 2.0);
+    // The lowest point to better than 0.5 m along the ray: the heights half a metre either side are higher.
+    const Vec3 r_e = C * r, u_e = C * u, p_e = C * tp.r_i;
+    EXPECT_NEAR((p_e - r_e).norm(), tp.s_m, 1e-6);
+    EXPECT_GT(geodetic_from_ecef(p_e - 0.5 * u_e).h_m, tp.height_m);
+    EXPECT_GT(geodetic_from_ecef(p_e + 0.5 * u_e).h_m, tp.height_m);
     EXPECT_NEAR(tp.local_radius_m, (C * tp.r_i).norm() - tp.height_m, 200.0);  // radius below vs distance
   }
 }
