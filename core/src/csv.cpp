@@ -140,6 +140,13 @@ long long CsvReader::integer(const std::vector<std::string>& fields, std::size_t
   return v;
 }
 
+void append_number(std::string& out, double x, int digits) {
+  char buf[32];  // %.17g of any double is at most 24 characters
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, x, std::chars_format::general, digits);
+  if (ec != std::errc{}) throw std::logic_error("append_number: no room for the number");
+  out.append(buf, end);
+}
+
 std::string csv_quoted(const std::string& field) {
   std::string out = "\"";
   for (const char c : field) out += c == '"' ? std::string("\"\"") : std::string(1, c);

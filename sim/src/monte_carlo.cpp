@@ -10,6 +10,7 @@
 
 #include "starfix/catalog/apparent.hpp"
 #include "starfix/catalog/io.hpp"
+#include "starfix/core/csv.hpp"
 #include "starfix/core/text_file.hpp"
 #include "starfix/core/units.hpp"
 #include "starfix/nav/information_filter.hpp"
@@ -310,19 +311,21 @@ void write_series(const std::string& dir, const std::string& stem, const nav::Mo
 }
 
 void write_truth_csv(const std::string& path, const nav::Trajectory& truth, double rate_hz) {
-  std::ostringstream os;
-  os << "t_s,rx_m,ry_m,rz_m,vx_mps,vy_mps,vz_mps,qw,qx,qy,qz,wx_rad_s,wy_rad_s,wz_rad_s,fx_mps2,fy_mps2,fz_mps2,"
-        "powered\n"
-     << std::setprecision(12);
+  std::string text =
+      "t_s,rx_m,ry_m,rz_m,vx_mps,vy_mps,vz_mps,qw,qx,qy,qz,wx_rad_s,wy_rad_s,wz_rad_s,fx_mps2,fy_mps2,fz_mps2,"
+      "powered\n";
   const auto every = static_cast<std::size_t>(std::max(1.0, std::round(1.0 / (rate_hz * truth.dt))));
   for (std::size_t k = 0; k < truth.samples.size(); k += every) {
     const auto& s = truth.samples[k];
-    os << s.t << ',' << s.r_i.x() << ',' << s.r_i.y() << ',' << s.r_i.z() << ',' << s.v_i.x() << ',' << s.v_i.y() << ','
-       << s.v_i.z() << ',' << s.q_i_b.w() << ',' << s.q_i_b.x() << ',' << s.q_i_b.y() << ',' << s.q_i_b.z() << ','
-       << s.w_ib_b.x() << ',' << s.w_ib_b.y() << ',' << s.w_ib_b.z() << ',' << s.f_ib_b.x() << ',' << s.f_ib_b.y()
-       << ',' << s.f_ib_b.z() << ',' << (s.powered ? 1 : 0) << '\n';
+    for (const double x :
+         {s.t, s.r_i.x(), s.r_i.y(), s.r_i.z(), s.v_i.x(), s.v_i.y(), s.v_i.z(), s.q_i_b.w(), s.q_i_b.x(), s.q_i_b.y(),
+          s.q_i_b.z(), s.w_ib_b.x(), s.w_ib_b.y(), s.w_ib_b.z(), s.f_ib_b.x(), s.f_ib_b.y(), s.f_ib_b.z()}) {
+      append_number(text, x, 12);
+      text += ',';
+    }
+    text += s.powered ? "1\n" : "0\n";
   }
-  write_text_atomic(path, os.str());
+  write_text_atomic(path, text);
 }
 
 Calibration calibrate_initial_errors(const nav::Trajectory& truth, const nav::NavConfig& cfg) {

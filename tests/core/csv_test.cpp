@@ -3,6 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
+#include <iomanip>
+#include <limits>
+#include <random>
 #include <sstream>
 
 namespace starfix {
@@ -33,7 +38,10 @@ TEST(Csv, ByteOrderMarkAndWindowsLineEnds) {
   // Before a quoted header (as spreadsheets save "CSV UTF-8"), and a lone 0xEF that is data, not a mark.
   EXPECT_EQ(rows_of("\xEF\xBB\xBF\"time_utc\",\"qw\"\nx,1\n", nullptr, &header).size(), 1u);
   EXPECT_EQ(header[0], "time_utc");
-  rows_of("\xEF" "a,b\n", nullptr, &header);
+  rows_of(
+      "\xEF"
+      "a,b\n",
+      nullptr, &header);
   EXPECT_EQ(header[0],
             "\xEF"
             "a");
@@ -102,6 +110,41 @@ TEST(Csv, NumbersAreFiniteOrNothing) {
   EXPECT_FALSE(parse_finite("1.5x").has_value());
   EXPECT_FALSE(parse_finite("").has_value());
   EXPECT_EQ(split_csv_line("a, \"b,c\" ,d").size(), 3u);
+}
+
+// append_number writes what printf's %.12g (and an ostream under setprecision) writes: the reference is snprintf.
+TEST(Csv, NumbersAreWrittenAsPrintfWritesThem) {
+  std::mt19937_64 rng(12);
+  std::uniform_real_distribution<double> mantissa(-1.0, 1.0);
+  std::uniform_int_distribution<int> exponent(-40, 40);
+  std::vector<double> xs = {0.0,
+                            -0.0,
+                            1.0,
+                            -2.5,
+                            1e-320,
+                            123456789012.0,
+                            1234567890123.0,
+                            0.1,
+                            2941.330226,
+                            std::numeric_limits<double>::max(),
+                            std::numeric_limits<double>::infinity(),
+                            std::numeric_limits<double>::quiet_NaN()};
+  for (int i = 0; i < 20000; ++i) xs.push_back(mantissa(rng) * std::pow(10.0, exponent(rng)));
+  for (const int digits : {6, 12, 17}) {
+    std::string ours, theirs;
+    std::ostringstream os;
+    os << std::setprecision(digits);
+    for (const double x : xs) {
+      append_number(ours, x, digits);
+      ours += ',';
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.*g,", digits, x);
+      theirs += buf;
+      os << x << ',';
+    }
+    EXPECT_EQ(ours, theirs) << digits << " digits";
+    EXPECT_EQ(ours, os.str()) << digits << " digits";
+  }
 }
 
 }  // namespace

@@ -47,6 +47,10 @@ std::vector<std::string> split_csv_line(const std::string& line);
 // A field as CsvReader reads it back: in double quotes, with "" for a quote.
 std::string csv_quoted(const std::string& field);
 
+// Appends x as printf's %.<digits>g writes it (and an ostream under setprecision(digits)), by std::to_chars: the
+// same bytes, ~10x faster than an ostream for the large CSV outputs (truth.csv: half a million numbers).
+void append_number(std::string& out, double x, int digits);
+
 // The text as a finite double (a leading '+' allowed), or none.
 std::optional<double> parse_finite(const std::string& text);
 
