@@ -27,8 +27,8 @@ constexpr std::array<Layer, 7> kLayers{{{0.0, 288.15, -0.0065, 101325.0},
                                         {51000.0, 270.65, -0.0028, 66.93887},
                                         {71000.0, 214.65, -0.002, 3.956420}}};
 
-void temperature_pressure(double z_m, double& T, double& P) {
-  const double h = kR0Geopotential * z_m / (kR0Geopotential + z_m);
+// Temperature, pressure and the index of the layer at geopotential height h.
+int layer_state(double h, double& T, double& P) {
   int i = 0;
   while (i + 1 < static_cast<int>(kLayers.size()) && h >= kLayers[i + 1].h_base_m) ++i;
   const Layer& L = kLayers[i];
@@ -36,6 +36,11 @@ void temperature_pressure(double z_m, double& T, double& P) {
   T = L.t_base_k + L.lapse_k_m * dh;
   P = L.lapse_k_m == 0.0 ? L.p_base_pa * std::exp(-kG0MOverR * dh / L.t_base_k)
                          : L.p_base_pa * std::pow(L.t_base_k / T, kG0MOverR / L.lapse_k_m);
+  return i;
+}
+
+void temperature_pressure(double z_m, double& T, double& P) {
+  layer_state(kR0Geopotential * z_m / (kR0Geopotential + z_m), T, P);
 }
 
 // Ozone number density: a Gaussian layer peaking at 22 km holding 300 Dobson units (8.07e22 molecules/m^2).
@@ -49,16 +54,43 @@ constexpr double kOzoneCrossSection = 2.0e-25;      // m^2, Chappuis band averag
 
 }  // namespace
 
+namespace {
+constexpr double kTop = 86000.0;  // the top of the tabulated layers
+
+// Above them: exponential with the scale height at the top (refraction there is < 0.1").
+struct Exosphere {
+  double rho_top, inv_scale_height_m;
+};
+const Exosphere& exosphere() {
+  static const Exosphere e = [] {
+    double T = 0.0, P = 0.0;
+    temperature_pressure(kTop, T, P);
+    const double rho_top = P * kMOverR / T;
+    temperature_pressure(kTop - 1000.0, T, P);
+    return Exosphere{rho_top, std::log(P * kMOverR / T / rho_top) / 1000.0};
+  }();
+  return e;
+}
+}  // namespace
+
 double us76_density(double z_m) {
-  constexpr double kTop = 86000.0;
-  if (z_m > kTop) {
-    // Above the tabulated layers: exponential with the scale height at the top (refraction there is < 0.1").
-    const double rho_top = us76_density(kTop), rho_below = us76_density(kTop - 1000.0);
-    return rho_top * std::exp(-(z_m - kTop) * std::log(rho_below / rho_top) / 1000.0);
-  }
+  if (z_m > kTop) return exosphere().rho_top * std::exp(-(z_m - kTop) * exosphere().inv_scale_height_m);
   double T = 0.0, P = 0.0;
   temperature_pressure(std::max(z_m, -5000.0), T, P);
   return P * kMOverR / T;
+}
+
+DensitySample us76_density_and_gradient(double z_m) {
+  if (z_m > kTop) {
+    const double rho = us76_density(z_m);
+    return {rho, -rho * exosphere().inv_scale_height_m};
+  }
+  if (z_m < -5000.0) return {us76_density(z_m), 0.0};  // held at the bottom of the model
+  const double s = kR0Geopotential / (kR0Geopotential + z_m);
+  double T = 0.0, P = 0.0;
+  const int i = layer_state(z_m * s, T, P);
+  const double rho = P * kMOverR / T;
+  return {rho, -rho * (kG0MOverR + kLayers[i].lapse_k_m) / T * s * s};
 }
 
 double us76_number_density(double z_m) {
@@ -77,13 +109,27 @@ double gladstone_dale(double wavelength_um) {
 RefractionAtmosphere RefractionAtmosphere::us76(double wavelength_um) {
   RefractionAtmosphere a;
   a.density = us76_density;
+  a.density_and_gradient = us76_density_and_gradient;
   a.k_m3_kg = gladstone_dale(wavelength_um);
   return a;
+}
+
+std::pair<double, double> RefractionAtmosphere::refractivity_and_gradient(double z_m) const {
+  if (density_and_gradient) {
+    const DensitySample d = density_and_gradient(z_m);
+    return {k_m3_kg * d.rho_kg_m3, k_m3_kg * d.drho_dz_kg_m4};
+  }
+  constexpr double dz = 1.0;
+  return {refractivity(z_m), (refractivity(z_m + dz) - refractivity(z_m - dz)) / (2.0 * dz)};
 }
 
 RefractionAtmosphere RefractionAtmosphere::exponential(double rho0, double H, double wavelength_um) {
   RefractionAtmosphere a;
   a.density = [rho0, H](double z) { return rho0 * std::exp(-z / H); };
+  a.density_and_gradient = [rho0, H](double z) {
+    const double rho = rho0 * std::exp(-z / H);
+    return DensitySample{rho, -rho / H};
+  };
   a.k_m3_kg = gladstone_dale(wavelength_um);
   a.ozone_scale = 0.0;
   return a;
@@ -108,9 +154,8 @@ void integrate(const RefractionAtmosphere& atm, double h_g, double r0, bool with
     const double dt = t_max * 2.0 * u / kSteps;
     const double r = r_g + t * t;
     const double z = r - r0;
-    constexpr double dz = 1.0;
-    const double n = 1.0 + atm.refractivity(z);
-    const double dn_dr = (atm.refractivity(z + dz) - atm.refractivity(z - dz)) / (2.0 * dz);
+    const auto [n_minus_1, dn_dr] = atm.refractivity_and_gradient(z);
+    const double n = 1.0 + n_minus_1;
     // n^2 r^2 - a^2 = (n r - a)(n r + a) with n r - a = (n - n_g) r + n_g t^2 (no cancellation near the
     // perigee), and dr = 2 t dt, so the 1/t of the integrand cancels analytically.
     const double nr_minus_a = (n - n_g) * r + n_g * t * t;

@@ -23,6 +23,21 @@ TEST(Atmosphere, Us76DensityTable) {
   EXPECT_LT(us76_density(100000.0), us76_density(86000.0));
 }
 
+TEST(Atmosphere, Us76GradientIsTheDensitysDerivative) {
+  // Against Richardson-extrapolated central differences (error O(h^4)) inside every layer and above 86 km.
+  auto numeric = [](double z) {
+    auto d = [z](double h) { return (us76_density(z + h) - us76_density(z - h)) / (2.0 * h); };
+    return (4.0 * d(5.0) - d(10.0)) / 3.0;
+  };
+  for (const double z :
+       {-3000.0, 0.0, 5000.0, 15000.0, 25000.0, 40000.0, 49000.0, 60000.0, 75000.0, 84000.0, 95000.0, 120000.0}) {
+    const DensitySample s = us76_density_and_gradient(z);
+    EXPECT_NEAR(s.rho_kg_m3 / us76_density(z), 1.0, 1e-14) << z;
+    EXPECT_NEAR(s.drho_dz_kg_m4 / numeric(z), 1.0, 1e-7) << z;
+  }
+  EXPECT_EQ(us76_density_and_gradient(-6000.0).drho_dz_kg_m4, 0.0);  // held at the model's bottom
+}
+
 TEST(Atmosphere, EdlenRefractivity) {
   // Standard air at 550 nm: n - 1 = 2.778e-4.
   EXPECT_NEAR(gladstone_dale(0.55) * 1.225, 2.778e-4, 0.002e-4);

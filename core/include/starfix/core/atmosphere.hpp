@@ -4,11 +4,21 @@
 // refractive dilution and the Rayleigh + ozone extinction along the ray, the apparent height; and the estimator's
 // empirical model (h_g = 57.08 - 6.441 ln R["], scale height 6.366 km).
 #include <functional>
+#include <utility>
 
 namespace starfix {
 
 // US Standard Atmosphere 1976: density (kg/m^3) at geometric altitude z (m); exponential above 86 km.
 double us76_density(double z_m);
+
+// A density and its vertical gradient at one altitude.
+struct DensitySample {
+  double rho_kg_m3 = 0.0;
+  double drho_dz_kg_m4 = 0.0;
+};
+// The US76 density with its analytic gradient: hydrostatic pressure over the layer's lapse rate,
+// d ln rho / dh = -(g0 M / R* + L) / T, and dh/dz = (R0 / (R0 + z))^2 for the geopotential height h.
+DensitySample us76_density_and_gradient(double z_m);
 // Number density of air molecules (1/m^3).
 double us76_number_density(double z_m);
 
@@ -18,11 +28,16 @@ double gladstone_dale(double wavelength_um = 0.55);
 // A spherically symmetric atmosphere above a local radius r0 (the Earth's radius at the tangent point).
 struct RefractionAtmosphere {
   std::function<double(double z_m)> density;  // kg/m^3
+  // The density with its gradient in one evaluation (the ray trace needs both at each of its steps); empty: the
+  // density's central differences over 1 m (three evaluations).
+  std::function<DensitySample(double z_m)> density_and_gradient;
   double k_m3_kg = 2.268e-4;
   double ozone_scale = 1.0;  // 0 turns the ozone term off
   static RefractionAtmosphere us76(double wavelength_um = 0.55);
   static RefractionAtmosphere exponential(double rho0_kg_m3, double scale_height_m, double wavelength_um = 0.55);
   double refractivity(double z_m) const { return k_m3_kg * density(z_m); }  // n - 1
+  // n - 1 and dn/dz (1/m).
+  std::pair<double, double> refractivity_and_gradient(double z_m) const;
 };
 
 struct GrazingRay {
