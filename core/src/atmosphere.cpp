@@ -52,9 +52,6 @@ double ozone_number_density(double z_m) {
 constexpr double kRayleighCrossSection = 4.53e-31;  // m^2 per molecule at 550 nm (vertical tau 0.097)
 constexpr double kOzoneCrossSection = 2.0e-25;      // m^2, Chappuis band averaged over 400-700 nm (peak 4.7e-25)
 
-}  // namespace
-
-namespace {
 constexpr double kTop = 86000.0;  // the top of the tabulated layers
 
 // Above them: exponential with the scale height at the top (refraction there is < 0.1").
@@ -71,6 +68,7 @@ const Exosphere& exosphere() {
   }();
   return e;
 }
+
 }  // namespace
 
 double us76_density(double z_m) {

@@ -1,8 +1,9 @@
 #pragma once
 // Dense symmetric solves, compiled once for the whole project. Eigen's decompositions are templates instantiated
 // per matrix size in every file that calls them: an LDLT of a fixed 4x4 costs ~4 s of compile, the four centroid
-// fits' solves and inverses ~30 s of the build. Here they run on dynamic sizes, instantiated in one file; for the
-// 2-16 unknowns of this code's solves that costs an allocation (~0.1 us) beside the microseconds of work around each.
+// fits' solves and inverses were 38 of centroid.cpp's 44 s. Here they run on dynamic sizes, instantiated in one file;
+// for the 2-16 unknowns of this code's solves that costs an allocation (~0.1 us) beside the microseconds of work around
+// each.
 #include <Eigen/Core>
 
 namespace starfix {
