@@ -64,8 +64,8 @@ AttitudeScore score_attitudes(const std::string& results_csv, const std::string&
     Eigen::Matrix3d P;
     P << csv.number(f, c_xx), csv.number(f, c_xy), csv.number(f, c_xz), csv.number(f, c_xy), csv.number(f, c_yy),
         csv.number(f, c_yz), csv.number(f, c_xz), csv.number(f, c_yz), csv.number(f, c_zz);
-    if (!cholesky_lower(P).allFinite())
-      throw std::runtime_error(csv.where() + ": covariance cov_*_arcsec2 is not positive definite");
+    const Eigen::Matrix3d L = cholesky_lower(P);  // P = L L^T: the check and the NEES from one factorisation
+    if (!L.allFinite()) throw std::runtime_error(csv.where() + ": covariance cov_*_arcsec2 is not positive definite");
     solve_ms.push_back(csv.number(f, c_ms));
     if (theta.norm() > false_threshold_arcsec) {
       ++out.wrong;
@@ -74,7 +74,7 @@ AttitudeScore score_attitudes(const std::string& results_csv, const std::string&
     }
     ++out.correct;
     out.correct_frames.insert(f[c_frame]);
-    const double nees = theta.dot(solve_symmetric(P, theta).col(0));
+    const double nees = L.triangularView<Eigen::Lower>().solve(theta).squaredNorm();
     sum_cross2 += 0.5 * (theta.x() * theta.x() + theta.y() * theta.y());
     sum_roll2 += theta.z() * theta.z();
     sum_pred_cross2 += 0.5 * (P(0, 0) + P(1, 1));

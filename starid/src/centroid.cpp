@@ -275,7 +275,7 @@ struct GaussFit {
 
   struct Solution {
     Vec p;
-    Mat fisher;
+    Mat cov;  // the inverse Fisher matrix at p
     int iterations = 0;
   };
   Solution solve(Vec p) {
@@ -287,7 +287,7 @@ struct GaussFit {
     for (; it < o.max_iterations; ++it) {
       Mat A = JtWJ;
       A.diagonal() *= 1.0 + lambda;
-      const Vec step = solve_symmetric(A, JtWr);  // fixed-size sums, the solve compiled once (core/linalg)
+      const Vec step = solve_symmetric(A, JtWr);
       Vec q = p + step;
       if constexpr (FreeSigma) q(kSigma) = std::clamp(q(kSigma), 0.2, 10.0);
       const double chi2_new = normal_equations(q, A2, g2);
@@ -306,7 +306,7 @@ struct GaussFit {
         if (tiny || lambda > 1e8) break;
       }
     }
-    return {p, JtWJ, it + 1};
+    return {p, inverse_symmetric(JtWJ), it + 1};
   }
 
   // A level fit's position error, to first order, where the background has the slopes (s_x, s_y) DN/px instead:
@@ -389,8 +389,7 @@ class GaussFitCentroider final : public Centroider {
     if (!res.ok || background_ == Background::kLevel) return res;
     const auto [s_x, s_y] = bg.slope(cx, cy);
     fit.evaluate_psf(sol.p);
-    const typename Level::Mat cov = inverse_symmetric(sol.fisher);
-    const Eigen::Vector2d bias = fit.slope_bias(sol.p, cov, s_x, s_y);
+    const Eigen::Vector2d bias = fit.slope_bias(sol.p, sol.cov, s_x, s_y);
     if (bias.dot(res.cov.inverse() * bias) <= o_.plane_bias_sigma * o_.plane_bias_sigma) return res;
     return plane_fit(img, w, cx, cy, sol.p, s_x, s_y, unsaturated);
   }
@@ -419,7 +418,7 @@ class GaussFitCentroider final : public Centroider {
     const auto& p = sol.p;
     if (!(p(2) > 0.0) || std::abs(p(0) - cx) > size_ / 2.0 || std::abs(p(1) - cy) > size_ / 2.0) return res;
     if (unsaturated < Fit::NP + 4) return res;  // too few pixels left to fit
-    const typename Fit::Mat cov = inverse_symmetric(sol.fisher);
+    const typename Fit::Mat& cov = sol.cov;
     res.ok = cov.allFinite();
     res.x = p(0);
     res.y = p(1);
