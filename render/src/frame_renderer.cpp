@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <opencv2/core.hpp>
 #include <thread>
 
 #include "random.hpp"
@@ -32,23 +33,110 @@ double FrameRenderer::vignetting(const Pixel& p) const {
 
 namespace {
 
-// Height above the ellipsoid (scaled to a sphere of radius a: z times a/b) of the closest approach of the ray
-// from r_e along u_e (any length); +inf when the ray points away. <= 0: the ray meets the Earth.
-double closest_height(const Vec3& r_e, const Vec3& u_e) {
-  const double k = wgs84::kA / wgs84::kB;
-  const Vec3 p(r_e.x(), r_e.y(), r_e.z() * k), d = Vec3(u_e.x(), u_e.y(), u_e.z() * k);
-  const double s = -p.dot(d) / d.squaredNorm();
-  if (s <= 0.0) return std::numeric_limits<double>::infinity();
-  return (p + s * d).norm() - wgs84::kA;
+// The Earth's disk and limb glow from the closest approach of each pixel's ray. A ray from the observer at p along d
+// (both scaled to a sphere of radius a: z times a/b; d of any length) comes nearest the centre at the squared
+// distance |p|^2 - (p.d)^2/|d|^2 where it comes nearer at all (p.d < 0); the height h above the sphere gives the
+// disk's radiance at h <= 0 and the glow's at 0 < h < 150 km.
+constexpr double kGlowTop_m = 150e3, kGlowScale_m = 8000.0;
+
+double closest_squared_distance(const Vec3& p, const Vec3& d) {
+  const double pd = p.dot(d);
+  constexpr double kFar = (wgs84::kA + 2.0 * kGlowTop_m) * (wgs84::kA + 2.0 * kGlowTop_m);
+  return pd < 0.0 ? std::max(p.squaredNorm() - pd * pd / d.squaredNorm(), 0.0) : kFar;  // away: far above the glow
 }
 
-// The night-side disk, or the limb glow above it.
-double earth_radiance(double h, const RenderOptions& o) {
-  if (h <= 0.0) return o.earth_disk_e;
-  return h < 150e3 ? o.limb_glow_e * std::exp(-h / 8000.0) : 0.0;
+// closest_squared_distance along n rays d0 + k dd, as plain arrays for the vectoriser (the division was most of it).
+void closest_squared_distances(const Vec3& p, const Vec3& d0, const Vec3& dd, int n, double* q) {
+  constexpr double kFar = (wgs84::kA + 2.0 * kGlowTop_m) * (wgs84::kA + 2.0 * kGlowTop_m);
+  const double px = p.x(), py = p.y(), pz = p.z(), pp = p.squaredNorm();
+  for (int k = 0; k < n; ++k) {
+    const double dx = d0.x() + k * dd.x(), dy = d0.y() + k * dd.y(), dz = d0.z() + k * dd.z();
+    const double pd = px * dx + py * dy + pz * dz, d2 = dx * dx + dy * dy + dz * dz;
+    const double near = pp - pd * pd / d2;
+    q[k] = pd < 0.0 ? (near > 0.0 ? near : 0.0) : kFar;
+  }
+}
+
+// Adds the radiance of n pixels whose squared closest distances are in q[0, n); g holds n doubles of scratch. The
+// square root and the exponential of the whole run through OpenCV (vectorised): per pixel they were most of a limb
+// frame's disk and glow.
+void add_earth_run(float* signal, int n, double* q, double* g, const RenderOptions& o) {
+  cv::Mat qm(1, n, CV_64F, q), gm(1, n, CV_64F, g);
+  cv::sqrt(qm, qm);
+  for (int k = 0; k < n; ++k) g[k] = std::min(wgs84::kA - q[k], 0.0) / kGlowScale_m;  // -h / H, 0 on the disk
+  cv::exp(gm, gm);
+  for (int k = 0; k < n; ++k) {
+    const double h = q[k] - wgs84::kA;
+    const double e = h <= 0.0 ? o.earth_disk_e : (h < kGlowTop_m ? o.limb_glow_e * g[k] : 0.0);
+    signal[k] += static_cast<float>(std::max(e, 0.0));
+  }
 }
 
 }  // namespace
+
+void FrameRenderer::add_earth(ElectronImage& signal, const Pose& pose, const RenderOptions& o) const {
+  // Only when the Earth can be in the field: the angle from the boresight to the Earth's centre within the Earth's
+  // angular radius (glow included) plus the half diagonal.
+  const Mat3 C_i_s = pose.q_i_s.normalized().toRotationMatrix();
+  const Vec3 boresight = C_i_s.col(2);
+  const double earth_radius_angle = std::asin(std::min(1.0, (wgs84::kA + 150e3) / pose.r_i.norm()));
+  const double half_diag = std::atan(std::hypot(camera_.width(), camera_.height()) / (2.0 * camera_.focal_px()));
+  if (std::acos(std::clamp(boresight.dot(-pose.r_i.normalized()), -1.0, 1.0)) >= earth_radius_angle + half_diag) return;
+  // Everything in the sphere-scaled Earth frame: z times a/b makes the ellipsoid a sphere of radius a.
+  const Vec3 scale(1.0, 1.0, wgs84::kA / wgs84::kB);
+  const Mat3 C_e_s = C_e_i(pose.t) * C_i_s;
+  const Vec3 p = (C_e_i(pose.t) * pose.r_i).cwiseProduct(scale);
+  // Without distortion the pixel ray is linear in (x, y): d0 + x dx + y dy; with it, each ray is unprojected.
+  const bool linear = !camera_.has_distortion();
+  const Vec3 dx = C_e_s.col(0).cwiseProduct(scale), dy = C_e_s.col(1).cwiseProduct(scale);
+  const Vec3 d0 = (C_e_s * Vec3(-camera_.cx(), -camera_.cy(), camera_.focal_px())).cwiseProduct(scale);
+  auto ray = [&](int x, int y) -> Vec3 {
+    return linear ? Vec3(d0 + x * dx + y * dy)
+                  : Vec3((C_e_s * camera_.unproject({double(x), double(y)})).cwiseProduct(scale));
+  };
+  auto height = [&](int x, int y) { return std::sqrt(closest_squared_distance(p, ray(x, y))) - wgs84::kA; };
+  // 8 x 8 blocks whose corners are all well clear of the glow (or all well inside the disk) are uniform: the height
+  // changes by < 6 km across a block and has no interior minimum away from the disk.
+  constexpr int kBlock = 8;
+  constexpr double kMargin = 10e3;
+  const int w = camera_.width(), blocks_y = (camera_.height() + kBlock - 1) / kBlock;
+  const auto disk = static_cast<float>(std::max(o.earth_disk_e, 0.0));
+  auto block_rows = [&](int first, int step) {
+    std::vector<double> q(w), g(w);
+    std::vector<std::uint8_t> kind;  // of a row of blocks: 0 sky, 1 disk, 2 the glow or the disk's edge
+    for (int bi = first; bi < blocks_y; bi += step) {
+      const int by = bi * kBlock, y1 = std::min(by + kBlock, camera_.height()) - 1;
+      kind.clear();
+      for (int bx = 0; bx < w; bx += kBlock) {
+        const int x1 = std::min(bx + kBlock, w) - 1;
+        const double h00 = height(bx, by), h10 = height(x1, by), h01 = height(bx, y1), h11 = height(x1, y1);
+        const double lo = std::min({h00, h10, h01, h11}), hi = std::max({h00, h10, h01, h11});
+        kind.push_back(lo > 150e3 + kMargin ? 0 : hi < -kMargin ? 1 : 2);
+      }
+      for (int y = by; y <= y1; ++y) {
+        float* row = &signal.at(0, y);
+        for (std::size_t b = 0; b < kind.size();) {
+          const std::size_t b0 = b;
+          while (b < kind.size() && kind[b] == kind[b0]) ++b;
+          const int x0 = static_cast<int>(b0) * kBlock, x1 = std::min(static_cast<int>(b) * kBlock, w);
+          if (kind[b0] == 1) {
+            for (int x = x0; x < x1; ++x) row[x] += disk;
+          } else if (kind[b0] == 2) {
+            if (linear)
+              closest_squared_distances(p, ray(x0, y), dx, x1 - x0, q.data());
+            else
+              for (int x = x0; x < x1; ++x) q[x - x0] = closest_squared_distance(p, ray(x, y));
+            add_earth_run(row + x0, x1 - x0, q.data(), g.data(), o);
+          }
+        }
+      }
+    }
+  };
+  // Two threads on interleaved block rows (each pixel is written by one of them), as the noise does.
+  std::thread worker(block_rows, 1, 2);
+  block_rows(0, 2);
+  worker.join();
+}
 
 std::vector<TruthStar> FrameRenderer::sources(const Pose& pose, const RenderOptions& o, std::uint64_t frame_seed,
                                               std::vector<StarSpot>* spots) const {
@@ -160,53 +248,7 @@ RenderedFrame FrameRenderer::render(const Pose& pose, std::uint64_t frame_seed, 
   std::vector<StarSpot> spots;
   f.truth = sources(pose, o, frame_seed, &spots);
   f.signal = rasterizer_->draw(expand_smear(spots, sensor_.optics.psf_sigma_px));
-  if (o.earth && pose.r_i.norm() > wgs84::kA) {
-    // The Earth's disk and limb: only when the Earth can be in the field (angle from the boresight to the Earth's
-    // centre within the Earth's angular radius plus the half diagonal).
-    const Mat3 C_i_s = pose.q_i_s.normalized().toRotationMatrix();
-    const Vec3 boresight = C_i_s.col(2);
-    const double earth_radius_angle = std::asin(std::min(1.0, (wgs84::kA + 150e3) / pose.r_i.norm()));
-    const double half_diag = std::atan(std::hypot(camera_.width(), camera_.height()) / (2.0 * camera_.focal_px()));
-    if (std::acos(std::clamp(boresight.dot(-pose.r_i.normalized()), -1.0, 1.0)) < earth_radius_angle + half_diag) {
-      const Mat3 C_e_s = C_e_i(pose.t) * C_i_s;
-      const Vec3 r_e = C_e_i(pose.t) * pose.r_i;
-      // Without distortion the pixel ray is linear in (x, y): step it instead of unprojecting every pixel
-      // (the closest approach does not need a unit vector).
-      const bool linear = !camera_.has_distortion();
-      const Vec3 dx = C_e_s.col(0), dy = C_e_s.col(1);
-      const Vec3 d0 = C_e_s * Vec3(-camera_.cx(), -camera_.cy(), camera_.focal_px());
-      auto height = [&](int x, int y) {
-        return closest_height(
-            r_e, linear ? Vec3(d0 + x * dx + y * dy) : Vec3(C_e_s * camera_.unproject({double(x), double(y)})));
-      };
-      // 8 x 8 blocks whose corners are all well clear of the glow (or all well inside the disk) are uniform: the
-      // height changes by < 6 km across a block and has no interior minimum away from the disk.
-      constexpr int kBlock = 8;
-      constexpr double kMargin = 10e3;
-      const int blocks_y = (camera_.height() + kBlock - 1) / kBlock;
-      auto block_rows = [&](int first, int step) {
-        for (int bi = first; bi < blocks_y; bi += step) {
-          const int by = bi * kBlock;
-          for (int bx = 0; bx < camera_.width(); bx += kBlock) {
-            const int x1 = std::min(bx + kBlock, camera_.width()) - 1, y1 = std::min(by + kBlock, camera_.height()) - 1;
-            const double h00 = height(bx, by), h10 = height(x1, by), h01 = height(bx, y1), h11 = height(x1, y1);
-            const double lo = std::min({h00, h10, h01, h11}), hi = std::max({h00, h10, h01, h11});
-            if (lo > 150e3 + kMargin) continue;  // sky
-            const bool disk = hi < -kMargin;
-            for (int y = by; y <= y1; ++y)
-              for (int x = bx; x <= x1; ++x) {
-                const double e = disk ? o.earth_disk_e : earth_radiance(height(x, y), o);
-                if (e > 0.0) f.signal.at(x, y) += static_cast<float>(e);
-              }
-          }
-        }
-      };
-      // Two threads on interleaved block rows (each pixel is written by one of them), as the noise does.
-      std::thread worker(block_rows, 1, 2);
-      block_rows(0, 2);
-      worker.join();
-    }
-  }
+  if (o.earth && pose.r_i.norm() > wgs84::kA) add_earth(f.signal, pose, o);
   add_sky_and_vignetting(f.signal, o, frame_seed);
   if (o.noise) {
     f.image = noise_.apply(f.signal, frame_seed, o.noise_options, &f.noise);

@@ -31,6 +31,19 @@ struct SensorNoise::PixelLoop {
     return static_cast<double>(j);
   }
 
+  // Every effect off (an ideal detector): the general loop's arithmetic alone, for the vectoriser.
+  int run_noiseless(std::size_t k0, std::size_t k1) const {
+    const PixelLoop p = *this;
+    int n_saturated = 0;
+    for (std::size_t k = k0; k < k1; ++k) {
+      const double e = std::min(std::max(static_cast<double>(p.signal_e[k]), 0.0), p.full_well_e);
+      const auto code = static_cast<std::uint16_t>(std::min(std::max(p.K * e + p.offset_dn, 0.0), p.max_dn) + 0.5);
+      n_saturated += code >= p.max_dn;
+      p.dn[k] = code;
+    }
+    return n_saturated;
+  }
+
   template <bool kAllOn>
   int run(std::size_t k0, std::size_t k1, std::uint64_t seed, const HotPixel* next_hot, const NoiseOptions& o) const {
     const PixelLoop p = *this;  // by value: nothing the loop stores can alias it
@@ -178,6 +191,7 @@ DigitalImage SensorNoise::apply(const ElectronImage& signal, std::uint64_t frame
                        read_dn,
                        max_dn_};
   const bool all_on = o.shot_noise && o.dark && o.fixed_patterns && o.read_noise;
+  const bool all_off = !o.shot_noise && !o.dark && !o.fixed_patterns && !o.read_noise && cosmic.empty();
   auto stripe = [&](int s) {
     const int y0 = s * h_ / kStripes, y1 = (s + 1) * h_ / kStripes;
     // The stripe's hot pixels in index order: a cursor instead of a search per hot pixel.
@@ -188,7 +202,9 @@ DigitalImage SensorNoise::apply(const ElectronImage& signal, std::uint64_t frame
     const std::size_t k0 = static_cast<std::size_t>(y0) * w_, k1 = static_cast<std::size_t>(y1) * w_;
     const std::uint64_t seed = detail::mix_seed(frame_seed, static_cast<std::uint64_t>(s));
     // The usual case with every effect on, compiled without its tests; any other mix tests them at each pixel.
-    saturated[s] = all_on ? loop.run<true>(k0, k1, seed, next_hot, o) : loop.run<false>(k0, k1, seed, next_hot, o);
+    saturated[s] = all_on    ? loop.run<true>(k0, k1, seed, next_hot, o)
+                   : all_off ? loop.run_noiseless(k0, k1)
+                             : loop.run<false>(k0, k1, seed, next_hot, o);
   };
   std::thread worker([&] {
     for (int s = 1; s < kStripes; s += 2) stripe(s);

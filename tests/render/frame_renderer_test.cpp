@@ -12,8 +12,11 @@
 #include <iterator>
 #include <limits>
 #include <numbers>
+#include <random>
 
 #include "starfix/catalog/io.hpp"
+#include "starfix/core/earth.hpp"
+#include "starfix/core/limb.hpp"
 #include "starfix/core/units.hpp"
 #include "support/built_catalog.hpp"
 
@@ -311,6 +314,67 @@ TEST_F(FrameRendererTest, SignalSumsToTheTruthFlux) {
   EXPECT_LE(image_flux, (truth_flux + partial) * (1 + 1e-6));
   // Orion's belt stars are there: Alnilam (V 1.69) is the brightest within 1 deg of the boresight.
   EXPECT_LT(f.truth.front().vmag, 2.0);
+}
+
+// The Earth's disk and limb glow at 3000 random pixels of limb frames (a pinhole and a distorted camera) against the
+// model evaluated independently: the closest approach of each pixel's ray to the sphere-scaled Earth (z times a/b)
+// found by a golden-section search along the ray, the disk's level where the ray meets the Earth, the glow
+// exp(-h / 8 km) up to 150 km, nothing above (where the renderer skips whole blocks). And the scaled height against
+// the geodetic one of the ray's lowest point (core's tangent_point): within the flattening's part of h.
+TEST_F(FrameRendererTest, EarthDiskAndGlowFollowEachRaysClosestApproach) {
+  for (const double k1 : {0.0, -0.08}) {
+    SensorConfig sensor;
+    sensor.camera.k1 = k1;
+    FrameRenderer r(sensor, *index_, make_cpu_rasterizer(1024, 1024, sensor.optics.psf_sigma_px));
+    Pose pose;
+    pose.t = Epoch::parse_utc("2015-03-01T04:00:00");
+    pose.r_i = Vec3(2.0e6, 3.0e6, 5.9e6).normalized() * (wgs84::kA + 800e3);  // high latitude: the flattening matters
+    pose.v_i = pose.r_i.cross(Vec3::UnitZ()).normalized() * 7450.0;
+    const Mat3 C_e_i_t = C_e_i(pose.t);
+    pose.q_i_s = limb_pointing(pose.r_i, C_e_i_t, 0.7, 40e3, 0.0, r.camera());
+    RenderOptions o;
+    o.noise = false;
+    o.mag_max = -30.0;  // no stars: the signal is the Earth alone
+    const RenderedFrame f = r.render(pose, 1, o);
+    ASSERT_TRUE(f.truth.empty());
+
+    const Vec3 scale(1.0, 1.0, wgs84::kA / wgs84::kB);
+    const Vec3 r_e = C_e_i_t * pose.r_i;
+    const Mat3 C_i_s = pose.q_i_s.toRotationMatrix();
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> pixel(0.0, 1023.0);
+    int disk = 0, glow = 0, sky = 0;
+    for (int n = 0; n < 3000; ++n) {
+      const int x = static_cast<int>(std::lround(pixel(rng))), y = static_cast<int>(std::lround(pixel(rng)));
+      const Vec3 u_i = C_i_s * r.camera().unproject({double(x), double(y)});
+      const Vec3 u_e = C_e_i_t * u_i;
+      auto scaled_radius = [&](double s) { return (r_e + s * u_e).cwiseProduct(scale).norm(); };
+      // Golden-section search for the minimum (the norm of an affine function of s is convex).
+      double lo = 0.0, hi = 4.0 * r_e.norm();
+      const double g = (std::sqrt(5.0) - 1.0) / 2.0;
+      for (int it = 0; it < 120; ++it) {
+        const double a = hi - g * (hi - lo), b = lo + g * (hi - lo);
+        if (scaled_radius(a) < scaled_radius(b))
+          hi = b;
+        else
+          lo = a;
+      }
+      const double h = scaled_radius(0.5 * (lo + hi)) - wgs84::kA;
+      if (std::abs(h) < 1.0 || std::abs(h - 150e3) < 1.0) continue;  // on a boundary: either side is right
+      const double expected = h <= 0.0 ? o.earth_disk_e : h < 150e3 ? o.limb_glow_e * std::exp(-h / 8000.0) : 0.0;
+      const double got = f.signal.at(x, y);
+      EXPECT_NEAR(got, expected, 2e-6 * expected + 1e-30) << "pixel " << x << "," << y << " h " << h << " k1 " << k1;
+      (h <= 0.0 ? disk : h < 150e3 ? glow : sky)++;
+      if (h > 0.0 && h < 150e3) {
+        const TangentPoint tp = tangent_point(pose.r_i, u_i, C_e_i_t);
+        EXPECT_NEAR(h, tp.height_m, 0.004 * h + 20.0) << "pixel " << x << "," << y;
+      }
+    }
+    // The frame holds all three: disk below, glow across, sky above.
+    EXPECT_GT(disk, 300);
+    EXPECT_GT(glow, 300);
+    EXPECT_GT(sky, 300);
+  }
 }
 
 TEST_F(FrameRendererTest, VignettingDimsByCosineToTheNOfTheFieldAngle) {

@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <random>
 
 namespace starfix::render {
 namespace {
@@ -36,6 +38,31 @@ Stats photon_transfer(const SensorNoise& noise, const ElectronImage& signal, con
   s.mean = sum / s.n;
   s.var = (sum_d2 / s.n - (sum_d / s.n) * (sum_d / s.n)) / 2.0;
   return s;
+}
+
+// Every effect off: the expected signal alone, clipped at zero and the full well, converted by the gain and offset
+// and rounded half up to the ADC's range (the saturated pixels counted).
+TEST(SensorNoise, AnIdealDetectorQuantisesTheSignalAlone) {
+  const SensorConfig c;
+  const SensorNoise noise(c);
+  ElectronImage signal = flat(c, 0.0);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> e(-100.0, 1.2 * c.detector.full_well_e);
+  for (float& v : signal.e) v = static_cast<float>(e(rng));
+  NoiseOptions o;
+  o.shot_noise = o.dark = o.fixed_patterns = o.read_noise = o.cosmic_rays = false;
+  NoiseReport report;
+  const DigitalImage d = noise.apply(signal, 1, o, &report);
+  const double K = c.detector.adc_gain_dn_per_e, top = std::ldexp(1.0, c.detector.adc_bits) - 1.0;
+  int saturated = 0;
+  for (std::size_t k = 0; k < d.dn.size(); ++k) {
+    const double clipped = std::clamp(static_cast<double>(signal.e[k]), 0.0, c.detector.full_well_e);
+    const double expected = std::clamp(std::floor(K * clipped + c.detector.adc_offset_dn + 0.5), 0.0, top);
+    ASSERT_EQ(d.dn[k], expected) << "pixel " << k << " signal " << signal.e[k];
+    saturated += expected >= top;
+  }
+  EXPECT_EQ(report.saturated_pixels, saturated);
+  EXPECT_GT(saturated, 0);
 }
 
 TEST(SensorNoise, PhotonTransferMatchesTheLinearModel) {

@@ -92,21 +92,25 @@ void BM_Noise(benchmark::State& state) {
 }
 BENCHMARK(BM_Noise)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// The noise of a limb frame as e2e renders them: from 1000 km, the image centre grazing at 35 km, so that the
-// night-side disk (300 e-/px) fills the lower part and the limb glow lies across it; most pixels then draw a
-// Poisson deviate of a varying mean.
-void BM_NoiseLimb(benchmark::State& state) {
-  Fixture& fx = fixture();
-  const SensorNoise noise(fx.sensor);
-  FrameRenderer r(fx.sensor, fx.index, make_cpu_rasterizer(1024, 1024, 0.8));
+// A limb frame as e2e renders them: from 1000 km, the image centre grazing at 35 km, so that the night-side disk
+// (300 e-/px) fills the lower part and the limb glow lies across it.
+Pose limb_pose(const FrameRenderer& r) {
   Pose pose;
   pose.t = Epoch::parse_utc("2015-01-01T00:00:00");
   pose.r_i = Vec3(wgs84::kA + 1000e3, 0.0, 0.0);
   pose.v_i = Vec3(0.0, 7350.0, 0.0);
   pose.q_i_s = limb_pointing(pose.r_i, C_e_i(pose.t), 0.3, 35e3, 0.0, r.camera());
+  return pose;
+}
+
+// The noise of the limb frame: most pixels then draw a Poisson deviate of a varying mean.
+void BM_NoiseLimb(benchmark::State& state) {
+  Fixture& fx = fixture();
+  const SensorNoise noise(fx.sensor);
+  FrameRenderer r(fx.sensor, fx.index, make_cpu_rasterizer(1024, 1024, 0.8));
   RenderOptions o;
   o.noise = false;
-  const ElectronImage signal = r.render(pose, 1, o).signal;
+  const ElectronImage signal = r.render(limb_pose(r), 1, o).signal;
   std::size_t lit = 0;
   for (const float e : signal.e) lit += e > 0.0f;
   std::uint64_t seed = 0;
@@ -114,6 +118,18 @@ void BM_NoiseLimb(benchmark::State& state) {
   state.counters["lit_fraction"] = static_cast<double>(lit) / static_cast<double>(signal.e.size());
 }
 BENCHMARK(BM_NoiseLimb)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The limb frame's expected signal without its noise: the star sources and their draw (the CPU rasteriser), the
+// Earth's disk and glow, the vignetting.
+void BM_SignalLimb(benchmark::State& state) {
+  Fixture& fx = fixture();
+  FrameRenderer r(fx.sensor, fx.index, make_cpu_rasterizer(1024, 1024, 0.8));
+  RenderOptions o;
+  o.noise = false;
+  const Pose pose = limb_pose(r);
+  for (auto _ : state) benchmark::DoNotOptimize(r.render(pose, 1, o).signal.e.data());
+}
+BENCHMARK(BM_SignalLimb)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_FitsWrite(benchmark::State& state) {
   Fixture& fx = fixture();

@@ -76,6 +76,8 @@ class FrameRenderer {
   const catalog::SkyIndex& index_;
   std::unique_ptr<StarRasterizer> rasterizer_;
   SensorNoise noise_;
+  // The Earth's night-side disk and limb glow where they are in the field (an observer above the surface).
+  void add_earth(ElectronImage& signal, const Pose& pose, const RenderOptions& o) const;
   // The sky background of RenderOptions, then the relative illumination over the whole image.
   void add_sky_and_vignetting(ElectronImage& signal, const RenderOptions& o, std::uint64_t frame_seed) const;
   std::vector<float> vignetting_;  // relative illumination per pixel (optics.vignetting_exponent); empty: flat
