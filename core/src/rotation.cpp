@@ -81,4 +81,10 @@ Mat3 orthonormalize(const Mat3& C) {
   return svd.matrixU() * svd.matrixV().transpose();
 }
 
+Mat3 nearest_rotation(const Mat3& M) {
+  Eigen::JacobiSVD<Mat3> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const double d = svd.matrixU().determinant() * svd.matrixV().determinant();
+  return svd.matrixU() * Eigen::Vector3d(1.0, 1.0, d).asDiagonal() * svd.matrixV().transpose();
+}
+
 }  // namespace starfix

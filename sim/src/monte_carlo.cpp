@@ -11,6 +11,7 @@
 #include "starfix/catalog/apparent.hpp"
 #include "starfix/catalog/io.hpp"
 #include "starfix/core/csv.hpp"
+#include "starfix/core/linalg.hpp"
 #include "starfix/core/text_file.hpp"
 #include "starfix/core/units.hpp"
 #include "starfix/nav/information_filter.hpp"
@@ -370,7 +371,8 @@ Calibration calibrate_initial_errors(const nav::Trajectory& truth, const nav::Na
       best_cost = cost;
     }
   };
-  consider(Aw.colPivHouseholderQr().solve(bw));
+  // The normal equations (two well-scaled unknowns) through core's one symmetric solve, not a fixed-size QR's.
+  consider(solve_symmetric(Aw.transpose() * Aw, Aw.transpose() * bw));
   for (int j = 0; j < 2; ++j) {
     Eigen::Vector2d x = Eigen::Vector2d::Zero();
     x(j) = Aw.col(j).dot(bw) / Aw.col(j).squaredNorm();

@@ -1,7 +1,6 @@
 #include "starfix/starid/attitude.hpp"
 
 #include <Eigen/LU>
-#include <Eigen/SVD>
 #include <array>
 #include <cmath>
 
@@ -25,10 +24,7 @@ Eigen::Matrix3d attitude_profile(const std::vector<VectorPair>& pairs, double& w
 
 Mat3 svd_attitude(const std::vector<VectorPair>& pairs) {
   double w = 0.0;
-  const Eigen::Matrix3d B = attitude_profile(pairs, w);
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(B, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const double d = svd.matrixU().determinant() * svd.matrixV().determinant();
-  return svd.matrixU() * Eigen::Vector3d(1.0, 1.0, d).asDiagonal() * svd.matrixV().transpose();
+  return nearest_rotation(attitude_profile(pairs, w));
 }
 
 namespace {

@@ -138,5 +138,28 @@ TEST(Rotation, OrthonormalizeRecoversRotation) {
   EXPECT_LT((fixed - C).norm(), 1e-6);
 }
 
+// The proper rotation nearest to a matrix: orthogonal with det +1, and no rotation near it comes closer in the
+// Frobenius sense (equivalently none has a larger trace(M^T R)); for a matrix with det < 0 still a rotation, where
+// orthonormalize returns the reflection.
+TEST(Rotation, NearestRotationIsTheClosestProperRotation) {
+  std::mt19937_64 rng(8);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (int trial = 0; trial < 50; ++trial) {
+    Mat3 M;
+    for (int k = 0; k < 9; ++k) M(k / 3, k % 3) = n(rng);
+    const Mat3 R = nearest_rotation(M);
+    ASSERT_LT((R * R.transpose() - Mat3::Identity()).norm(), 1e-13);
+    ASSERT_NEAR(R.determinant(), 1.0, 1e-13);
+    const double best = (M - R).norm();
+    for (int k = 0; k < 200; ++k) {
+      const Mat3 Q = R * dcm_from_rotvec(random_rotvec(rng, 0.3));
+      ASSERT_GE((M - Q).norm(), best - 1e-12) << "trial " << trial;
+    }
+    if (M.determinant() < 0.0) {
+      EXPECT_NEAR(orthonormalize(M).determinant(), -1.0, 1e-13);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace starfix

@@ -44,7 +44,11 @@ Euler321 euler321_from_dcm(const Mat3& C_a_b);
 // Angle of the rotation C_a_b^T * C_a_b' between two attitudes (rad), insensitive to the sign of quaternions.
 double rotation_angle_between(const Quat& q1, const Quat& q2);
 
-// Re-orthonormalise a DCM that has drifted (nearest rotation in the Frobenius sense).
+// Re-orthonormalise a DCM that has drifted (nearest orthogonal matrix in the Frobenius sense: U V^T of its SVD).
 Mat3 orthonormalize(const Mat3& C);
+
+// The proper rotation nearest to M in the Frobenius sense, U diag(1, 1, det U det V) V^T of M's SVD: Wahba's problem's
+// solution for its attitude profile matrix (Markley 1988). One SVD instantiation for the project (~5 s of compile).
+Mat3 nearest_rotation(const Mat3& M);
 
 }  // namespace starfix
