@@ -113,6 +113,9 @@ int poisson(Rng& rng, double mean) {
   auto uniform = [&rng] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
   if (mean < 30.0) {
     const double u = uniform();
+    // P(0) = e^-mean >= 1 - mean: below that (less a few rounding steps) the answer is 0 without the exponential,
+    // exactly as the inversion would give it. Most draws of a mean below 1 (a dim pixel's fraction above its table).
+    if (u < 1.0 - mean - 0x1p-50) return 0;
     double p = std::exp(-mean), cdf = p;
     int k = 0;
     while (u >= cdf && k < 1000) {

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -55,6 +56,38 @@ TEST(PoissonPixel, MeanVarianceSkewnessAndDistributionAreThePoissons) {
     EXPECT_NEAR(m.var / mean, 1.0, 4.0 * std::sqrt(2.0 / n)) << mean;
     EXPECT_NEAR(m.skew * std::sqrt(mean), 1.0, 4.0 * std::sqrt(6.0 / n) * std::sqrt(mean)) << mean;
     EXPECT_LT(m.ks, 1.63 / std::sqrt(n)) << mean;
+  }
+}
+
+// Below a mean of 1 (a dim pixel's fraction above its table) most draws end before the exponential: the first
+// step's squeeze e^-mean >= 1 - mean. The distribution is the Poisson's all the same: P(0) and P(1) within 4 standard
+// errors, the mean, the variance (its standard error sqrt(mean (1 + 2 mean) / n)) and the whole CDF.
+TEST(PoissonPixel, SmallMeansAreThePoissons) {
+  const int n = 2'000'000;
+  for (const double mean : {1e-6, 0.05, 0.4, 0.9, 0.999}) {
+    Xoshiro256 rng(17);
+    std::vector<int> counts(40, 0);
+    double s1 = 0, s2 = 0;
+    for (int i = 0; i < n; ++i) {
+      const int k = poisson(rng, mean);
+      ++counts.at(static_cast<std::size_t>(k));
+      s1 += k, s2 += static_cast<double>(k) * k;
+    }
+    const double m = s1 / n, v = s2 / n - m * m;
+    EXPECT_NEAR(m, mean, 4.0 * std::sqrt(mean / n)) << mean;
+    EXPECT_NEAR(v, mean, 4.0 * std::sqrt(mean * (1.0 + 2.0 * mean) / n)) << mean;
+    for (int k = 0; k < 2; ++k) {
+      const double p = poisson_pmf(mean, k);
+      EXPECT_NEAR(counts[static_cast<std::size_t>(k)] / double(n), p, 4.0 * std::sqrt(p * (1.0 - p) / n) + 1e-9)
+          << mean << " k " << k;
+    }
+    double cum = 0, cdf = 0, ks = 0;
+    for (std::size_t k = 0; k < counts.size(); ++k) {
+      cum += counts[k];
+      cdf += poisson_pmf(mean, static_cast<int>(k));
+      ks = std::max(ks, std::abs(cum / n - cdf));
+    }
+    EXPECT_LT(ks, 1.63 / std::sqrt(n)) << mean;
   }
 }
 
