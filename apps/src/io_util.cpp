@@ -36,19 +36,42 @@ Progress::Progress(std::string what, std::size_t total)
       tty_(isatty(STDERR_FILENO) != 0),
       start_(std::chrono::steady_clock::now()) {}
 
+std::string progress_line(const std::string& what, std::size_t done, std::size_t total, double elapsed_s) {
+  char buf[256];
+  const double pct = total ? 100.0 * static_cast<double>(done) / static_cast<double>(total) : 100.0;
+  int n = std::snprintf(buf, sizeof buf, "%s: %zu/%zu (%3.0f%%)", what.c_str(), done, total, pct);
+  auto append = [&](const char* fmt, auto... args) {
+    if (n >= 0 && static_cast<std::size_t>(n) < sizeof buf) n += std::snprintf(buf + n, sizeof buf - n, fmt, args...);
+  };
+  if (done > 0 && elapsed_s > 0.0) {
+    const double each_s = elapsed_s / static_cast<double>(done);
+    if (each_s <= 1.0)
+      append(" %.1f/s", 1.0 / each_s);
+    else
+      append(" %.1f s each", each_s);
+    if (done < total) {
+      const double left_s = each_s * static_cast<double>(total - done);
+      if (left_s < 120.0)
+        append(", %.0f s left", left_s);
+      else if (left_s < 7200.0)
+        append(", %.0f min left", left_s / 60.0);
+      else
+        append(", %.1f h left", left_s / 3600.0);
+    }
+  }
+  return buf;
+}
+
 void Progress::step(std::size_t done, const std::string& note) {
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  const double rate = elapsed > 0 ? static_cast<double>(done) / elapsed : 0.0;
   const int decile = total_ ? static_cast<int>(10 * done / total_) : 10;
   if (!tty_ && decile == last_decile_) return;
   last_decile_ = decile;
-  char buf[256];
-  std::snprintf(buf, sizeof buf, "%s: %zu/%zu (%3.0f%%) %.1f/s %s", what_.c_str(), done, total_,
-                total_ ? 100.0 * static_cast<double>(done) / static_cast<double>(total_) : 100.0, rate, note.c_str());
+  const std::string line = progress_line(what_, done, total_, elapsed) + (note.empty() ? "" : " " + note);
   if (tty_)
-    std::cerr << "\r" << buf << "\033[K" << std::flush;
+    std::cerr << "\r" << line << "\033[K" << std::flush;
   else
-    std::cerr << buf << "\n";
+    std::cerr << line << "\n";
 }
 
 void Progress::finish(const std::string& summary) {

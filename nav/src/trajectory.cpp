@@ -217,7 +217,7 @@ int solve_thrust_program(Ascent& a, const Ascent::State& s0, const Geodetic& sit
     const double da = 1e-3, de = 1e-4;
     J.col(0) = (residual(a.a0 + da, a.elevation_b) - F) / da;
     J.col(1) = (residual(a.a0, a.elevation_b + de) - F) / de;
-    // The 2x2 inverse in closed form: a pivoting QR of a fixed 2x2 cost this file 18 s of its 30 s of compile.
+    // The 2x2 inverse in closed form: a pivoting QR of a fixed 2x2 cost this file 11 s of its 19 s of compile.
     Eigen::Vector2d step = J.inverse() * (-F);
     if (!step.allFinite()) break;  // a singular Jacobian: the test below reports the miss
     step(0) = std::clamp(step(0), -2.0, 2.0);

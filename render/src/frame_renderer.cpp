@@ -38,23 +38,25 @@ namespace {
 // distance |p|^2 - (p.d)^2/|d|^2 where it comes nearer at all (p.d < 0); the height h above the sphere gives the
 // disk's radiance at h <= 0 and the glow's at 0 < h < 150 km.
 constexpr double kGlowTop_m = 150e3, kGlowScale_m = 8000.0;
+// A ray that points away from the centre: as if it passed far above the glow.
+constexpr double kFarSquared = (wgs84::kA + 2.0 * kGlowTop_m) * (wgs84::kA + 2.0 * kGlowTop_m);
 
-double closest_squared_distance(const Vec3& p, const Vec3& d) {
-  const double pd = p.dot(d);
-  constexpr double kFar = (wgs84::kA + 2.0 * kGlowTop_m) * (wgs84::kA + 2.0 * kGlowTop_m);
-  return pd < 0.0 ? std::max(p.squaredNorm() - pd * pd / d.squaredNorm(), 0.0) : kFar;  // away: far above the glow
-}
-
-// closest_squared_distance along n rays d0 + k dd, as plain arrays for the vectoriser (the division was most of it).
+// The squared closest distances along n rays d0 + k dd, as plain arrays for the vectoriser (the division was most
+// of it).
 void closest_squared_distances(const Vec3& p, const Vec3& d0, const Vec3& dd, int n, double* q) {
-  constexpr double kFar = (wgs84::kA + 2.0 * kGlowTop_m) * (wgs84::kA + 2.0 * kGlowTop_m);
   const double px = p.x(), py = p.y(), pz = p.z(), pp = p.squaredNorm();
   for (int k = 0; k < n; ++k) {
     const double dx = d0.x() + k * dd.x(), dy = d0.y() + k * dd.y(), dz = d0.z() + k * dd.z();
     const double pd = px * dx + py * dy + pz * dz, d2 = dx * dx + dy * dy + dz * dz;
     const double near = pp - pd * pd / d2;
-    q[k] = pd < 0.0 ? (near > 0.0 ? near : 0.0) : kFar;
+    q[k] = pd < 0.0 ? (near > 0.0 ? near : 0.0) : kFarSquared;
   }
+}
+
+double closest_squared_distance(const Vec3& p, const Vec3& d) {
+  double q = 0.0;
+  closest_squared_distances(p, d, Vec3::Zero(), 1, &q);
+  return q;
 }
 
 // Adds the radiance of n pixels whose squared closest distances are in q[0, n); g holds n doubles of scratch. The
@@ -79,7 +81,7 @@ void FrameRenderer::add_earth(ElectronImage& signal, const Pose& pose, const Ren
   // angular radius (glow included) plus the half diagonal.
   const Mat3 C_i_s = pose.q_i_s.normalized().toRotationMatrix();
   const Vec3 boresight = C_i_s.col(2);
-  const double earth_radius_angle = std::asin(std::min(1.0, (wgs84::kA + 150e3) / pose.r_i.norm()));
+  const double earth_radius_angle = std::asin(std::min(1.0, (wgs84::kA + kGlowTop_m) / pose.r_i.norm()));
   const double half_diag = std::atan(std::hypot(camera_.width(), camera_.height()) / (2.0 * camera_.focal_px()));
   if (std::acos(std::clamp(boresight.dot(-pose.r_i.normalized()), -1.0, 1.0)) >= earth_radius_angle + half_diag) return;
   // Everything in the sphere-scaled Earth frame: z times a/b makes the ellipsoid a sphere of radius a.
@@ -111,7 +113,7 @@ void FrameRenderer::add_earth(ElectronImage& signal, const Pose& pose, const Ren
         const int x1 = std::min(bx + kBlock, w) - 1;
         const double h00 = height(bx, by), h10 = height(x1, by), h01 = height(bx, y1), h11 = height(x1, y1);
         const double lo = std::min({h00, h10, h01, h11}), hi = std::max({h00, h10, h01, h11});
-        kind.push_back(lo > 150e3 + kMargin ? 0 : hi < -kMargin ? 1 : 2);
+        kind.push_back(lo > kGlowTop_m + kMargin ? 0 : hi < -kMargin ? 1 : 2);
       }
       for (int y = by; y <= y1; ++y) {
         float* row = &signal.at(0, y);

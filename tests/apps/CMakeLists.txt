@@ -101,6 +101,7 @@ starfix_add_cli_test(tune_bad_sweep RC 1 REGEX "unknown parameter 'sigma'" ARGS 
 starfix_add_cli_test(tune_bad_algorithm RC 1 REGEX "unknown centroid algorithm 'magic'" ARGS centroid-tune --algorithms gauss,magic --out ${CMAKE_BINARY_DIR}/cli_test_none)
 starfix_add_test(apps_process_test process_test.cpp LINKS starfix::apps)
 starfix_add_test(apps_limb_test limb_test.cpp LINKS starfix::apps)
+starfix_add_test(apps_progress_test progress_test.cpp LINKS starfix::apps)
 
 # The navigator from the command line: a small Monte Carlo, and configuration errors that name the key or window.
 starfix_add_cli_test(nav_small RC 0 REGEX "constrained SINS/RCNS \\| 2 \\|" ARGS nav --case rcns --constraint on --trials 2 --seed 1 --out ${CMAKE_BINARY_DIR}/cli_test_nav)

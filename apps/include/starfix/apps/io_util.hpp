@@ -12,6 +12,10 @@
 
 namespace starfix::apps {
 
+// One progress line: "what: done/total (pct%) rate, time left". The rate per second at one a second or more, else
+// the seconds each (a trial of images takes tens of seconds: "0.0/s" said nothing); the time left at the rate so far.
+std::string progress_line(const std::string& what, std::size_t done, std::size_t total, double elapsed_s);
+
 // Progress on stderr: a redrawn line on a terminal, otherwise a line every 10 %.
 class Progress {
  public:

@@ -48,7 +48,7 @@ double rotation_angle_between(const Quat& q1, const Quat& q2);
 Mat3 orthonormalize(const Mat3& C);
 
 // The proper rotation nearest to M in the Frobenius sense, U diag(1, 1, det U det V) V^T of M's SVD: Wahba's problem's
-// solution for its attitude profile matrix (Markley 1988). One SVD instantiation for the project (~5 s of compile).
+// solution for its attitude profile matrix (Markley 1988). Here so that the project instantiates one 3x3 SVD.
 Mat3 nearest_rotation(const Mat3& M);
 
 }  // namespace starfix
