@@ -36,15 +36,16 @@ Progress::Progress(std::string what, std::size_t total)
       tty_(isatty(STDERR_FILENO) != 0),
       start_(std::chrono::steady_clock::now()) {}
 
-std::string progress_line(const std::string& what, std::size_t done, std::size_t total, double elapsed_s) {
+std::string progress_line(const std::string& what, std::size_t done, std::size_t total, double elapsed_s,
+                          std::size_t done_before) {
   char buf[256];
   const double pct = total ? 100.0 * static_cast<double>(done) / static_cast<double>(total) : 100.0;
   int n = std::snprintf(buf, sizeof buf, "%s: %zu/%zu (%3.0f%%)", what.c_str(), done, total, pct);
   auto append = [&](const char* fmt, auto... args) {
     if (n >= 0 && static_cast<std::size_t>(n) < sizeof buf) n += std::snprintf(buf + n, sizeof buf - n, fmt, args...);
   };
-  if (done > 0 && elapsed_s > 0.0) {
-    const double each_s = elapsed_s / static_cast<double>(done);
+  if (done > done_before && elapsed_s > 0.0) {
+    const double each_s = elapsed_s / static_cast<double>(done - done_before);
     if (each_s <= 1.0)
       append(" %.1f/s", 1.0 / each_s);
     else
@@ -67,11 +68,16 @@ void Progress::step(std::size_t done, const std::string& note) {
   const int decile = total_ ? static_cast<int>(10 * done / total_) : 10;
   if (!tty_ && decile == last_decile_) return;
   last_decile_ = decile;
-  const std::string line = progress_line(what_, done, total_, elapsed) + (note.empty() ? "" : " " + note);
+  const std::string line = progress_line(what_, done, total_, elapsed, done_before_) + (note.empty() ? "" : " " + note);
   if (tty_)
     std::cerr << "\r" << line << "\033[K" << std::flush;
   else
     std::cerr << line << "\n";
+}
+
+void Progress::resumed(std::size_t n) {
+  done_before_ = n;
+  start_ = std::chrono::steady_clock::now();
 }
 
 void Progress::finish(const std::string& summary) {
@@ -85,6 +91,7 @@ sim::RunObserver terminal_observer() {
     Sink(const std::string& what, std::size_t total) : p(what, total) {}
     void step(std::size_t done) override { p.step(done); }
     void finish(const std::string& summary) override { p.finish(summary); }
+    void resumed(std::size_t n) override { p.resumed(n); }
   };
   sim::RunObserver o;
   o.log = [](const std::string& line) { std::cerr << line << "\n"; };

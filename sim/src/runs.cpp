@@ -320,6 +320,7 @@ E2eStudyResult run_e2e_study(const StudySetup& setup, const E2eStudyOptions& o, 
                       " trial files of another run (sensor, poses, calibration or seed differ) are rendered again");
   auto progress = progress_of(observer, "e2e images (" + std::to_string(epochs.size()) + " frames per trial)",
                               trials.images.size());
+  progress->resumed(static_cast<std::size_t>(out.resumed));
   const int failed =
       render_image_trials(trials, setup, o, png_dir, queue, observer, *progress, static_cast<std::size_t>(out.resumed));
   progress->finish(std::to_string(out.resumed) + " resumed");

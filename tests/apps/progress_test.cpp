@@ -15,6 +15,13 @@ TEST(ProgressLine, FastStepsShowTheirRateSlowOnesTheirSecondsEach) {
   EXPECT_EQ(progress_line("e2e", 10, 1000, 360.0), "e2e: 10/1000 (  1%) 36.0 s each, 9.9 h left");
 }
 
+// A resumed run: 100 trials were done before; 20 more in 400 s are 20 s each, 80 left = 1600 s = 27 min (counting the
+// resumed ones in the rate said 3.3 s each and 4 min).
+TEST(ProgressLine, AResumedRunsRateCountsOnlyItsOwnSteps) {
+  EXPECT_EQ(progress_line("e2e", 120, 200, 400.0, 100), "e2e: 120/200 ( 60%) 20.0 s each, 27 min left");
+  EXPECT_EQ(progress_line("e2e", 100, 200, 5.0, 100), "e2e: 100/200 ( 50%)");
+}
+
 TEST(ProgressLine, NoRateBeforeTheFirstStepAndNoTimeLeftAtTheEnd) {
   EXPECT_EQ(progress_line("nav", 0, 600, 0.0), "nav: 0/600 (  0%)");
   EXPECT_EQ(progress_line("nav", 600, 600, 120.0), "nav: 600/600 (100%) 5.0/s");

@@ -14,7 +14,9 @@ namespace starfix::apps {
 
 // One progress line: "what: done/total (pct%) rate, time left". The rate per second at one a second or more, else
 // the seconds each (a trial of images takes tens of seconds: "0.0/s" said nothing); the time left at the rate so far.
-std::string progress_line(const std::string& what, std::size_t done, std::size_t total, double elapsed_s);
+// done_before of the steps were done by an earlier run (resumed) and are not in elapsed_s.
+std::string progress_line(const std::string& what, std::size_t done, std::size_t total, double elapsed_s,
+                          std::size_t done_before = 0);
 
 // Progress on stderr: a redrawn line on a terminal, otherwise a line every 10 %.
 class Progress {
@@ -22,12 +24,15 @@ class Progress {
   Progress(std::string what, std::size_t total);
   void step(std::size_t done, const std::string& note = "");
   void finish(const std::string& summary);
+  // n steps were done before this run: the rate counts from now.
+  void resumed(std::size_t n);
 
  private:
   std::string what_;
   std::size_t total_;
   bool tty_;
   int last_decile_ = -1;
+  std::size_t done_before_ = 0;
   std::chrono::steady_clock::time_point start_;
 };
 

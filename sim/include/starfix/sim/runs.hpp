@@ -24,6 +24,8 @@ class ProgressSink {
   virtual ~ProgressSink() = default;
   virtual void step(std::size_t done) = 0;
   virtual void finish(const std::string& summary) = 0;
+  // n of the steps were done by an earlier run (resumed): a rate and a time left count from here.
+  virtual void resumed(std::size_t /*n*/) {}
 };
 
 // How a run reports while it works; every member may be left empty.
