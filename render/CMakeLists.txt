@@ -7,7 +7,8 @@
 # the build a machine without libOSMesa gets.
 function(starfix_render_variant target with_osmesa with_egl)
   set(dir ${PROJECT_SOURCE_DIR}/render/src)
-  set(sources ${dir}/psf.cpp ${dir}/cpu_rasterizer.cpp ${dir}/backends.cpp ${dir}/noise.cpp ${dir}/frame_renderer.cpp)
+  set(sources ${dir}/psf.cpp ${dir}/cpu_rasterizer.cpp ${dir}/backends.cpp ${dir}/noise.cpp ${dir}/noise_avx2.cpp
+      ${dir}/frame_renderer.cpp)
   set(links Threads::Threads opencv_core)
   if(with_osmesa OR with_egl)
     list(APPEND sources ${dir}/gl_star_program.cpp)

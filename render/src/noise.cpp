@@ -4,94 +4,14 @@
 #include <cmath>
 #include <thread>
 
+#include "noise_loop.hpp"
 #include "random.hpp"
 
 namespace starfix::render {
 
 namespace {
-constexpr int kStripes = 4;  // fixed partition of rows: results do not depend on the thread count
-constexpr int kGuideSize = 1024;
+constexpr int kStripes = 4;  // rows in four stripes, two to each of two threads
 }  // namespace
-
-// One stripe of the noise model: pixels [k0, k1) from their own stream; returns the saturated pixels.
-struct SensorNoise::PixelLoop {
-  const float* signal_e;
-  const float* cosmic_e;  // null without cosmic rays
-  const float* prnu_gain;
-  const float* dsnu_e;
-  const std::uint8_t* is_hot;
-  const PoissonTable* tables;  // Poisson(dark_mean_e + j); none when the dark mean is in the one-normal range
-  std::size_t n_tables;
-  std::uint16_t* dn;
-  double dark_mean_e, full_well_e, K, offset_dn, read_dn, max_dn;
-
-  static double draw(const PoissonTable& t, double u) {
-    std::size_t j = t.guide[static_cast<std::size_t>(u * kGuideSize)];
-    while (t.cdf[j] <= u) ++j;
-    return static_cast<double>(j);
-  }
-
-  // Every effect off (an ideal detector): the general loop's arithmetic alone, for the vectoriser.
-  int run_noiseless(std::size_t k0, std::size_t k1) const {
-    const PixelLoop p = *this;
-    int n_saturated = 0;
-    for (std::size_t k = k0; k < k1; ++k) {
-      const double e = std::min(std::max(static_cast<double>(p.signal_e[k]), 0.0), p.full_well_e);
-      const auto code = static_cast<std::uint16_t>(std::min(std::max(p.K * e + p.offset_dn, 0.0), p.max_dn) + 0.5);
-      n_saturated += code >= p.max_dn;
-      p.dn[k] = code;
-    }
-    return n_saturated;
-  }
-
-  template <bool kAllOn>
-  int run(std::size_t k0, std::size_t k1, std::uint64_t seed, const HotPixel* next_hot, const NoiseOptions& o) const {
-    const PixelLoop p = *this;  // by value: nothing the loop stores can alias it
-    const bool shot = kAllOn || o.shot_noise, dark = kAllOn || o.dark, fixed = kAllOn || o.fixed_patterns,
-               read = kAllOn || o.read_noise;
-    detail::Xoshiro256 rng(seed);
-    const detail::Ziggurat normal;
-    int n_saturated = 0;  // local: a shared counter would bounce its cache line between the threads
-    for (std::size_t k = k0; k < k1; ++k) {
-      double mean_signal = p.signal_e[k] + (p.cosmic_e ? p.cosmic_e[k] : 0.0f);
-      double e = 0.0;
-      if (mean_signal > 0.0 && fixed) mean_signal *= p.prnu_gain[k];
-      const bool hot = fixed && p.is_hot[k];
-      double mean_dark = dark ? p.dark_mean_e : 0.0;
-      if (hot) {
-        const double hot_e = (next_hot++)->dark_e;  // the cursor moves on at every hot pixel
-        if (dark) mean_dark = hot_e;
-      }
-      if (!shot) {
-        e = std::max(mean_signal, 0.0) + mean_dark;
-      } else if (mean_signal > 0.0 || (dark && hot)) {
-        // The signal's and the dark charge's shot noise in one draw: a sum of independent Poisson variables is
-        // Poisson of the summed mean. A dim ordinary pixel splits that mean into dark + j, tabulated, and the
-        // fraction above (< 1), by inversion: the inversion of the whole mean took ~mean steps, each a division.
-        const double mean = std::max(mean_signal, 0.0) + mean_dark;
-        if (dark && !hot && mean < detail::kOneNormalPoissonMin && p.n_tables > 0) {
-          const double extra = mean - p.dark_mean_e;
-          const auto j = std::min(static_cast<std::size_t>(extra), p.n_tables - 1);
-          e = draw(p.tables[j], rng.uniform()) + detail::poisson(rng, extra - static_cast<double>(j));
-        } else {
-          e = detail::poisson_pixel(rng, normal, mean);
-        }
-      } else if (dark) {
-        // The sky: the constant dark rate from its tabulated distribution (or one normal if it is that large).
-        e = p.n_tables > 0 ? draw(p.tables[0], rng.uniform()) : detail::poisson_pixel(rng, normal, p.dark_mean_e);
-      }
-      if (dark && fixed) e += p.dsnu_e[k];
-      e = std::clamp(e, 0.0, p.full_well_e);
-      double v = p.K * e + p.offset_dn;
-      if (read) v += p.read_dn * normal(rng);
-      // Round half up by truncation after clamping (non-negative): cheaper than a libm rounding call per pixel.
-      const auto code = static_cast<std::uint16_t>(std::clamp(v, 0.0, p.max_dn) + 0.5);
-      n_saturated += code >= p.max_dn;
-      p.dn[k] = code;
-    }
-    return n_saturated;
-  }
-};
 
 SensorNoise::SensorNoise(const SensorConfig& c) : c_(c), w_(c.camera.width_px), h_(c.camera.height_px) {
   const auto& d = c.detector;
@@ -118,27 +38,41 @@ SensorNoise::SensorNoise(const SensorConfig& c) : c_(c), w_(c.camera.width_px), 
 
   // Poisson(dark_mean + j) below the one-normal range: each a cumulative table up to where the remaining tail is
   // below 1e-16, and a guide table so that a uniform u finds its k in about one step.
+  std::vector<std::vector<double>> cdfs;
   for (int j = 0; dark_mean_e_ + j < detail::kOneNormalPoissonMin; ++j) {
     const double mean = dark_mean_e_ + j;
-    PoissonTable t;
+    std::vector<double> t;
     double p = std::exp(-mean), cdf = p;
-    t.cdf.push_back(cdf);
+    t.push_back(cdf);
     // Past the mode the terms fall geometrically; the sum may stall a rounding step below 1, so stop on the term.
     for (int k = 1; 1.0 - cdf > 1e-16 && (k <= mean || p > 1e-17); ++k) {
       p *= mean / k;
       cdf += p;
-      t.cdf.push_back(cdf);
+      t.push_back(cdf);
     }
-    t.cdf.back() = 1.0;
-    t.guide.resize(kGuideSize);
-    std::size_t k = 0;
-    for (int g = 0; g < kGuideSize; ++g) {
-      const double u = static_cast<double>(g) / kGuideSize;
-      while (t.cdf[k] <= u) ++k;
-      t.guide[g] = static_cast<std::uint16_t>(k);
-    }
-    tables_.push_back(std::move(t));
+    t.back() = 1.0;
+    cdfs.push_back(std::move(t));
   }
+  n_tables_ = cdfs.size();
+  for (const auto& t : cdfs) table_stride_ = std::max(table_stride_, t.size());
+  table_cdf_.assign(n_tables_ * table_stride_, 1.0);
+  table_guide_.resize(n_tables_ * kGuideSize);
+  for (auto& cdf : guide_cdf_) cdf.resize(n_tables_ * kGuideSize);
+  for (std::size_t j = 0; j < n_tables_; ++j) {
+    std::copy(cdfs[j].begin(), cdfs[j].end(), table_cdf_.begin() + static_cast<std::ptrdiff_t>(j * table_stride_));
+    std::size_t k = 0;
+    for (std::size_t g = 0; g < kGuideSize; ++g) {
+      const double u = static_cast<double>(g) / kGuideSize;
+      while (cdfs[j][k] <= u) ++k;
+      table_guide_[j * kGuideSize + g] = static_cast<std::int32_t>(k);
+      guide_cdf_[0][j * kGuideSize + g] = table_cdf_[j * table_stride_ + k];
+      guide_cdf_[1][j * kGuideSize + g] = table_cdf_[j * table_stride_ + std::min(k + 1, table_stride_ - 1)];
+    }
+  }
+}
+
+bool SensorNoise::vector_path_available() {
+  return PixelLoop::has_avx2();
 }
 
 DigitalImage SensorNoise::apply(const ElectronImage& signal, std::uint64_t frame_seed, const NoiseOptions& o,
@@ -173,16 +107,21 @@ DigitalImage SensorNoise::apply(const ElectronImage& signal, std::uint64_t frame
 
   const double K = d.adc_gain_dn_per_e;
   const double read_dn = K * d.read_noise_e;
-  std::vector<int> saturated(kStripes, 0);
+  const detail::Ziggurat normal;
   // The pixel loop reads only locals: through members and captured references the compiler reloaded every
-  // pointer at each pixel (the output store may alias them). Its random stream is the same in every variant.
+  // pointer at each pixel (the output store may alias them).
   const PixelLoop loop{signal.e.data(),
                        cosmic.empty() ? nullptr : cosmic.data(),
                        prnu_gain_.data(),
                        dsnu_e_.data(),
                        is_hot_.data(),
-                       tables_.data(),
-                       tables_.size(),
+                       table_cdf_.data(),
+                       table_guide_.data(),
+                       guide_cdf_[0].data(),
+                       guide_cdf_[1].data(),
+                       n_tables_,
+                       table_stride_,
+                       &normal,
                        out.dn.data(),
                        dark_mean_e_,
                        d.full_well_e,
@@ -192,6 +131,9 @@ DigitalImage SensorNoise::apply(const ElectronImage& signal, std::uint64_t frame
                        max_dn_};
   const bool all_on = o.shot_noise && o.dark && o.fixed_patterns && o.read_noise;
   const bool all_off = !o.shot_noise && !o.dark && !o.fixed_patterns && !o.read_noise && cosmic.empty();
+  const bool vector = all_on && n_tables_ > 0 && o.vectorised && PixelLoop::has_avx2();
+  const std::uint64_t key = detail::mix_seed(frame_seed, 0x9e15e);
+  std::vector<int> saturated(kStripes, 0);
   auto stripe = [&](int s) {
     const int y0 = s * h_ / kStripes, y1 = (s + 1) * h_ / kStripes;
     // The stripe's hot pixels in index order: a cursor instead of a search per hot pixel.
@@ -200,11 +142,20 @@ DigitalImage SensorNoise::apply(const ElectronImage& signal, std::uint64_t frame
                                         [](const HotPixel& hp, std::int32_t idx) { return hp.index < idx; }) -
                        hot_.begin());
     const std::size_t k0 = static_cast<std::size_t>(y0) * w_, k1 = static_cast<std::size_t>(y1) * w_;
-    const std::uint64_t seed = detail::mix_seed(frame_seed, static_cast<std::uint64_t>(s));
     // The usual case with every effect on, compiled without its tests; any other mix tests them at each pixel.
-    saturated[s] = all_on    ? loop.run<true>(k0, k1, seed, next_hot, o)
-                   : all_off ? loop.run_noiseless(k0, k1)
-                             : loop.run<false>(k0, k1, seed, next_hot, o);
+    if (vector)
+      loop.run_avx2(k0, k1, key, next_hot);
+    else if (all_on)
+      loop.run<true>(k0, k1, key, next_hot, o);
+    else if (all_off)
+      loop.run_noiseless(k0, k1);
+    else
+      loop.run<false>(k0, k1, key, next_hot, o);
+    // Counted here, not in the loops: a shared counter would bounce its cache line between the threads.
+    const auto top = static_cast<std::uint16_t>(max_dn_);
+    saturated[s] = static_cast<int>(std::count_if(out.dn.begin() + static_cast<std::ptrdiff_t>(k0),
+                                                  out.dn.begin() + static_cast<std::ptrdiff_t>(k1),
+                                                  [top](std::uint16_t v) { return v >= top; }));
   };
   std::thread worker([&] {
     for (int s = 1; s < kStripes; s += 2) stripe(s);

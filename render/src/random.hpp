@@ -1,9 +1,11 @@
 #pragma once
-// Fast, reproducible random numbers for the noise model: xoshiro256** seeded by splitmix64, a 128-layer
-// ziggurat for the normal distribution (Marsaglia & Tsang 2000; exact, ~4 ns), Poisson by inversion (small mean)
-// or transformed rejection (large mean, exact), and a one-normal Poisson approximation for large means (the
-// frame's pixels). Internal to render.
+// Fast, reproducible random numbers for the noise model: xoshiro256** seeded by splitmix64, a counter-based
+// splitmix64 for the pixels (each pixel's words a function of its index, so that four or eight pixels can be drawn
+// at once and a seed gives the same frame on any CPU), a 128-layer ziggurat for the normal distribution (Marsaglia &
+// Tsang 2000; exact, ~4 ns), Poisson by inversion (small mean) or transformed rejection (large mean, exact), and a
+// one-normal Poisson approximation for large means (the frame's pixels). Internal to render.
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <random>
@@ -22,6 +24,24 @@ inline std::uint64_t mix_seed(std::uint64_t seed, std::uint64_t stream) {
   std::uint64_t x = seed ^ (0xd1b54a32d192ed03ULL * (stream + 1));
   splitmix64(x);
   return splitmix64(x);
+}
+
+// The n-th word of the counter-based stream `key`: splitmix64's output function at key + (n + 1) gamma, which is
+// splitmix64's own sequence (it passes BigCrush) read at any position without its predecessors.
+inline constexpr std::uint64_t kSplitmixGamma = 0x9e3779b97f4a7c15ULL;
+inline std::uint64_t splitmix64_mix(std::uint64_t z) {
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+inline std::uint64_t counter_word(std::uint64_t key, std::uint64_t n) {
+  return splitmix64_mix(key + (n + 1) * kSplitmixGamma);
+}
+
+// A uniform in [0, 1) from a word's top 52 bits, as a double in [1, 2) less one: exact, and the same four at a time
+// in a vector register (no 64-bit integer conversion needed).
+inline double uniform52(std::uint64_t word) {
+  return std::bit_cast<double>((word >> 12) | 0x3ff0000000000000ULL) - 1.0;
 }
 
 class Xoshiro256 {
@@ -74,8 +94,12 @@ class Ziggurat {
   }
   template <class Rng>
   double operator()(Rng& rng) const {
-    for (;;) {
-      const std::uint64_t bits = rng();
+    return from(rng(), rng);
+  }
+  // The deviate whose first attempt is the word `bits`; a rejection continues from rng (~1.2 % of the draws).
+  template <class Rng>
+  double from(std::uint64_t bits, Rng& rng) const {
+    for (;; bits = rng()) {
       const auto hz = static_cast<std::int32_t>(bits & 0xffffffffULL);
       const int iz = static_cast<int>((bits >> 32) & 127);
       const std::uint32_t abs_hz =
@@ -94,6 +118,9 @@ class Ziggurat {
       if (f_[iz] + uniform_open(rng) * (f_[iz - 1] - f_[iz]) < std::exp(-0.5 * x * x)) return x;
     }
   }
+  // The layers' acceptance bounds and widths, for the vector code's first attempt (|hz| < k[iz]: hz w[iz]).
+  const std::uint32_t* k_table() const { return k_.data(); }
+  const double* w_table() const { return w_.data(); }
 
  private:
   template <class Rng>
@@ -107,6 +134,56 @@ class Ziggurat {
 // Poisson(mean) for a varying mean: inversion for small means; above 30 Hormann's transformed rejection with
 // squeeze (PTRS, "The transformed rejection method for generating Poisson random variables", 1993), exact and
 // without the per-call set-up of std::poisson_distribution (which dominated frames with the Earth's disk in view).
+// Inversion of Poisson(mean) at the uniform u, from P(0) = p0 = e^-mean.
+inline int poisson_inversion(double mean, double u, double p0) {
+  double p = p0, cdf = p;
+  int k = 0;
+  while (u >= cdf && k < 1000) {
+    ++k;
+    p *= mean / k;
+    cdf += p;
+  }
+  return k;
+}
+
+// e^-x for 0 <= x < 1 (the fraction above a dim pixel's table) in a fixed order of IEEE operations, so that the
+// vector code gets the same bits (libm's exp is not that): e^-(i/64) from a table times the Taylor series of e^-b,
+// b = x - i/64 < 1/64, to b^6 (truncation < 5e-17). The table is the series to x^17 at i/64, evaluated at compile
+// time (each operation rounded as at run time). A short chain: the vector loop waits on it.
+inline constexpr int kExpSteps = 64;
+constexpr double exp_neg_taylor(double x, int degree) {
+  double c[18] = {}, f = 1.0;
+  for (int n = 0; n <= degree; ++n) {
+    if (n > 0) f *= n;
+    c[n] = 1.0 / f;
+  }
+  double p = c[degree];
+  for (int n = degree - 1; n >= 0; --n) p = p * -x + c[n];
+  return p;
+}
+inline constexpr std::array<double, kExpSteps + 1> kExpNegStep = [] {
+  std::array<double, kExpSteps + 1> t{};
+  for (int i = 0; i <= kExpSteps; ++i) t[static_cast<std::size_t>(i)] = exp_neg_taylor(i / double{kExpSteps}, 17);
+  return t;
+}();
+inline constexpr std::array<double, 7> kExpNegSeries = [] {
+  std::array<double, 7> c{};
+  double f = 1.0;
+  for (int n = 0; n < 7; ++n) {
+    if (n > 0) f *= n;
+    c[static_cast<std::size_t>(n)] = 1.0 / f;
+  }
+  return c;
+}();
+inline double exp_neg_unit(double x) {
+  const int i = static_cast<int>(x * kExpSteps);  // x * 64 and i / 64 are exact, and so is b (Sterbenz)
+  const double b = x - i * (1.0 / kExpSteps);
+  const double t = -b;
+  double p = kExpNegSeries[6];
+  for (int n = 5; n >= 0; --n) p = p * t + kExpNegSeries[static_cast<std::size_t>(n)];
+  return kExpNegStep[static_cast<std::size_t>(i)] * p;
+}
+
 template <class Rng>
 int poisson(Rng& rng, double mean) {
   if (mean <= 0.0) return 0;
@@ -114,16 +191,9 @@ int poisson(Rng& rng, double mean) {
   if (mean < 30.0) {
     const double u = uniform();
     // P(0) = e^-mean >= 1 - mean: below that (less a few rounding steps) the answer is 0 without the exponential,
-    // exactly as the inversion would give it. Most draws of a mean below 1 (a dim pixel's fraction above its table).
+    // exactly as the inversion would give it.
     if (u < 1.0 - mean - 0x1p-50) return 0;
-    double p = std::exp(-mean), cdf = p;
-    int k = 0;
-    while (u >= cdf && k < 1000) {
-      ++k;
-      p *= mean / k;
-      cdf += p;
-    }
-    return k;
+    return poisson_inversion(mean, u, std::exp(-mean));
   }
   const double slam = std::sqrt(mean);
   const double b = 0.931 + 2.53 * slam, a = -0.059 + 0.02483 * b;
@@ -147,12 +217,15 @@ int poisson(Rng& rng, double mean) {
 // a mean of 30 and 3e-5 at 300 (invisible in a million draws; tests/render/random_test.cpp). One ziggurat draw
 // instead of a rejection loop with a square root: the pixels of the Earth's disk (300 e-) cost a third.
 constexpr double kOneNormalPoissonMin = 30.0;  // the mean from which poisson_pixel draws one normal
+// The one-normal deviate of a mean >= kOneNormalPoissonMin from its normal z.
+inline int one_normal_poisson(double mean, double z) {
+  const double k = mean + std::sqrt(mean - 5.0 / 36.0) * z + (z * z - 1.0) / 6.0 + 0.5;
+  return k > 0.0 ? static_cast<int>(k) : 0;
+}
 template <class Rng>
 int poisson_pixel(Rng& rng, const Ziggurat& normal, double mean) {
   if (mean < kOneNormalPoissonMin) return poisson(rng, mean);
-  const double z = normal(rng);
-  const double k = mean + std::sqrt(mean - 5.0 / 36.0) * z + (z * z - 1.0) / 6.0 + 0.5;
-  return k > 0.0 ? static_cast<int>(k) : 0;
+  return one_normal_poisson(mean, normal(rng));
 }
 
 }  // namespace starfix::render::detail

@@ -200,6 +200,35 @@ TEST(SensorNoise, TemporalNoiseFollowsTheFrameSeed) {
   EXPECT_NE(noise.apply(s, 5).dn, noise.apply(s, 6).dn);
 }
 
+// The AVX2 path gives the scalar loop's frame bit for bit, over every branch of a pixel: the sky, dim lit pixels
+// with a fraction above their table, the one-normal range from its edge up, the full well and the ADC's top, hot
+// pixels, cosmic rays, a NaN and negative signals, for three frame seeds.
+TEST(SensorNoise, TheVectorPathGivesTheScalarFrame) {
+  if (!SensorNoise::vector_path_available()) GTEST_SKIP() << "no AVX2 on this CPU";
+  SensorConfig c;
+  c.detector.cosmic_ray_rate_cm2_s = 100.0;
+  const SensorNoise noise(c);
+  ElectronImage s = flat(c, 0.0);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> log_e(-4.0, 5.0);
+  for (std::size_t k = 0; k < s.e.size(); ++k) {
+    if (k % 2) s.e[k] = static_cast<float>(std::pow(10.0, log_e(rng)));  // the sky between them
+  }
+  const float edges[] = {17.5f, 29.999f, 30.0f, 30.001f, 1.0e-30f, -3.0f, std::nanf(""), 2e5f};
+  for (std::size_t i = 0; i < std::size(edges); ++i) s.e[1000 + 2 * i] = edges[i];
+  NoiseOptions scalar;
+  scalar.vectorised = false;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    NoiseReport rv, rs;
+    const DigitalImage v = noise.apply(s, seed, {}, &rv), w = noise.apply(s, seed, scalar, &rs);
+    std::size_t differ = 0;
+    for (std::size_t k = 0; k < v.dn.size(); ++k) differ += v.dn[k] != w.dn[k];
+    EXPECT_EQ(differ, 0u) << "seed " << seed;
+    EXPECT_EQ(rv.saturated_pixels, rs.saturated_pixels);
+    EXPECT_GT(rv.cosmic_ray_hits, 0);
+  }
+}
+
 TEST(SensorNoise, HotPixelsStandOut) {
   const SensorConfig c;
   const SensorNoise noise(c);

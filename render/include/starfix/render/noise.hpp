@@ -25,6 +25,8 @@ struct NoiseOptions {
   bool fixed_patterns = true;  // PRNU, DSNU and hot pixels; false = a perfectly calibrated sensor
   bool read_noise = true;
   bool cosmic_rays = true;  // at the configured rate (0 = none)
+  // Four pixels at a time where the CPU has AVX2 (the same frame bit for bit; false: the scalar loop, to compare).
+  bool vectorised = true;
 };
 
 struct NoiseReport {
@@ -49,6 +51,8 @@ class SensorNoise {
   };
   const std::vector<HotPixel>& hot_pixels() const { return hot_; }
   double dark_mean_e() const { return dark_mean_e_; }
+  // Whether apply() draws four pixels at a time on this CPU (AVX2; NoiseOptions::vectorised).
+  static bool vector_path_available();
   double max_dn() const { return max_dn_; }
 
  private:
@@ -60,14 +64,14 @@ class SensorNoise {
   std::vector<float> dsnu_e_;     // fixed dark offset per pixel, e-
   std::vector<HotPixel> hot_;     // sorted by index
   std::vector<std::uint8_t> is_hot_;
-  // Inversion tables for Poisson(dark_mean_e_ + j), j = 0, 1, ... below the one-normal range: the first is the
-  // constant-rate background of every ordinary pixel, the others the dim lit ones (limb glow, star wings), which
-  // draw Poisson(dark + j) from a table and the fraction above j by inversion (a sum of independent Poissons).
-  struct PoissonTable {
-    std::vector<double> cdf;
-    std::vector<std::uint16_t> guide;
-  };
-  std::vector<PoissonTable> tables_;
+  // Inversion tables for Poisson(dark_mean_e_ + j), j = 0 .. n_tables_ - 1, below the one-normal range: the first
+  // is the constant-rate background of every ordinary pixel, the others the dim lit ones (limb glow, star wings),
+  // which draw Poisson(dark + j) from a table and the fraction above j by inversion (a sum of independent
+  // Poissons). Flat, table_stride_ entries a table, for the vector code's gathers.
+  std::size_t n_tables_ = 0, table_stride_ = 0;
+  std::vector<double> table_cdf_;          // [j * table_stride_ + k], padded with 1
+  std::vector<std::int32_t> table_guide_;  // [j * 1024 + g]: the first k with cdf > g / 1024
+  std::vector<double> guide_cdf_[2];       // [j * 1024 + g]: the cdf at that k and at k + 1
 };
 
 }  // namespace starfix::render

@@ -1,0 +1,213 @@
+// The pixel loop with every effect on, four pixels at a time in AVX2 (chosen at run time; the scalar loop where the
+// CPU lacks it). Each lane computes what PixelLoop::pixel<true> computes, with the same operations in the same order
+// (no fused multiply-add: the target is AVX2 alone), so the frame is the scalar loop's bit for bit. A lane the
+// vector path does not finish is redone by pixel<true>: a hot pixel, a ziggurat rejection (~1.2 % of each normal),
+// a table draw past its guide's second entry, a fraction above its table that draws 4 or more.
+#include "noise_loop.hpp"
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+
+#include <cstring>
+
+namespace starfix::render {
+
+namespace {
+
+#define STARFIX_AVX2 [[gnu::target("avx2")]] inline
+
+// The low 64 bits of a * c, four lanes (AVX2 multiplies 32 x 32 -> 64 bits only).
+// Gathers with every lane on (the plain intrinsics start from an undefined register, which GCC 12 warns of).
+STARFIX_AVX2 __m256d gather(const double* base, __m128i index) {
+  const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+  return _mm256_mask_i32gather_pd(_mm256_setzero_pd(), base, index, all, 8);
+}
+STARFIX_AVX2 __m128i gather(const std::int32_t* base, __m128i index) {
+  return _mm_mask_i32gather_epi32(_mm_setzero_si128(), reinterpret_cast<const int*>(base), index, _mm_set1_epi32(-1),
+                                  4);
+}
+
+STARFIX_AVX2 __m256i mul64(__m256i a, std::uint64_t c) {
+  const __m256i lo = _mm256_set1_epi64x(static_cast<long long>(c & 0xffffffffULL));
+  const __m256i hi = _mm256_set1_epi64x(static_cast<long long>(c >> 32));
+  const __m256i cross = _mm256_add_epi64(_mm256_mul_epu32(_mm256_srli_epi64(a, 32), lo), _mm256_mul_epu32(a, hi));
+  return _mm256_add_epi64(_mm256_mul_epu32(a, lo), _mm256_slli_epi64(cross, 32));
+}
+
+STARFIX_AVX2 __m256i splitmix64_mix(__m256i z) {  // random.hpp's, four lanes
+  z = mul64(_mm256_xor_si256(z, _mm256_srli_epi64(z, 30)), 0xbf58476d1ce4e5b9ULL);
+  z = mul64(_mm256_xor_si256(z, _mm256_srli_epi64(z, 27)), 0x94d049bb133111ebULL);
+  return _mm256_xor_si256(z, _mm256_srli_epi64(z, 31));
+}
+
+STARFIX_AVX2 __m256d uniform52(__m256i w) {
+  const __m256i bits = _mm256_or_si256(_mm256_srli_epi64(w, 12), _mm256_set1_epi64x(0x3ff0000000000000LL));
+  return _mm256_sub_pd(_mm256_castsi256_pd(bits), _mm256_set1_pd(1.0));
+}
+
+// The 32-bit halves of four 64-bit lanes: the low ones in the first result, the high ones in the second.
+STARFIX_AVX2 void halves(__m256i w, __m128i& lo, __m128i& hi) {
+  const __m256i p = _mm256_permutevar8x32_epi32(w, _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7));
+  lo = _mm256_castsi256_si128(p);
+  hi = _mm256_extracti128_si256(p, 1);
+}
+
+// A 64-bit lane mask (all ones or zero) as four 32-bit lanes.
+STARFIX_AVX2 __m128i narrow(__m256d mask) {
+  __m128i lo, hi;
+  halves(_mm256_castpd_si256(mask), lo, hi);
+  return lo;
+}
+
+// The ziggurat's first attempt on each lane's word: x = hz w[iz], accepted where |hz| < k[iz] (unsigned).
+STARFIX_AVX2 __m256d ziggurat(__m256i w, const std::uint32_t* k_table, const double* w_table, __m256d& accepted) {
+  __m128i hz, high;
+  halves(w, hz, high);
+  const __m128i iz = _mm_and_si128(high, _mm_set1_epi32(127));
+  const __m128i k = gather(reinterpret_cast<const std::int32_t*>(k_table), iz);
+  const __m128i sign = _mm_set1_epi32(static_cast<int>(0x80000000U));
+  const __m128i ok = _mm_cmpgt_epi32(_mm_xor_si128(k, sign), _mm_xor_si128(_mm_abs_epi32(hz), sign));
+  accepted = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(ok));
+  return _mm256_mul_pd(_mm256_cvtepi32_pd(hz), gather(w_table, iz));
+}
+
+// random.hpp's, the same operations; the step index clamped to the table, for the lanes whose x is not a fraction
+// (their result is not used).
+STARFIX_AVX2 __m256d exp_neg_unit(__m256d x) {
+  const __m128i i = _mm_min_epi32(
+      _mm_max_epi32(_mm256_cvttpd_epi32(_mm256_mul_pd(x, _mm256_set1_pd(detail::kExpSteps))), _mm_setzero_si128()),
+      _mm_set1_epi32(detail::kExpSteps));
+  const __m256d b = _mm256_sub_pd(x, _mm256_mul_pd(_mm256_cvtepi32_pd(i), _mm256_set1_pd(1.0 / detail::kExpSteps)));
+  const __m256d t = _mm256_xor_pd(b, _mm256_set1_pd(-0.0));
+  __m256d p = _mm256_set1_pd(detail::kExpNegSeries[6]);
+  for (int n = 5; n >= 0; --n)
+    p = _mm256_add_pd(_mm256_mul_pd(p, t), _mm256_set1_pd(detail::kExpNegSeries[static_cast<std::size_t>(n)]));
+  return _mm256_mul_pd(gather(detail::kExpNegStep.data(), i), p);
+}
+
+// std::clamp(v, lo, hi): lo where v < lo, else hi where hi < v, else v.
+STARFIX_AVX2 __m256d clamp(__m256d v, __m256d lo, __m256d hi) {
+  v = _mm256_blendv_pd(v, lo, _mm256_cmp_pd(v, lo, _CMP_LT_OQ));
+  return _mm256_blendv_pd(v, hi, _mm256_cmp_pd(hi, v, _CMP_LT_OQ));
+}
+
+}  // namespace
+
+bool SensorNoise::PixelLoop::has_avx2() {
+  return __builtin_cpu_supports("avx2");
+}
+
+[[gnu::target("avx2")]] void SensorNoise::PixelLoop::run_avx2(std::size_t k0, std::size_t k1, std::uint64_t key,
+                                                              const HotPixel* next_hot) const {
+  const NoiseOptions all_on;
+  const std::uint32_t* k_table = normal->k_table();
+  const double* w_table = normal->w_table();
+  const __m256d dark = _mm256_set1_pd(dark_mean_e), zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+  const __m256d one_normal_min = _mm256_set1_pd(detail::kOneNormalPoissonMin), too_large = _mm256_set1_pd(1e9);
+  const __m256d full_well = _mm256_set1_pd(full_well_e), gain = _mm256_set1_pd(K), offset = _mm256_set1_pd(offset_dn);
+  const __m256d read = _mm256_set1_pd(read_dn), top = _mm256_set1_pd(max_dn), half = _mm256_set1_pd(0.5);
+  const __m128i last_table = _mm_set1_epi32(static_cast<int>(n_tables - 1));
+  // The words of pixel k + l: counter 3 (k + l) + i, i.e. key + (3 (k + l) + i + 1) gamma.
+  __m256i lane_counter[3];
+  for (int i = 0; i < 3; ++i)
+    lane_counter[i] = _mm256_setr_epi64x(static_cast<long long>((0 + i + 1) * detail::kSplitmixGamma),
+                                         static_cast<long long>((3 + i + 1) * detail::kSplitmixGamma),
+                                         static_cast<long long>((6 + i + 1) * detail::kSplitmixGamma),
+                                         static_cast<long long>((9 + i + 1) * detail::kSplitmixGamma));
+
+  std::size_t k = k0;
+  for (; k + 4 <= k1; k += 4) {
+    const __m256i base = _mm256_set1_epi64x(static_cast<long long>(key + 3 * k * detail::kSplitmixGamma));
+    const __m256i w0 = splitmix64_mix(_mm256_add_epi64(base, lane_counter[0]));
+    const __m256i w1 = splitmix64_mix(_mm256_add_epi64(base, lane_counter[1]));
+    const __m256i w2 = splitmix64_mix(_mm256_add_epi64(base, lane_counter[2]));
+
+    __m128 signal4 = _mm_loadu_ps(signal_e + k);
+    if (cosmic_e) signal4 = _mm_add_ps(signal4, _mm_loadu_ps(cosmic_e + k));
+    __m256d signal = _mm256_cvtps_pd(signal4);
+    const __m256d lit = _mm256_cmp_pd(signal, zero, _CMP_GT_OQ);
+    signal = _mm256_blendv_pd(signal, _mm256_mul_pd(signal, _mm256_cvtps_pd(_mm_loadu_ps(prnu_gain + k))), lit);
+    // Unlit lanes (the sky) draw table 0 with no fraction: the scalar loop's sky branch gives the same.
+    const __m256d mean = _mm256_blendv_pd(dark, _mm256_add_pd(signal, dark), lit);
+    const __m256d bright = _mm256_cmp_pd(mean, one_normal_min, _CMP_GE_OQ);
+    __m256d redo = _mm256_cmp_pd(mean, too_large, _CMP_GT_OQ);
+
+    // The table of dark + j and its draw (the sky's, table 0, with no fraction). The guide's entry and the two
+    // cumulative probabilities from it are gathered at once (one index): the scalar loop's first two steps.
+    __m256d e = zero;
+    if (_mm256_movemask_pd(bright) != 0xf) {
+      const __m256d extra = _mm256_sub_pd(mean, dark);
+      const __m128i j = _mm_max_epi32(_mm_min_epi32(_mm256_cvttpd_epi32(extra), last_table), _mm_setzero_si128());
+      const __m256d f = _mm256_sub_pd(extra, _mm256_cvtepi32_pd(j));
+      const __m256d u0 = uniform52(w0);
+      const __m128i g = _mm256_cvttpd_epi32(_mm256_mul_pd(u0, _mm256_set1_pd(static_cast<double>(kGuideSize))));
+      const __m128i gi = _mm_add_epi32(_mm_slli_epi32(j, 10), g);
+      const __m128i kt = gather(table_guide, gi);
+      const __m256d past = _mm256_cmp_pd(gather(guide_cdf0, gi), u0, _CMP_LE_OQ);
+      const __m256d further = _mm256_cmp_pd(gather(guide_cdf1, gi), u0, _CMP_LE_OQ);
+      redo = _mm256_or_pd(redo, _mm256_andnot_pd(bright, _mm256_and_pd(past, further)));
+      e = _mm256_cvtepi32_pd(_mm_sub_epi32(kt, narrow(past)));
+
+      // The fraction f above the table, by inversion from e^-f up to 3 (u beyond the fourth sum: redone).
+      const __m256d with_fraction = _mm256_andnot_pd(bright, _mm256_cmp_pd(f, zero, _CMP_GT_OQ));
+      if (_mm256_movemask_pd(with_fraction) != 0) {
+        const __m256d u1 = uniform52(w1);
+        __m256d p = exp_neg_unit(f), cdf = p, n = zero;
+        for (int i = 1; i <= 3; ++i) {
+          n = _mm256_add_pd(n, _mm256_and_pd(_mm256_cmp_pd(u1, cdf, _CMP_GE_OQ), one));
+          p = _mm256_mul_pd(p, _mm256_div_pd(f, _mm256_set1_pd(static_cast<double>(i))));
+          cdf = _mm256_add_pd(cdf, p);
+        }
+        redo = _mm256_or_pd(redo, _mm256_and_pd(with_fraction, _mm256_cmp_pd(u1, cdf, _CMP_GE_OQ)));
+        e = _mm256_add_pd(e, _mm256_and_pd(n, with_fraction));
+      }
+    }
+
+    // A mean of 30 or more: one normal (random.hpp's one_normal_poisson).
+    if (_mm256_movemask_pd(bright) != 0) {
+      __m256d accepted;
+      const __m256d z = ziggurat(w1, k_table, w_table, accepted);
+      redo = _mm256_or_pd(redo, _mm256_andnot_pd(accepted, bright));
+      const __m256d s = _mm256_sqrt_pd(_mm256_sub_pd(mean, _mm256_set1_pd(5.0 / 36.0)));
+      const __m256d skew = _mm256_div_pd(_mm256_sub_pd(_mm256_mul_pd(z, z), one), _mm256_set1_pd(6.0));
+      const __m256d kb = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(mean, _mm256_mul_pd(s, z)), skew), half);
+      const __m256d eb =
+          _mm256_and_pd(_mm256_cvtepi32_pd(_mm256_cvttpd_epi32(kb)), _mm256_cmp_pd(kb, zero, _CMP_GT_OQ));
+      e = _mm256_blendv_pd(e, eb, bright);
+    }
+
+    e = _mm256_add_pd(e, _mm256_cvtps_pd(_mm_loadu_ps(dsnu_e + k)));
+    e = clamp(e, zero, full_well);
+    __m256d accepted;
+    const __m256d z = ziggurat(w2, k_table, w_table, accepted);
+    redo = _mm256_or_pd(redo, _mm256_xor_pd(accepted, _mm256_castsi256_pd(_mm256_set1_epi64x(-1))));
+    const __m256d v = _mm256_add_pd(
+        clamp(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(gain, e), offset), _mm256_mul_pd(read, z)), zero, top), half);
+    const __m128i code = _mm256_cvttpd_epi32(v);
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(dn + k), _mm_packus_epi32(code, code));
+
+    std::uint32_t hot4;
+    std::memcpy(&hot4, is_hot + k, sizeof hot4);
+    unsigned lanes = static_cast<unsigned>(_mm256_movemask_pd(redo));
+    for (int l = 0; l < 4; ++l) lanes |= ((hot4 >> (8 * l)) & 0xffU) != 0 ? 1U << l : 0U;
+    for (int l = 0; l < 4; ++l)
+      if (lanes & (1U << l)) dn[k + l] = pixel<true>(k + l, key, next_hot, all_on);
+  }
+  for (; k < k1; ++k) dn[k] = pixel<true>(k, key, next_hot, all_on);
+}
+
+}  // namespace starfix::render
+
+#else
+
+namespace starfix::render {
+bool SensorNoise::PixelLoop::has_avx2() {
+  return false;
+}
+void SensorNoise::PixelLoop::run_avx2(std::size_t k0, std::size_t k1, std::uint64_t key,
+                                      const HotPixel* next_hot) const {
+  run<true>(k0, k1, key, next_hot, NoiseOptions{});
+}
+}  // namespace starfix::render
+
+#endif
