@@ -111,6 +111,8 @@ int run_render(const RenderCliOptions& o) {
       ++failed;
     } else {
       ++(f.resumed ? skipped : rendered);
+      // Frames kept from an earlier run, ahead of any rendered here, take no time: the rate counts from the last.
+      if (f.resumed && rendered == 0 && failed == 0) progress.resumed(done + 1);
       if (!f.redone.empty()) {
         std::cerr << "\nrender: " << sim::batch_frame_name(k) << " was not whole, rendered again: " << f.redone << "\n";
         ++redone;

@@ -16,4 +16,9 @@ grep -q "frame_000002.fits was not whole, rendered again: image: the data differ
   { echo "$log"; exit 1; }
 for k in 0 1 2; do cmp "$out/frame_00000$k.fits" "$out.fresh/frame_00000$k.fits"; done
 [ -z "$(find "$out" -name '*.tmp')" ] || { echo "temporary files left"; exit 1; }
+# Frames kept from the earlier run do not count in the progress line's rate: none of their lines has one.
+rm "$out/frame_000002.fits"
+log=$("$starfix" render --random 3 --seed 4 --out "$out" --resume 2>&1)
+grep -q "1 rendered, 2 already complete, 0 failed" <<<"$log" || { echo "$log"; exit 1; }
+if grep -E "render: [12]/3 .*(/s|each)" <<<"$log"; then echo "a kept frame counted in the rate"; exit 1; fi
 echo "ok: cut and changed frames rendered again, identical to a fresh run"
