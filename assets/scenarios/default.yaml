@@ -68,6 +68,8 @@ star_sensor:
     # dark and flat frames averaged into the detector calibration before the flight (0: frames uncalibrated)
     calibration_darks: 256
     calibration_flats: 64
+    # the seed of their temporal noise: one calibration serves every trial of a run (docs/e2e.md)
+    calibration_seed: 1
     # how the stars are drawn: auto (a GPU through EGL, else OSMesa, else EGL on the CPU, else the CPU reference),
     # egl, osmesa or cpu (docs/render.md)
     rasterizer: auto

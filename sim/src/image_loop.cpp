@@ -112,6 +112,7 @@ ImageLoopResources load_image_loop_resources(const SensorConfig& sensor, const s
     CalibrationPlan plan;
     plan.dark_frames = scenario.calibration_darks;
     plan.flat_frames = scenario.calibration_flats;
+    plan.seed = scenario.calibration_seed;
     r.calibration = std::make_shared<const starid::DetectorCalibration>(take_calibration_frames(sensor, plan));
   }
   return r;

@@ -35,7 +35,7 @@ std::string trial_run_key(const config::Scenario& sc, const std::string& catalog
   // the filter.
   std::ostringstream q;
   q << std::setprecision(17) << trial_seed << ',' << sc.star_mag_limit << ',' << sc.calibration_darks << ','
-    << sc.calibration_flats << ',' << sc.centroid;
+    << sc.calibration_flats << ',' << sc.calibration_seed << ',' << sc.centroid;
   for (const auto& [k, w] : star_epochs(truth, sc.nav.star_rate_hz)) {
     const nav::TruthSample& s = truth.samples[k];
     q << ';' << k << ',' << w << ',' << s.r_i.x() << ',' << s.r_i.y() << ',' << s.r_i.z() << ',' << s.v_i.x() << ','

@@ -58,6 +58,12 @@ TEST(Scenario, OverridesAndErrors) {
       config::load_scenario(test::default_scenario_file(),
                             {"star_sensor.images.calibration_darks=0", "star_sensor.images.calibration_flats=0"});
   EXPECT_EQ(uncalibrated.calibration_darks, 0);
+  EXPECT_EQ(config::load_scenario(test::default_scenario_file()).calibration_seed, 1u);
+  EXPECT_EQ(
+      config::load_scenario(test::default_scenario_file(), {"star_sensor.images.calibration_seed=7"}).calibration_seed,
+      7u);
+  EXPECT_THROW(config::load_scenario(test::default_scenario_file(), {"star_sensor.images.calibration_seed=-1"}),
+               ConfigError);
 }
 
 TEST(Scenario, CentroidIsAnyOfStaridsCentroiders) {

@@ -271,6 +271,9 @@ TEST(EndToEnd, RunKeyFollowsWhatTheImagesDependOn) {
   config::Scenario level = r.sc;
   level.centroid = "gauss_level";
   EXPECT_NE(trial_run_key(level, test::built_catalog_file(), r.truth, r.seed), key);
+  config::Scenario recalibrated = r.sc;
+  recalibrated.calibration_seed = r.sc.calibration_seed + 1;
+  EXPECT_NE(trial_run_key(recalibrated, test::built_catalog_file(), r.truth, r.seed), key);
 }
 
 TEST(EndToEnd, TrialImagesRoundTripThroughTheResumeFile) {

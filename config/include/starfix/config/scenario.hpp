@@ -1,6 +1,7 @@
 #pragma once
 // The navigation scenario file (assets/scenarios/default.yaml): trajectory and windows, IMU errors, the calibrated
 // initial errors, the filter and the star sensor (simulated-measurement model and, for images, the sensor file).
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,9 @@ struct Scenario {
   // Images: dark and flat frames the sensor takes before the flight (0 darks: frames are processed uncalibrated).
   int calibration_darks = 0;
   int calibration_flats = 0;
+  // Images: the seed of the calibration frames' temporal noise. One calibration serves every trial of a run, so its
+  // residual is an error the trials share (docs/e2e.md): another seed draws another.
+  std::uint64_t calibration_seed = 1;
   // Images: how the stars are drawn (render::make_rasterizer): auto, egl, osmesa or cpu.
   std::string rasterizer = "auto";
   // Images: the centroider of the image pipeline (starid::make_centroider's names).
