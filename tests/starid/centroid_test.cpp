@@ -252,7 +252,8 @@ TEST(GaussFit, PhotonTransferOnTheStarsMeasuresTheGain) {
         sum += o.gain_dn_per_e;
       }
       // Sixteen fields resolve the mean to 0.8 %: 0.965 of the gain (0.979 with the earlier noise streams, whose four
-      // fields 9-12 had read 0.99-1.00). The estimator reads a few per cent low, its cause not yet found: the mean
+      // fields 9-12 had read 0.99-1.00). The estimator reads a few per cent low, its cause not yet found; it grows
+      // with the background's noise (0.988 without dark charge and read noise, 0.969 without read noise). The mean
       // is held within 5 %, and 10 % low would fail.
       EXPECT_NEAR(sum / kFields, gain, 0.05 * gain) << name << " gain " << gain;
     }
