@@ -59,16 +59,30 @@ STARFIX_AVX2 __m128i narrow(__m256d mask) {
   return lo;
 }
 
+// A ziggurat layer's width and acceptance bound side by side: one 16-byte load a lane instead of two gathers.
+struct alignas(16) Layer {
+  double w;
+  std::uint32_t k, pad;
+};
+
 // The ziggurat's first attempt on each lane's word: x = hz w[iz], accepted where |hz| < k[iz] (unsigned).
-STARFIX_AVX2 __m256d ziggurat(__m256i w, const std::uint32_t* k_table, const double* w_table, __m256d& accepted) {
+STARFIX_AVX2 __m256d ziggurat(__m256i w, const Layer* layers, __m256d& accepted) {
   __m128i hz, high;
   halves(w, hz, high);
   const __m128i iz = _mm_and_si128(high, _mm_set1_epi32(127));
-  const __m128i k = gather(reinterpret_cast<const std::int32_t*>(k_table), iz);
+  const __m128i e0 = _mm_load_si128(reinterpret_cast<const __m128i*>(layers + _mm_extract_epi32(iz, 0)));
+  const __m128i e1 = _mm_load_si128(reinterpret_cast<const __m128i*>(layers + _mm_extract_epi32(iz, 1)));
+  const __m128i e2 = _mm_load_si128(reinterpret_cast<const __m128i*>(layers + _mm_extract_epi32(iz, 2)));
+  const __m128i e3 = _mm_load_si128(reinterpret_cast<const __m128i*>(layers + _mm_extract_epi32(iz, 3)));
+  const __m256d width = _mm256_castsi256_pd(
+      _mm256_inserti128_si256(_mm256_castsi128_si256(_mm_unpacklo_epi64(e0, e1)), _mm_unpacklo_epi64(e2, e3), 1));
+  const __m128i k =
+      _mm_castps_si128(_mm_shuffle_ps(_mm_castsi128_ps(_mm_unpackhi_epi64(e0, e1)),
+                                      _mm_castsi128_ps(_mm_unpackhi_epi64(e2, e3)), _MM_SHUFFLE(2, 0, 2, 0)));
   const __m128i sign = _mm_set1_epi32(static_cast<int>(0x80000000U));
   const __m128i ok = _mm_cmpgt_epi32(_mm_xor_si128(k, sign), _mm_xor_si128(_mm_abs_epi32(hz), sign));
   accepted = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(ok));
-  return _mm256_mul_pd(_mm256_cvtepi32_pd(hz), gather(w_table, iz));
+  return _mm256_mul_pd(_mm256_cvtepi32_pd(hz), width);
 }
 
 // random.hpp's, the same operations; the step index clamped to the table, for the lanes whose x is not a fraction
@@ -100,8 +114,8 @@ bool SensorNoise::PixelLoop::has_avx2() {
 [[gnu::target("avx2")]] void SensorNoise::PixelLoop::run_avx2(std::size_t k0, std::size_t k1, std::uint64_t key,
                                                               const HotPixel* next_hot) const {
   const NoiseOptions all_on;
-  const std::uint32_t* k_table = normal->k_table();
-  const double* w_table = normal->w_table();
+  Layer layers[128];
+  for (int i = 0; i < 128; ++i) layers[i] = {normal->w_table()[i], normal->k_table()[i], 0};
   const __m256d dark = _mm256_set1_pd(dark_mean_e), zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
   const __m256d one_normal_min = _mm256_set1_pd(detail::kOneNormalPoissonMin), too_large = _mm256_set1_pd(1e9);
   const __m256d full_well = _mm256_set1_pd(full_well_e), gain = _mm256_set1_pd(K), offset = _mm256_set1_pd(offset_dn);
@@ -166,7 +180,7 @@ bool SensorNoise::PixelLoop::has_avx2() {
     // A mean of 30 or more: one normal (random.hpp's one_normal_poisson).
     if (_mm256_movemask_pd(bright) != 0) {
       __m256d accepted;
-      const __m256d z = ziggurat(w1, k_table, w_table, accepted);
+      const __m256d z = ziggurat(w1, layers, accepted);
       redo = _mm256_or_pd(redo, _mm256_andnot_pd(accepted, bright));
       const __m256d s = _mm256_sqrt_pd(_mm256_sub_pd(mean, _mm256_set1_pd(5.0 / 36.0)));
       const __m256d skew = _mm256_div_pd(_mm256_sub_pd(_mm256_mul_pd(z, z), one), _mm256_set1_pd(6.0));
@@ -179,7 +193,7 @@ bool SensorNoise::PixelLoop::has_avx2() {
     e = _mm256_add_pd(e, _mm256_cvtps_pd(_mm_loadu_ps(dsnu_e + k)));
     e = clamp(e, zero, full_well);
     __m256d accepted;
-    const __m256d z = ziggurat(w2, k_table, w_table, accepted);
+    const __m256d z = ziggurat(w2, layers, accepted);
     redo = _mm256_or_pd(redo, _mm256_xor_pd(accepted, _mm256_castsi256_pd(_mm256_set1_epi64x(-1))));
     const __m256d v = _mm256_add_pd(
         clamp(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(gain, e), offset), _mm256_mul_pd(read, z)), zero, top), half);
