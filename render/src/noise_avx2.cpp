@@ -16,17 +16,13 @@ namespace {
 
 #define STARFIX_AVX2 [[gnu::target("avx2")]] inline
 
-// The low 64 bits of a * c, four lanes (AVX2 multiplies 32 x 32 -> 64 bits only).
-// Gathers with every lane on (the plain intrinsics start from an undefined register, which GCC 12 warns of).
+// A gather with every lane on (the plain intrinsic starts from an undefined register, which GCC 12 warns of).
 STARFIX_AVX2 __m256d gather(const double* base, __m128i index) {
   const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
   return _mm256_mask_i32gather_pd(_mm256_setzero_pd(), base, index, all, 8);
 }
-STARFIX_AVX2 __m128i gather(const std::int32_t* base, __m128i index) {
-  return _mm_mask_i32gather_epi32(_mm_setzero_si128(), reinterpret_cast<const int*>(base), index, _mm_set1_epi32(-1),
-                                  4);
-}
 
+// The low 64 bits of a * c, four lanes (AVX2 multiplies 32 x 32 -> 64 bits only).
 STARFIX_AVX2 __m256i mul64(__m256i a, std::uint64_t c) {
   const __m256i lo = _mm256_set1_epi64x(static_cast<long long>(c & 0xffffffffULL));
   const __m256i hi = _mm256_set1_epi64x(static_cast<long long>(c >> 32));
@@ -50,13 +46,6 @@ STARFIX_AVX2 void halves(__m256i w, __m128i& lo, __m128i& hi) {
   const __m256i p = _mm256_permutevar8x32_epi32(w, _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7));
   lo = _mm256_castsi256_si128(p);
   hi = _mm256_extracti128_si256(p, 1);
-}
-
-// A 64-bit lane mask (all ones or zero) as four 32-bit lanes.
-STARFIX_AVX2 __m128i narrow(__m256d mask) {
-  __m128i lo, hi;
-  halves(_mm256_castpd_si256(mask), lo, hi);
-  return lo;
 }
 
 // A ziggurat layer's width and acceptance bound side by side: one 16-byte load a lane instead of two gathers.
@@ -146,8 +135,8 @@ bool SensorNoise::PixelLoop::has_avx2() {
     const __m256d bright = _mm256_cmp_pd(mean, one_normal_min, _CMP_GE_OQ);
     __m256d redo = _mm256_cmp_pd(mean, too_large, _CMP_GT_OQ);
 
-    // The table of dark + j and its draw (the sky's, table 0, with no fraction). The guide's entry and the two
-    // cumulative probabilities from it are gathered at once (one index): the scalar loop's first two steps.
+    // The table of dark + j and its draw (the sky's, table 0, with no fraction): the guide entry's k and the
+    // cumulative probabilities at k and k + 1, one 32-byte load a lane: the scalar loop's first two steps.
     __m256d e = zero;
     if (_mm256_movemask_pd(bright) != 0xf) {
       const __m256d extra = _mm256_sub_pd(mean, dark);
@@ -156,11 +145,19 @@ bool SensorNoise::PixelLoop::has_avx2() {
       const __m256d u0 = uniform52(w0);
       const __m128i g = _mm256_cvttpd_epi32(_mm256_mul_pd(u0, _mm256_set1_pd(static_cast<double>(kGuideSize))));
       const __m128i gi = _mm_add_epi32(_mm_slli_epi32(j, 10), g);
-      const __m128i kt = gather(table_guide, gi);
-      const __m256d past = _mm256_cmp_pd(gather(guide_cdf0, gi), u0, _CMP_LE_OQ);
-      const __m256d further = _mm256_cmp_pd(gather(guide_cdf1, gi), u0, _CMP_LE_OQ);
+      // Four entries (cdf at k, at k + 1, k, unused) transposed into one vector of each.
+      const __m256d r0 = _mm256_load_pd(guide_entries + 4 * _mm_extract_epi32(gi, 0));
+      const __m256d r1 = _mm256_load_pd(guide_entries + 4 * _mm_extract_epi32(gi, 1));
+      const __m256d r2 = _mm256_load_pd(guide_entries + 4 * _mm_extract_epi32(gi, 2));
+      const __m256d r3 = _mm256_load_pd(guide_entries + 4 * _mm_extract_epi32(gi, 3));
+      const __m256d lo01 = _mm256_unpacklo_pd(r0, r1), lo23 = _mm256_unpacklo_pd(r2, r3);
+      const __m256d hi01 = _mm256_unpackhi_pd(r0, r1), hi23 = _mm256_unpackhi_pd(r2, r3);
+      const __m256d cdf_k = _mm256_permute2f128_pd(lo01, lo23, 0x20), kt = _mm256_permute2f128_pd(lo01, lo23, 0x31);
+      const __m256d cdf_k1 = _mm256_permute2f128_pd(hi01, hi23, 0x20);
+      const __m256d past = _mm256_cmp_pd(cdf_k, u0, _CMP_LE_OQ);
+      const __m256d further = _mm256_cmp_pd(cdf_k1, u0, _CMP_LE_OQ);
       redo = _mm256_or_pd(redo, _mm256_andnot_pd(bright, _mm256_and_pd(past, further)));
-      e = _mm256_cvtepi32_pd(_mm_sub_epi32(kt, narrow(past)));
+      e = _mm256_add_pd(kt, _mm256_and_pd(past, one));
 
       // The fraction f above the table, by inversion from e^-f up to 3 (u beyond the fourth sum: redone).
       const __m256d with_fraction = _mm256_andnot_pd(bright, _mm256_cmp_pd(f, zero, _CMP_GT_OQ));

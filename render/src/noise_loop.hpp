@@ -28,8 +28,7 @@ struct SensorNoise::PixelLoop {
   // cumulative probabilities each (padded with 1) and kGuideSize guide entries, the first k with cdf > g / kGuideSize.
   const double* table_cdf;
   const std::int32_t* table_guide;
-  const double* guide_cdf0;  // the cdf at each guide entry's k, and at k + 1: the vector code's first two steps
-  const double* guide_cdf1;
+  const double* guide_entries;  // per guide entry: the cdf at its k and at k + 1, and k (32-byte aligned, 4 doubles)
   std::size_t n_tables, table_stride;
   const detail::Ziggurat* normal;
   std::uint16_t* dn;

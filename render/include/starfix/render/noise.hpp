@@ -71,7 +71,10 @@ class SensorNoise {
   std::size_t n_tables_ = 0, table_stride_ = 0;
   std::vector<double> table_cdf_;          // [j * table_stride_ + k], padded with 1
   std::vector<std::int32_t> table_guide_;  // [j * 1024 + g]: the first k with cdf > g / 1024
-  std::vector<double> guide_cdf_[2];       // [j * 1024 + g]: the cdf at that k and at k + 1
+  // Each guide entry's cdf at its k and at k + 1, and k, in 32 bytes (4 doubles, the last unused; 32-byte aligned
+  // from guide_entry_offset_): one load a lane for the vector code's first two steps.
+  std::vector<double> guide_entries_;
+  std::size_t guide_entry_offset_ = 0;
 };
 
 }  // namespace starfix::render
