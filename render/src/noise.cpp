@@ -56,7 +56,6 @@ SensorNoise::SensorNoise(const SensorConfig& c) : c_(c), w_(c.camera.width_px), 
   n_tables_ = cdfs.size();
   for (const auto& t : cdfs) table_stride_ = std::max(table_stride_, t.size());
   table_cdf_.assign(n_tables_ * table_stride_, 1.0);
-  table_guide_.resize(n_tables_ * kGuideSize);
   guide_entries_.assign(4 * n_tables_ * kGuideSize + 4, 0.0);
   guide_entry_offset_ = (32 - reinterpret_cast<std::uintptr_t>(guide_entries_.data()) % 32) % 32 / sizeof(double);
   for (std::size_t j = 0; j < n_tables_; ++j) {
@@ -65,7 +64,6 @@ SensorNoise::SensorNoise(const SensorConfig& c) : c_(c), w_(c.camera.width_px), 
     for (std::size_t g = 0; g < kGuideSize; ++g) {
       const double u = static_cast<double>(g) / kGuideSize;
       while (cdfs[j][k] <= u) ++k;
-      table_guide_[j * kGuideSize + g] = static_cast<std::int32_t>(k);
       double* entry = guide_entries_.data() + guide_entry_offset_ + 4 * (j * kGuideSize + g);
       entry[0] = table_cdf_[j * table_stride_ + k];
       entry[1] = table_cdf_[j * table_stride_ + std::min(k + 1, table_stride_ - 1)];
@@ -119,7 +117,6 @@ DigitalImage SensorNoise::apply(const ElectronImage& signal, std::uint64_t frame
                        dsnu_e_.data(),
                        is_hot_.data(),
                        table_cdf_.data(),
-                       table_guide_.data(),
                        guide_entries_.data() + guide_entry_offset_,
                        n_tables_,
                        table_stride_,

@@ -27,7 +27,6 @@ struct SensorNoise::PixelLoop {
   // Poisson(dark_mean_e + j), j < n_tables (none when the dark mean is in the one-normal range): table_stride
   // cumulative probabilities each (padded with 1) and kGuideSize guide entries, the first k with cdf > g / kGuideSize.
   const double* table_cdf;
-  const std::int32_t* table_guide;
   const double* guide_entries;  // per guide entry: the cdf at its k and at k + 1, and k (32-byte aligned, 4 doubles)
   std::size_t n_tables, table_stride;
   const detail::Ziggurat* normal;
@@ -53,7 +52,8 @@ struct SensorNoise::PixelLoop {
   };
 
   double draw(std::size_t j, double u) const {
-    std::size_t k = static_cast<std::size_t>(table_guide[j * kGuideSize + static_cast<std::size_t>(u * kGuideSize)]);
+    const double* entry = guide_entries + 4 * (j * kGuideSize + static_cast<std::size_t>(u * kGuideSize));
+    std::size_t k = static_cast<std::size_t>(entry[2]);
     const double* cdf = table_cdf + j * table_stride;
     while (cdf[k] <= u) ++k;
     return static_cast<double>(k);

@@ -131,9 +131,6 @@ class Ziggurat {
   std::array<double, 128> w_{}, f_{};
 };
 
-// Poisson(mean) for a varying mean: inversion for small means; above 30 Hormann's transformed rejection with
-// squeeze (PTRS, "The transformed rejection method for generating Poisson random variables", 1993), exact and
-// without the per-call set-up of std::poisson_distribution (which dominated frames with the Earth's disk in view).
 // Inversion of Poisson(mean) at the uniform u, from P(0) = p0 = e^-mean.
 inline int poisson_inversion(double mean, double u, double p0) {
   double p = p0, cdf = p;
@@ -151,14 +148,14 @@ inline int poisson_inversion(double mean, double u, double p0) {
 // b = x - i/64 < 1/64, to b^6 (truncation < 5e-17). The table is the series to x^17 at i/64, evaluated at compile
 // time (each operation rounded as at run time). A short chain: the vector loop waits on it.
 inline constexpr int kExpSteps = 64;
+constexpr double inverse_factorial(int n) {
+  double f = 1.0;
+  for (int k = 2; k <= n; ++k) f *= k;
+  return 1.0 / f;
+}
 constexpr double exp_neg_taylor(double x, int degree) {
-  double c[18] = {}, f = 1.0;
-  for (int n = 0; n <= degree; ++n) {
-    if (n > 0) f *= n;
-    c[n] = 1.0 / f;
-  }
-  double p = c[degree];
-  for (int n = degree - 1; n >= 0; --n) p = p * -x + c[n];
+  double p = inverse_factorial(degree);
+  for (int n = degree - 1; n >= 0; --n) p = p * -x + inverse_factorial(n);
   return p;
 }
 inline constexpr std::array<double, kExpSteps + 1> kExpNegStep = [] {
@@ -168,11 +165,7 @@ inline constexpr std::array<double, kExpSteps + 1> kExpNegStep = [] {
 }();
 inline constexpr std::array<double, 7> kExpNegSeries = [] {
   std::array<double, 7> c{};
-  double f = 1.0;
-  for (int n = 0; n < 7; ++n) {
-    if (n > 0) f *= n;
-    c[static_cast<std::size_t>(n)] = 1.0 / f;
-  }
+  for (int n = 0; n < 7; ++n) c[static_cast<std::size_t>(n)] = inverse_factorial(n);
   return c;
 }();
 inline double exp_neg_unit(double x) {
@@ -184,6 +177,9 @@ inline double exp_neg_unit(double x) {
   return kExpNegStep[static_cast<std::size_t>(i)] * p;
 }
 
+// Poisson(mean) for a varying mean: inversion for small means; above 30 Hormann's transformed rejection with
+// squeeze (PTRS, "The transformed rejection method for generating Poisson random variables", 1993), exact and
+// without the per-call set-up of std::poisson_distribution (which dominated frames with the Earth's disk in view).
 template <class Rng>
 int poisson(Rng& rng, double mean) {
   if (mean <= 0.0) return 0;

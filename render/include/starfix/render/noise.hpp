@@ -67,12 +67,11 @@ class SensorNoise {
   // Inversion tables for Poisson(dark_mean_e_ + j), j = 0 .. n_tables_ - 1, below the one-normal range: the first
   // is the constant-rate background of every ordinary pixel, the others the dim lit ones (limb glow, star wings),
   // which draw Poisson(dark + j) from a table and the fraction above j by inversion (a sum of independent
-  // Poissons). Flat, table_stride_ entries a table, for the vector code's gathers.
+  // Poissons). Flat, table_stride_ entries a table.
   std::size_t n_tables_ = 0, table_stride_ = 0;
-  std::vector<double> table_cdf_;          // [j * table_stride_ + k], padded with 1
-  std::vector<std::int32_t> table_guide_;  // [j * 1024 + g]: the first k with cdf > g / 1024
-  // Each guide entry's cdf at its k and at k + 1, and k, in 32 bytes (4 doubles, the last unused; 32-byte aligned
-  // from guide_entry_offset_): one load a lane for the vector code's first two steps.
+  std::vector<double> table_cdf_;  // [j * table_stride_ + k], padded with 1
+  // The guide, entry [j * 1024 + g] in 32 bytes (4 doubles, 32-byte aligned from guide_entry_offset_): the cdf at
+  // its k and at k + 1, and k, the first with cdf > g / 1024. One load a lane for the vector code's first two steps.
   std::vector<double> guide_entries_;
   std::size_t guide_entry_offset_ = 0;
 };
