@@ -27,8 +27,10 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-std::uint64_t frame_seed(std::uint64_t trial_seed, std::size_t k) {
-  return nav::trial_seed(trial_seed ^ 0xf7a3e5ULL, k);
+// noise_seed 0 keeps the frames every run had before the key existed.
+std::uint64_t frame_seed(std::uint64_t trial_seed, std::uint64_t noise_seed, std::size_t k) {
+  const std::uint64_t draw = noise_seed == 0 ? 0 : nav::trial_seed(noise_seed, 0x6e6f697365ULL);
+  return nav::trial_seed(trial_seed ^ 0xf7a3e5ULL ^ draw, k);
 }
 
 // An 8-bit stretch of the frame with the detections (grey), identified stars (green) and refraction stars (red).
@@ -154,7 +156,7 @@ TrialImages ImageLoop::run(int trial, std::uint64_t trial_seed, const std::strin
     std::optional<nav::StarEpoch> epoch;
     try {
       auto t0 = std::chrono::steady_clock::now();
-      const render::RenderedFrame frame = renderer_->render(pose, frame_seed(trial_seed, k));
+      const render::RenderedFrame frame = renderer_->render(pose, frame_seed(trial_seed, scenario_.noise_seed, k));
       rec.render_ms = ms_since(t0);
       t0 = std::chrono::steady_clock::now();
       const cv::Mat dn16(frame.image.height, frame.image.width, CV_16U,

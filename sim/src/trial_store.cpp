@@ -31,11 +31,11 @@ std::string trial_run_key(const config::Scenario& sc, const std::string& catalog
   std::error_code ec;
   add(std::to_string(std::filesystem::file_size(catalog_path, ec)));
   // What the images depend on in the scenario: the true pose of every frame (trajectory, windows, pointing, rate),
-  // the catalogue depth, the calibration frames, the centroider and the trial's seed. Filter settings only re-run
-  // the filter.
+  // the catalogue depth, the calibration frames, the centroider, the trial's seed and the noise draw. Filter settings
+  // only re-run the filter.
   std::ostringstream q;
   q << std::setprecision(17) << trial_seed << ',' << sc.star_mag_limit << ',' << sc.calibration_darks << ','
-    << sc.calibration_flats << ',' << sc.calibration_seed << ',' << sc.centroid;
+    << sc.calibration_flats << ',' << sc.calibration_seed << ',' << sc.noise_seed << ',' << sc.centroid;
   for (const auto& [k, w] : star_epochs(truth, sc.nav.star_rate_hz)) {
     const nav::TruthSample& s = truth.samples[k];
     q << ';' << k << ',' << w << ',' << s.r_i.x() << ',' << s.r_i.y() << ',' << s.r_i.z() << ',' << s.v_i.x() << ','

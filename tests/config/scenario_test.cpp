@@ -64,6 +64,8 @@ TEST(Scenario, OverridesAndErrors) {
       7u);
   EXPECT_THROW(config::load_scenario(test::default_scenario_file(), {"star_sensor.images.calibration_seed=-1"}),
                ConfigError);
+  EXPECT_EQ(config::load_scenario(test::default_scenario_file()).noise_seed, 0u);
+  EXPECT_EQ(config::load_scenario(test::default_scenario_file(), {"star_sensor.images.noise_seed=3"}).noise_seed, 3u);
 }
 
 TEST(Scenario, CentroidIsAnyOfStaridsCentroiders) {

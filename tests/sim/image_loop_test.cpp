@@ -29,6 +29,7 @@ struct ShortRun {
   SensorConfig sensor = config::load_sensor_config(test::default_sensor_file());
   CatalogueDirections stars;
   nav::Trajectory truth;
+  ImageLoopResources resources;
   std::shared_ptr<const TrialImages> images;
   std::uint64_t seed = nav::trial_seed(3, 0);
   ShortRun() {
@@ -37,7 +38,8 @@ struct ShortRun {
         catalogue_directions(test::built_catalog_file(), Epoch::parse_utc(sc.trajectory.launch_utc), sc.star_mag_limit);
     truth = nav::generate_trajectory(sc.trajectory, CameraModel(sensor.camera),
                                      refraction_information_score(stars, sc, sensor));
-    ImageLoop loop(sensor, load_image_loop_resources(sensor, test::built_catalog_file(), "", sc), truth, sc);
+    resources = load_image_loop_resources(sensor, test::built_catalog_file(), "", sc);
+    ImageLoop loop(sensor, resources, truth, sc);
     images = std::make_shared<const TrialImages>(loop.run(0, seed));
   }
 };
@@ -60,6 +62,28 @@ TEST(EndToEnd, FramesSolveWithTheirReportedAccuracy) {
   EXPECT_LT(nees, 8.0);  // 3 expected; chi-square(21)/7 stays below 8 with probability > 0.999
   EXPECT_EQ(r.images->frames.front().mode, "lis");
   EXPECT_EQ(r.images->frames.back().mode, "track");
+}
+
+TEST(EndToEnd, TheNoiseSeedDrawsOtherFramesOfTheSameTrial) {
+  const ShortRun& r = run();
+  const auto frames_with = [&r](std::uint64_t noise_seed) {
+    config::Scenario sc = r.sc;
+    sc.noise_seed = noise_seed;
+    ImageLoop loop(r.sensor, r.resources, r.truth, sc);
+    return loop.run(0, r.seed).frames;
+  };
+  const std::vector<FrameRecord> again = frames_with(0), other = frames_with(5);
+  ASSERT_EQ(again.size(), r.images->frames.size());
+  ASSERT_EQ(other.size(), r.images->frames.size());
+  for (std::size_t i = 0; i < again.size(); ++i) {
+    const FrameRecord& f = r.images->frames[i];
+    EXPECT_EQ(again[i].error_arcsec, f.error_arcsec) << "frame " << i << ": noise_seed 0 is the trial's own draw";
+    EXPECT_EQ(other[i].t_s, f.t_s);
+    EXPECT_EQ(other[i].status, "ok");
+    // Another draw: every frame's error moves by about its sigma (the same pose, the same stars).
+    EXPECT_NE(other[i].error_arcsec.x(), f.error_arcsec.x()) << "frame " << i;
+    EXPECT_NE(other[i].error_arcsec.z(), f.error_arcsec.z()) << "frame " << i;
+  }
 }
 
 TEST(EndToEnd, FilterWithImagesConvergesAsWithSimulatedMeasurements) {
@@ -274,6 +298,9 @@ TEST(EndToEnd, RunKeyFollowsWhatTheImagesDependOn) {
   config::Scenario recalibrated = r.sc;
   recalibrated.calibration_seed = r.sc.calibration_seed + 1;
   EXPECT_NE(trial_run_key(recalibrated, test::built_catalog_file(), r.truth, r.seed), key);
+  config::Scenario redrawn = r.sc;
+  redrawn.noise_seed = 2;
+  EXPECT_NE(trial_run_key(redrawn, test::built_catalog_file(), r.truth, r.seed), key);
 }
 
 TEST(EndToEnd, TrialImagesRoundTripThroughTheResumeFile) {

@@ -33,6 +33,9 @@ struct Scenario {
   // Images: the seed of the calibration frames' temporal noise. One calibration serves every trial of a run, so its
   // residual is an error the trials share (docs/e2e.md): another seed draws another.
   std::uint64_t calibration_seed = 1;
+  // Images: a draw of the frames' noise apart from the trial's seed (0: the trial's own). The same trials (truth,
+  // IMU, initial errors, simulated rows) with other frames: how much one table's image rows owe to their draw.
+  std::uint64_t noise_seed = 0;
   // Images: how the stars are drawn (render::make_rasterizer): auto, egl, osmesa or cpu.
   std::string rasterizer = "auto";
   // Images: the centroider of the image pipeline (starid::make_centroider's names).
