@@ -125,7 +125,11 @@ FrameResult AttitudePipeline::process(const cv::Mat& dn, const Epoch& t, const V
   // Dark and flat apply to the raw pixels; a colour mosaic becomes luminance after them.
   const cv::Mat* img = &dn;
   if (calibration_) {
+    // A 16-bit frame is read as it is: the calibration's one pass is its conversion too.
     starid::apply_calibration(*calibration_, dn, corrected_);
+    img = &corrected_;
+  } else if (dn.depth() != CV_32F) {
+    dn.convertTo(corrected_, CV_32F);
     img = &corrected_;
   }
   if (sensor_.camera.bayer) {

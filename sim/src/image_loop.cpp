@@ -159,10 +159,8 @@ TrialImages ImageLoop::run(int trial, std::uint64_t trial_seed, const std::strin
       const render::RenderedFrame frame = renderer_->render(pose, frame_seed(trial_seed, scenario_.noise_seed, k));
       rec.render_ms = ms_since(t0);
       t0 = std::chrono::steady_clock::now();
-      const cv::Mat dn16(frame.image.height, frame.image.width, CV_16U,
-                         const_cast<std::uint16_t*>(frame.image.dn.data()));
-      cv::Mat dn;
-      dn16.convertTo(dn, CV_32F);
+      const cv::Mat dn(frame.image.height, frame.image.width, CV_16U,
+                       const_cast<std::uint16_t*>(frame.image.dn.data()));
       const pipeline::FrameResult fr =
           pipeline_->process(dn, pose.t, pose.v_i, pose.r_i, pipeline::SolveMode::kAuto, prior, 200.0 * kArcsec);
       rec.process_ms = ms_since(t0);

@@ -19,11 +19,13 @@ std::pair<double, double> clipped_stats(std::vector<float>& v, const BackgroundO
   for (int it = 0; it < o.clip_iterations; ++it) {
     double s = 0.0, s2 = 0.0;
     n = 0;
+    // Without a branch (which value is clipped is unpredictable); an excluded value adds an exact zero, so the
+    // sums are those of the kept values in their order.
     for (float x : v) {
-      if (x < lo || x > hi) continue;
-      s += x;
-      s2 += static_cast<double>(x) * x;
-      ++n;
+      const bool kept = x >= lo && x <= hi;
+      s += kept ? static_cast<double>(x) : 0.0;
+      s2 += kept ? static_cast<double>(x) * x : 0.0;
+      n += kept;
     }
     if (n < 4) return {NAN, NAN};
     mean = s / static_cast<double>(n);
@@ -78,6 +80,7 @@ cv::Mat median_filter(const cv::Mat& m, int size) {
   cv::Mat out = m.clone();
   const int h = size / 2;
   std::vector<double> v;
+  v.reserve(static_cast<std::size_t>(size) * static_cast<std::size_t>(size));
   for (int r = 0; r < m.rows; ++r)
     for (int c = 0; c < m.cols; ++c) {
       v.clear();
@@ -90,6 +93,45 @@ cv::Mat median_filter(const cv::Mat& m, int size) {
       out.at<double>(r, c) = v[v.size() / 2];
     }
   return out;
+}
+
+// Whether the ignore mask (binned by 2^shift) is clear over pixels [x0, x1] x [y0, y1].
+bool clear_of(const cv::Mat& ignore, int shift, int x0, int y0, int x1, int y1) {
+  if (ignore.empty()) return true;
+  const int c1 = std::min(x1 >> shift, ignore.cols - 1), r1 = std::min(y1 >> shift, ignore.rows - 1);
+  for (int r = y0 >> shift; r <= r1; ++r) {
+    const std::uint8_t* m = ignore.ptr<std::uint8_t>(r);
+    for (int c = x0 >> shift; c <= c1; ++c)
+      if (m[c]) return false;
+  }
+  return true;
+}
+
+// A mesh's values and Laplacians (estimate_background's loop) where every pixel has its four neighbours and none is
+// ignored: non-finite values are written and not counted.
+void sample_interior(const cv::Mat& img, int x0, int x1, int y0, int y1, int step, std::vector<float>& v,
+                     std::vector<float>& d) {
+  const std::size_t cap =
+      static_cast<std::size_t>((x1 - x0 + step - 1) / step) * static_cast<std::size_t>((y1 - y0 + step - 1) / step);
+  v.resize(cap);
+  d.resize(cap);
+  std::size_t nv = 0, nd = 0;
+  for (int y = y0; y < y1; y += step) {
+    const float* row = img.ptr<float>(y);
+    const float* above = img.ptr<float>(y - 1);
+    const float* below = img.ptr<float>(y + 1);
+    for (int x = x0; x < x1; x += step) {
+      const float c = row[x];
+      // A non-finite centre makes the Laplacian non-finite too: neither is kept, as in the general loop.
+      const float lap = row[x - 1] + row[x + 1] + above[x] + below[x] - 4.0f * c;
+      v[nv] = c;
+      nv += std::isfinite(c);
+      d[nd] = lap;
+      nd += std::isfinite(lap);
+    }
+  }
+  v.resize(nv);
+  d.resize(nd);
 }
 
 }  // namespace
@@ -191,26 +233,32 @@ BackgroundMap estimate_background(const cv::Mat& img, const cv::Mat& ignore, int
         const int x0 = c * img.cols / mesh_cols, x1 = (c + 1) * img.cols / mesh_cols;
         v.clear();
         d.clear();
-        for (int y = y0; y < y1; y += o.subsample) {
-          const float* row = img.ptr<float>(y);
-          const float* above = img.ptr<float>(std::max(y - 1, 0));
-          const float* below = img.ptr<float>(std::min(y + 1, img.rows - 1));
-          const std::uint8_t* skip = ignore.empty() ? nullptr : ignore.ptr<std::uint8_t>(y >> shift);
-          const std::uint8_t* skip_above =
-              ignore.empty() ? nullptr : ignore.ptr<std::uint8_t>(std::max(y - 1, 0) >> shift);
-          const std::uint8_t* skip_below =
-              ignore.empty() ? nullptr : ignore.ptr<std::uint8_t>(std::min(y + 1, img.rows - 1) >> shift);
-          for (int x = x0; x < x1; x += o.subsample) {
-            if (!std::isfinite(row[x]) || (skip && skip[x >> shift])) continue;
-            v.push_back(row[x]);
-            // The discrete Laplacian carries the pixel noise (x sqrt 20) but not smooth structure: on the limb
-            // glow the spread of the values is the gradient's, that of the Laplacian still the noise's.
-            if (y == 0 || x == 0 || y + 1 >= img.rows || x + 1 >= img.cols) continue;
-            if (skip &&
-                (skip[(x - 1) >> shift] || skip[(x + 1) >> shift] || skip_above[x >> shift] || skip_below[x >> shift]))
-              continue;
-            const float lap = row[x - 1] + row[x + 1] + above[x] + below[x] - 4.0f * row[x];
-            if (std::isfinite(lap)) d.push_back(lap);
+        if (x0 > 0 && y0 > 0 && x1 < img.cols && y1 < img.rows && clear_of(ignore, shift, x0 - 1, y0 - 1, x1, y1)) {
+          // Most meshes: inside the image and nothing ignored within a pixel of them. The same values in the same
+          // order as the general loop below, kept by a count rather than a branch.
+          sample_interior(img, x0, x1, y0, y1, o.subsample, v, d);
+        } else {
+          for (int y = y0; y < y1; y += o.subsample) {
+            const float* row = img.ptr<float>(y);
+            const float* above = img.ptr<float>(std::max(y - 1, 0));
+            const float* below = img.ptr<float>(std::min(y + 1, img.rows - 1));
+            const std::uint8_t* skip = ignore.empty() ? nullptr : ignore.ptr<std::uint8_t>(y >> shift);
+            const std::uint8_t* skip_above =
+                ignore.empty() ? nullptr : ignore.ptr<std::uint8_t>(std::max(y - 1, 0) >> shift);
+            const std::uint8_t* skip_below =
+                ignore.empty() ? nullptr : ignore.ptr<std::uint8_t>(std::min(y + 1, img.rows - 1) >> shift);
+            for (int x = x0; x < x1; x += o.subsample) {
+              if (!std::isfinite(row[x]) || (skip && skip[x >> shift])) continue;
+              v.push_back(row[x]);
+              // The discrete Laplacian carries the pixel noise (x sqrt 20) but not smooth structure: on the limb
+              // glow the spread of the values is the gradient's, that of the Laplacian still the noise's.
+              if (y == 0 || x == 0 || y + 1 >= img.rows || x + 1 >= img.cols) continue;
+              if (skip && (skip[(x - 1) >> shift] || skip[(x + 1) >> shift] || skip_above[x >> shift] ||
+                           skip_below[x >> shift]))
+                continue;
+              const float lap = row[x - 1] + row[x + 1] + above[x] + below[x] - 4.0f * row[x];
+              if (std::isfinite(lap)) d.push_back(lap);
+            }
           }
         }
         level.at<double>(r, c) = clipped_stats(v, o).first;

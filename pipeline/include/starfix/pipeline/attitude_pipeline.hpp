@@ -72,6 +72,7 @@ class AttitudePipeline {
 
   // One frame: extraction, then identification (track from the prior when given and asked for, lost-in-space
   // otherwise or as the fallback in auto mode). prior_focal_px: the focal length the prior fitted (fov tolerance).
+  // dn: one channel, CV_32F or any depth cv::Mat::convertTo reads (the raw 16-bit frame).
   FrameResult process(const cv::Mat& dn, const Epoch& t, const Vec3& v_i, const Vec3& r_i, SolveMode mode,
                       const std::optional<Quat>& prior_q_i_s, double prior_sigma_rad, double prior_focal_px = 0.0);
 
