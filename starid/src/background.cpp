@@ -145,6 +145,7 @@ BackgroundMap::BackgroundMap(cv::Mat level_mesh, cv::Mat rms_mesh, int width, in
     col_t_[x] = static_cast<float>(fc - c0);
     if (runs_.empty() || runs_.back().c0 != c0) runs_.push_back({x, x, c0, std::min(c0 + 1, level_.cols - 1)});
     runs_.back().end = x + 1;
+    col_run_.push_back(static_cast<int>(runs_.size()) - 1);
   }
 }
 
@@ -173,11 +174,24 @@ std::pair<double, double> BackgroundMap::slope(double x, double y) const {
           (sample(level_, x, y + h) - sample(level_, x, y - h)) / (2.0 * h)};
 }
 
-void BackgroundMap::interpolate_row(const cv::Mat& mesh, int y, float* out) const {
-  // Bilinear between mesh centres, clamped at the edges (as sample()): first along y, then along x.
+BackgroundMap::RowWeights BackgroundMap::row_weights(const cv::Mat& mesh, int y) const {
   const double fr = std::clamp((y + 0.5) / mesh_px_ - 0.5, 0.0, mesh.rows - 1.0);
   const int r0 = std::min(static_cast<int>(fr), mesh.rows - 1), r1 = std::min(r0 + 1, mesh.rows - 1);
-  const double tr = fr - r0;
+  return {r0, r1, fr - r0};
+}
+
+float BackgroundMap::interpolate_pixel(const cv::Mat& mesh, int x, int y) const {
+  // interpolate_row's operations for one pixel, so that a pixel read alone is the row's value bit for bit.
+  const auto [r0, r1, tr] = row_weights(mesh, y);
+  const ColumnRun& run = runs_[static_cast<std::size_t>(col_run_[static_cast<std::size_t>(x)])];
+  const float a0 = static_cast<float>((1 - tr) * mesh.at<double>(r0, run.c0) + tr * mesh.at<double>(r1, run.c0));
+  const float a1 = static_cast<float>((1 - tr) * mesh.at<double>(r0, run.c1) + tr * mesh.at<double>(r1, run.c1));
+  return a0 + col_t_[static_cast<std::size_t>(x)] * (a1 - a0);
+}
+
+void BackgroundMap::interpolate_row(const cv::Mat& mesh, int y, float* out) const {
+  // Bilinear between mesh centres, clamped at the edges (as sample()): first along y, then along x.
+  const auto [r0, r1, tr] = row_weights(mesh, y);
   const double* m0 = mesh.ptr<double>(r0);
   const double* m1 = mesh.ptr<double>(r1);
   float along_y[512];

@@ -49,24 +49,23 @@ void for_each_set(const std::uint8_t* flags, int n, F&& f) {
     if (flags[x]) f(x);
 }
 
-}  // namespace
+// A thread's rows of the background and noise maps, interpolated where they are read.
+struct MapRows {
+  std::vector<float> level, rms;
+  void fill(const BackgroundMap& bg, int y, int width) {
+    level.resize(static_cast<std::size_t>(width));
+    rms.resize(static_cast<std::size_t>(width));
+    bg.level_row(y, level.data());
+    bg.rms_row(y, rms.data());
+  }
+};
 
-void render_background(const BackgroundMap& bg, int width, int height, DetectionWorkspace& ws) {
-  ws.level.create(height, width, CV_32F);
-  ws.rms.create(height, width, CV_32F);
-  cv::parallel_for_(cv::Range(0, height), [&](const cv::Range& rows) {
-    for (int y = rows.start; y < rows.end; ++y) {
-      bg.level_row(y, ws.level.ptr<float>(y));
-      bg.rms_row(y, ws.rms.ptr<float>(y));
-    }
-  });
-}
+}  // namespace
 
 void clean_sharp_pixels(const cv::Mat& img, const BackgroundMap& bg, const DetectionOptions& o, cv::Mat& out,
                         DetectionStats* stats, DetectionWorkspace* workspace) {
   DetectionWorkspace local;
-  DetectionWorkspace& ws = workspace ? *workspace : local;
-  if (ws.level.size() != img.size()) render_background(bg, img.cols, img.rows, ws);
+  const DetectionWorkspace& ws = workspace ? *workspace : local;
   out.create(img.rows, img.cols, CV_32F);
   // The row loops read img while they write out (restrict pointers): in place they would read cleaned neighbours.
   if (out.data == img.data) throw std::invalid_argument("clean_sharp_pixels: out must be another image than img");
@@ -75,7 +74,7 @@ void clean_sharp_pixels(const cv::Mat& img, const BackgroundMap& bg, const Detec
   // parallel and the result does not depend on the order.
   auto value = [&](int x, int y) {
     const float v = img.at<float>(y, x);
-    return std::isfinite(v) ? v : ws.level.at<float>(y, x);
+    return std::isfinite(v) ? v : bg.level_at(x, y);
   };
   std::atomic<int> cleaned{0};
   cv::parallel_for_(cv::Range(0, img.rows), [&](const cv::Range& rows) {
@@ -83,11 +82,13 @@ void clean_sharp_pixels(const cv::Mat& img, const BackgroundMap& bg, const Detec
     int local_cleaned = 0;
     // Per thread, not per call: cv::parallel_for_ calls this once per row.
     thread_local std::vector<std::uint8_t> flags;
+    thread_local MapRows maps;
     flags.resize(static_cast<std::size_t>(img.cols));
     for (int y = rows.start; y < rows.end; ++y) {
       const float* src = img.ptr<float>(y);
-      const float* level = ws.level.ptr<float>(y);
-      const float* rms = ws.rms.ptr<float>(y);
+      maps.fill(bg, y, img.cols);
+      const float* level = maps.level.data();
+      const float* rms = maps.rms.data();
       float* dst = out.ptr<float>(y);
       const std::uint8_t* excl = ws.exclude.empty() ? nullptr : ws.exclude.ptr<std::uint8_t>(y >> ws.exclude_shift);
       // The copy first, in a loop the compiler vectorises, then the rare candidates.
@@ -167,18 +168,20 @@ void threshold_row(const float* __restrict f, const float* __restrict level, con
 
 // Threshold: background + k * rms * gain. Pixels above it are few: each stripe of rows lists them (in the mask and
 // as indices), and components are grown from that list (a full-image labelling pass would cost more than the rest).
-std::vector<std::vector<int>> pixels_above_threshold(const cv::Mat& filtered, const DetectionWorkspace& ws, float k_thr,
-                                                     cv::Mat& mask) {
+std::vector<std::vector<int>> pixels_above_threshold(const cv::Mat& filtered, const BackgroundMap& bg,
+                                                     const DetectionWorkspace& ws, float k_thr, cv::Mat& mask) {
   const int rows = filtered.rows, cols = filtered.cols;
   mask.create(rows, cols, CV_8U);
   constexpr int kStripes = 16;
   std::vector<std::vector<int>> above(kStripes);
   cv::parallel_for_(cv::Range(0, kStripes), [&](const cv::Range& stripes) {
+    MapRows maps;
     for (int sidx = stripes.start; sidx < stripes.end; ++sidx) {
       for (int y = sidx * rows / kStripes; y < (sidx + 1) * rows / kStripes; ++y) {
         const float* f = filtered.ptr<float>(y);
-        const float* level = ws.level.ptr<float>(y);
-        const float* rms = ws.rms.ptr<float>(y);
+        maps.fill(bg, y, cols);
+        const float* level = maps.level.data();
+        const float* rms = maps.rms.data();
         std::uint8_t* m = mask.ptr<std::uint8_t>(y);
         const std::uint8_t* excl = ws.exclude.empty() ? nullptr : ws.exclude.ptr<std::uint8_t>(y >> ws.exclude_shift);
         // The mask in a loop the compiler vectorises, then the few pixels above listed.
@@ -271,7 +274,7 @@ struct ComponentShape {
   std::vector<std::pair<int, int>> peaks;
 };
 ComponentShape measure_component(const std::vector<int>& pixels, const cv::Mat& clean, const cv::Mat& filtered,
-                                 const DetectionWorkspace& ws, const DetectionOptions& o) {
+                                 const BackgroundMap& bg, const DetectionOptions& o) {
   ComponentShape c;
   double s = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
   float best_filtered = -INFINITY;
@@ -280,7 +283,7 @@ ComponentShape measure_component(const std::vector<int>& pixels, const cv::Mat& 
     const int x = p % clean.cols, y = p / clean.cols;
     const float rawv = clean.at<float>(y, x);
     c.saturated = c.saturated || rawv >= o.saturation_dn;
-    const double v = std::max(0.0, static_cast<double>(rawv - ws.level.at<float>(y, x)));
+    const double v = std::max(0.0, static_cast<double>(rawv - bg.level_at(x, y)));
     s += v;
     sx += v * x;
     sy += v * y;
@@ -296,7 +299,7 @@ ComponentShape measure_component(const std::vector<int>& pixels, const cv::Mat& 
           break;
         }
       }
-    if (is_max && v > 3.0 * ws.rms.at<float>(y, x)) c.peaks.emplace_back(x, y);
+    if (is_max && v > 3.0 * bg.rms_at(x, y)) c.peaks.emplace_back(x, y);
     if (filtered.at<float>(y, x) > best_filtered) best_filtered = filtered.at<float>(y, x), best_fx = x, best_fy = y;
   }
   c.flux = s;
@@ -317,7 +320,7 @@ ComponentShape measure_component(const std::vector<int>& pixels, const cv::Mat& 
 // Deblending: keep peaks separated from every brighter kept peak by the minimum separation and with a dip in the
 // raw image between them (otherwise they are one source). Without deblending, the brightest peak alone.
 std::vector<std::pair<int, int>> deblend(const std::vector<std::pair<int, int>>& peaks, const cv::Mat& clean,
-                                         const DetectionWorkspace& ws, const DetectionOptions& o) {
+                                         const BackgroundMap& bg, const DetectionOptions& o) {
   std::vector<std::pair<int, int>> kept;
   for (const auto& p : peaks) {
     bool keep = true;
@@ -337,7 +340,7 @@ std::vector<std::pair<int, int>> deblend(const std::vector<std::pair<int, int>>&
         low = std::min(low, static_cast<double>(clean.at<float>(yy, xx)));
       }
       const double fp = clean.at<float>(p.second, p.first);
-      const double b = ws.level.at<float>(p.second, p.first);
+      const double b = bg.level_at(p.first, p.second);
       if (low - b > 0.8 * (fp - b)) {
         keep = false;
         break;
@@ -351,7 +354,7 @@ std::vector<std::pair<int, int>> deblend(const std::vector<std::pair<int, int>>&
 
 // Hot pixel / cosmic-ray hit: the brightest raw pixel near the peak against the mean of its neighbours (only those
 // inside the image).
-bool is_sharp(int x, int y, const cv::Mat& clean, const DetectionWorkspace& ws, double sharp_limit) {
+bool is_sharp(int x, int y, const cv::Mat& clean, const BackgroundMap& bg, double sharp_limit) {
   int px = x, py = y;
   float best = -INFINITY;
   for (int dy = -1; dy <= 1; ++dy)
@@ -362,7 +365,7 @@ bool is_sharp(int x, int y, const cv::Mat& clean, const DetectionWorkspace& ws, 
     }
   double sum8 = 0.0;
   int n8 = 0;
-  const double b = ws.level.at<float>(py, px);
+  const double b = bg.level_at(px, py);
   for (int dy = -1; dy <= 1; ++dy)
     for (int dx = -1; dx <= 1; ++dx) {
       const int xx = px + dx, yy = py + dy;
@@ -379,7 +382,6 @@ std::vector<Candidate> detect_sources(const cv::Mat& img, const BackgroundMap& b
                                       DetectionStats* stats, DetectionWorkspace* workspace) {
   DetectionWorkspace local;
   DetectionWorkspace& ws = workspace ? *workspace : local;
-  if (ws.level.size() != img.size()) render_background(bg, img.cols, img.rows, ws);
   DetectionStats st;
   const MatchedFilter mf = matched_filter(o.psf_sigma_px, o.binomial_prefiltered);
   const double sharp_limit = sharpness_limit(o);
@@ -389,7 +391,7 @@ std::vector<Candidate> detect_sources(const cv::Mat& img, const BackgroundMap& b
   cv::sepFilter2D(clean, filtered, CV_32F, mf.k1, mf.k1, cv::Point(-1, -1), 0.0, cv::BORDER_REPLICATE);
 
   const auto above =
-      pixels_above_threshold(filtered, ws, static_cast<float>(o.threshold_sigma * mf.noise_gain), ws.mask);
+      pixels_above_threshold(filtered, bg, ws, static_cast<float>(o.threshold_sigma * mf.noise_gain), ws.mask);
   // Every component first: the extended ones mask a band around them before the others are measured.
   const std::vector<std::vector<int>> components = grow_components(above, ws.mask);
   const ExtendedMask extended = mask_extended(components, img.cols, img.rows, o, st);
@@ -407,29 +409,29 @@ std::vector<Candidate> detect_sources(const cv::Mat& img, const BackgroundMap& b
       ++st.rejected_extended;
       continue;
     }
-    const ComponentShape shape = measure_component(pixels, clean, filtered, ws, o);
+    const ComponentShape shape = measure_component(pixels, clean, filtered, bg, o);
     if (shape.flux <= 0.0) continue;
     if (o.reject_tracks && !shape.saturated && area > 3 && std::sqrt(shape.l1 / shape.l2) > o.max_elongation &&
         shape.l2 < o.min_width_fraction * o.psf_sigma_px * o.psf_sigma_px) {
       ++st.rejected_track;
       continue;
     }
-    const std::vector<std::pair<int, int>> kept = deblend(shape.peaks, clean, ws, o);
+    const std::vector<std::pair<int, int>> kept = deblend(shape.peaks, clean, bg, o);
     for (const auto& [x, y] : kept) {
       // A source cut by the exclusion mask (its peak just inside) is not measurable either.
       if (!ws.exclude.empty() && ws.exclude.at<std::uint8_t>(y >> ws.exclude_shift, x >> ws.exclude_shift)) {
         ++st.rejected_extended;
         continue;
       }
-      if (o.reject_hot_pixels && !shape.saturated && is_sharp(x, y, clean, ws, sharp_limit)) {
+      if (o.reject_hot_pixels && !shape.saturated && is_sharp(x, y, clean, bg, sharp_limit)) {
         ++st.rejected_hot;
         continue;
       }
       Candidate cand;
       cand.x = x;
       cand.y = y;
-      const double noise = ws.rms.at<float>(y, x) * mf.noise_gain;
-      cand.peak_snr = noise > 0 ? (filtered.at<float>(y, x) - ws.level.at<float>(y, x)) / noise : 0.0;
+      const double noise = bg.rms_at(x, y) * mf.noise_gain;
+      cand.peak_snr = noise > 0 ? (filtered.at<float>(y, x) - bg.level_at(x, y)) / noise : 0.0;
       cand.area_px = area;
       if (shape.saturated) cand.flags |= kDetSaturated;
       if (x < half || y < half || x >= img.cols - half || y >= img.rows - half) cand.flags |= kDetEdge;

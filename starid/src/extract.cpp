@@ -108,7 +108,6 @@ ExtractResult StarExtractor::extract(const cv::Mat& img) {
   r.background =
       masked ? estimate_background(img, dilated_, kBinShift, o_.background) : estimate_background(img, o_.background);
   DetectionStats cleaning;
-  render_background(r.background, img.cols, img.rows, ws_);
   clean_sharp_pixels(img, r.background, o_.detection, clean_, &cleaning, &ws_);
   const std::vector<Candidate> cands = detect_sources(clean_, r.background, o_.detection, &r.detection, &ws_);
   ws_.exclude.release();

@@ -53,6 +53,32 @@ TEST(Background, FlatSkyLevelAndNoise) {
   EXPECT_NEAR(sum_rms / n, 1.0, 0.025);
 }
 
+TEST(Background, APixelReadAloneIsItsRowsValue) {
+  // Meshes of random levels over an image whose size is no multiple of the mesh (uneven column runs): the passes
+  // that read rows and the code that reads single pixels must see the same map, bit for bit.
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> u(50.0, 150.0);
+  cv::Mat level(7, 9, CV_64F), rms(7, 9, CV_64F);
+  for (int r = 0; r < 7; ++r)
+    for (int c = 0; c < 9; ++c) level.at<double>(r, c) = u(rng), rms.at<double>(r, c) = 0.05 * u(rng);
+  const int width = 9 * 29 + 5, height = 7 * 29 + 3;
+  const BackgroundMap bg(level, rms, width, height, 29);
+  std::vector<float> lrow(width), rrow(width);
+  int differ = 0;
+  double worst = 0.0;
+  for (int y = 0; y < height; ++y) {
+    bg.level_row(y, lrow.data());
+    bg.rms_row(y, rrow.data());
+    for (int x = 0; x < width; ++x) {
+      differ += bg.level_at(x, y) != lrow[x] || bg.rms_at(x, y) != rrow[x];
+      // And both are the bilinear map (in float).
+      worst = std::max(worst, std::abs(lrow[x] - bg.level(x, y)) / bg.level(x, y));
+    }
+  }
+  EXPECT_EQ(differ, 0);
+  EXPECT_LT(worst, 1e-6);
+}
+
 TEST(Background, SmoothedImageNoiseIsItsPixelRms) {
   // White noise of 10 DN smoothed by the binomial (a Bayer luminance): its pixel rms is 3.75 DN, which the
   // Laplacian alone underestimates; with binomial_noise_scale the map gives the pixel rms (measured directly).

@@ -58,7 +58,6 @@ void BM_Detect(benchmark::State& state) {
   const BackgroundMap bg = estimate_background(frames().images[0]);
   DetectionWorkspace ws;
   cv::Mat clean;
-  render_background(bg, 1024, 1024, ws);
   clean_sharp_pixels(frames().images[0], bg, DetectionOptions{}, clean, nullptr, &ws);
   for (auto _ : state) benchmark::DoNotOptimize(detect_sources(clean, bg, DetectionOptions{}, nullptr, &ws));
 }
@@ -67,10 +66,7 @@ void BM_CleanSharpPixels(benchmark::State& state) {
   const BackgroundMap bg = estimate_background(frames().images[0]);
   cv::Mat clean;
   DetectionWorkspace ws;
-  for (auto _ : state) {
-    render_background(bg, 1024, 1024, ws);
-    clean_sharp_pixels(frames().images[0], bg, DetectionOptions{}, clean, nullptr, &ws);
-  }
+  for (auto _ : state) clean_sharp_pixels(frames().images[0], bg, DetectionOptions{}, clean, nullptr, &ws);
 }
 BENCHMARK(BM_CleanSharpPixels)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Detect)->Unit(benchmark::kMillisecond)->UseRealTime();

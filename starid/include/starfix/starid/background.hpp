@@ -36,6 +36,9 @@ class BackgroundMap {
   // One image row of the maps (width values), without allocating: the hot paths use these.
   void level_row(int y, float* out) const { interpolate_row(level_, y, out); }
   void rms_row(int y, float* out) const { interpolate_row(rms_, y, out); }
+  // One pixel of those rows, the same float: for the few pixels read alone (the hot paths' neighbours and peaks).
+  float level_at(int x, int y) const { return interpolate_pixel(level_, x, y); }
+  float rms_at(int x, int y) const { return interpolate_pixel(rms_, x, y); }
   // Full-resolution maps (CV_32F), for tools and tests.
   cv::Mat level_image() const;
   cv::Mat rms_image() const;
@@ -45,6 +48,13 @@ class BackgroundMap {
  private:
   double sample(const cv::Mat& mesh, double x, double y) const;
   void interpolate_row(const cv::Mat& mesh, int y, float* out) const;
+  float interpolate_pixel(const cv::Mat& mesh, int x, int y) const;
+  // Along y, the row's weights (as interpolate_row computes them).
+  struct RowWeights {
+    int r0 = 0, r1 = 0;
+    double tr = 0.0;
+  };
+  RowWeights row_weights(const cv::Mat& mesh, int y) const;
   cv::Mat upsample(const cv::Mat& mesh) const;
   cv::Mat level_, rms_;  // CV_64F, one value per mesh
   int width_ = 0, height_ = 0, mesh_px_ = 1;
@@ -55,6 +65,7 @@ class BackgroundMap {
   };
   std::vector<ColumnRun> runs_;
   std::vector<float> col_t_;
+  std::vector<int> col_run_;  // per image column, its run in runs_
 };
 
 // img: CV_32F. Pixels that are not finite are ignored.

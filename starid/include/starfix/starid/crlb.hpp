@@ -8,7 +8,7 @@ namespace starfix::starid {
 struct CrlbInput {
   double flux_e = 1000.0;      // N
   double background_e = 12.5;  // b per pixel (dark, sky)
-  double read_noise_e = 5.0;  // sigma_r (extra Poisson variance sigma_r^2; add quantisation/DSNU here if present)
+  double read_noise_e = 5.0;   // sigma_r (extra Poisson variance sigma_r^2; add quantisation/DSNU here if present)
   double psf_sigma_px = 0.8;
 };
 

@@ -60,10 +60,10 @@ struct DetectionStats {
   int rejected_extended = 0;
 };
 
-// Buffers reused from frame to frame (fresh 4 MB allocations cost more in page faults than the work itself),
-// and the full-resolution background and noise maps of the current frame.
+// Buffers reused from frame to frame (fresh 4 MB allocations cost more in page faults than the work itself). The
+// background and noise maps are not among them: each pass interpolates the rows it reads from the mesh, which costs
+// less than writing and reading two full-resolution maps.
 struct DetectionWorkspace {
-  cv::Mat level, rms;  // CV_32F, from render_background()
   cv::Mat filtered, mask;
   // Set by the caller: CV_8U, non-zero where nothing is detected (StarExtractor: the Earth's disk and a band
   // around it), binned by 2^exclude_shift (pixel (x, y) reads exclude(y >> shift, x >> shift)). Its pixels never
@@ -71,10 +71,6 @@ struct DetectionWorkspace {
   cv::Mat exclude;
   int exclude_shift = 0;
 };
-
-// Fills ws.level and ws.rms from the mesh maps (once per frame; the functions below do it when the sizes
-// differ, so a reused workspace must be refreshed for every new frame).
-void render_background(const BackgroundMap& bg, int width, int height, DetectionWorkspace& ws);
 
 // Cosmetic correction: pixels far sharper than the PSF allows (hot pixels, single-pixel cosmic-ray hits) are
 // replaced by the median of their neighbours, so that a star next to a hot pixel is still found and measured.
