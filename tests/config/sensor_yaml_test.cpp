@@ -68,6 +68,19 @@ TEST_F(SensorConfigFile, DefaultAssetIsTheDesignPoint) {
   EXPECT_EQ(to_yaml(c), to_yaml(d));
 }
 
+TEST_F(SensorConfigFile, LowNoiseAssetIsTheDefaultButForThreeKeys) {
+  // docs/e2e.md compares it with the default sensor: the read noise, the dark current and the aperture alone differ.
+  SensorConfig c = config::load_sensor_config(std::string(STARFIX_SOURCE_DIR) + "/assets/sensors/low_noise_f1.yaml");
+  EXPECT_DOUBLE_EQ(c.detector.read_noise_e, 1.0);
+  EXPECT_DOUBLE_EQ(c.detector.dark_current_e_s, 1.0);
+  EXPECT_DOUBLE_EQ(c.optics.aperture_cm2, 5.76);
+  const SensorConfig d;
+  c.detector.read_noise_e = d.detector.read_noise_e;
+  c.detector.dark_current_e_s = d.detector.dark_current_e_s;
+  c.optics.aperture_cm2 = d.optics.aperture_cm2;
+  EXPECT_EQ(to_yaml(c), to_yaml(d));
+}
+
 TEST_F(SensorConfigFile, MissingFileIsNamed) {
   const std::string msg = error_of("/nonexistent/sensor.yaml");
   EXPECT_NE(msg.find("/nonexistent/sensor.yaml"), std::string::npos) << msg;
