@@ -187,8 +187,8 @@ bool SensorNoise::PixelLoop::has_avx2() {
       e = _mm256_blendv_pd(e, eb, bright);
     }
 
-    e = _mm256_add_pd(e, _mm256_cvtps_pd(_mm_loadu_ps(dsnu_e + k)));
     e = clamp(e, zero, full_well);
+    e = _mm256_add_pd(e, _mm256_cvtps_pd(_mm_loadu_ps(dsnu_e + k)));  // after the clamp, as the scalar loop
     __m256d accepted;
     const __m256d z = ziggurat(w2, layers, accepted);
     redo = _mm256_or_pd(redo, _mm256_xor_pd(accepted, _mm256_castsi256_pd(_mm256_set1_epi64x(-1))));

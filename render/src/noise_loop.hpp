@@ -105,8 +105,10 @@ struct SensorNoise::PixelLoop {
       // The sky: the constant dark rate from its tabulated distribution (or one normal if it is that large).
       e = n_tables > 0 ? draw(0, detail::uniform52(w0)) : shot(dark_mean_e, w0, w1, more);
     }
-    if (dark && fixed) e += dsnu_e[k];
     e = std::clamp(e, 0.0, full_well_e);
+    // The DSNU after the clamp: an offset of the pixel's signal chain, not charge; clipped at zero charge it would
+    // differ between a dark frame (~0 e-) and a lit one, and the darks could not measure it.
+    if (dark && fixed) e += dsnu_e[k];
     double v = K * e + offset_dn;
     if (read) v += read_dn * normal->from(w2, more);
     // Round half up by truncation after clamping (non-negative): cheaper than a libm rounding call per pixel.
