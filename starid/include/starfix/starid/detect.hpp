@@ -61,8 +61,8 @@ struct DetectionStats {
 };
 
 // Buffers reused from frame to frame (fresh 4 MB allocations cost more in page faults than the work itself). The
-// background and noise maps are not among them: each pass interpolates the rows it reads from the mesh, which costs
-// less than writing and reading two full-resolution maps.
+// background and noise maps are not among them: each pass interpolates the rows it reads from the mesh, so no 8 MB
+// of maps per frame and none left stale from the last frame (in the e2e loop it costs the same time: docs/speed.md).
 struct DetectionWorkspace {
   cv::Mat filtered, mask;
   // Set by the caller: CV_8U, non-zero where nothing is detected (StarExtractor: the Earth's disk and a band
