@@ -107,6 +107,18 @@ bool clear_of(const cv::Mat& ignore, int shift, int x0, int y0, int x1, int y1) 
   return true;
 }
 
+// Whether the ignore mask (binned by 2^shift) is set over all of pixels [x0, x1] x [y0, y1].
+bool all_ignored(const cv::Mat& ignore, int shift, int x0, int y0, int x1, int y1) {
+  if (ignore.empty()) return false;
+  const int c1 = std::min(x1 >> shift, ignore.cols - 1), r1 = std::min(y1 >> shift, ignore.rows - 1);
+  for (int r = y0 >> shift; r <= r1; ++r) {
+    const std::uint8_t* m = ignore.ptr<std::uint8_t>(r);
+    for (int c = x0 >> shift; c <= c1; ++c)
+      if (!m[c]) return false;
+  }
+  return true;
+}
+
 // A mesh's values and Laplacians (estimate_background's loop) where every pixel has its four neighbours and none is
 // ignored: non-finite values are written and not counted.
 void sample_interior(const cv::Mat& img, int x0, int x1, int y0, int y1, int step, std::vector<float>& v,
@@ -251,6 +263,8 @@ BackgroundMap estimate_background(const cv::Mat& img, const cv::Mat& ignore, int
           // Most meshes: inside the image and nothing ignored within a pixel of them. The same values in the same
           // order as the general loop below, kept by a count rather than a branch.
           sample_interior(img, x0, x1, y0, y1, o.subsample, v, d);
+        } else if (all_ignored(ignore, shift, x0, y0, x1 - 1, y1 - 1)) {
+          // Inside the ignored region (the masked disk): no values, as the loop below would find.
         } else {
           for (int y = y0; y < y1; y += o.subsample) {
             const float* row = img.ptr<float>(y);

@@ -29,9 +29,29 @@ void above_level_row(const float* __restrict v, const float* __restrict level, c
   for (int x = 0; x < n; ++x) flags[x] = v[x] > level[x] + k * rms[x];
 }
 
-// dst = src where finite (|v| <= FLT_MAX), else the background level.
+// dst = src where finite (|v| <= FLT_MAX), else the background level. Both loaded unconditionally: a load inside
+// the select is control flow, and the loop would stay scalar.
 void copy_finite_row(const float* __restrict src, const float* __restrict level, float* __restrict dst, int n) {
-  for (int x = 0; x < n; ++x) dst[x] = std::abs(src[x]) <= std::numeric_limits<float>::max() ? src[x] : level[x];
+  for (int x = 0; x < n; ++x) {
+    const float v = src[x], b = level[x];
+    dst[x] = std::abs(v) <= std::numeric_limits<float>::max() ? v : b;
+  }
+}
+
+// flags[x] = 0 where the exclusion mask's row (binned by 2^shift) is set, a run of binned pixels at a time: on a
+// limb frame the masked disk is most of a row, and a test per pixel cost more than the row's threshold.
+void clear_excluded(std::uint8_t* flags, const std::uint8_t* excl, int shift, int n) {
+  const int bins = (n + (1 << shift) - 1) >> shift;
+  for (int b = 0; b < bins;) {
+    if (!excl[b]) {
+      ++b;
+      continue;
+    }
+    const int b0 = b;
+    while (b < bins && excl[b]) ++b;
+    const int x0 = b0 << shift, x1 = std::min(n, b << shift);
+    std::memset(flags + x0, 0, static_cast<std::size_t>(x1 - x0));
+  }
 }
 
 // Calls f(x) for each x < n with flags[x] != 0, in order, passing over eight zeros at a time (they are most).
@@ -95,10 +115,11 @@ void clean_sharp_pixels(const cv::Mat& img, const BackgroundMap& bg, const Detec
       copy_finite_row(src, level, dst, img.cols);
       if (!o.reject_hot_pixels) continue;
       above_level_row(dst, level, rms, flags.data(), img.cols, 5.0f);
+      // Excluded pixels (the masked disk) are all far above the sky's level and never detected: not candidates.
+      if (excl) clear_excluded(flags.data(), excl, ws.exclude_shift, img.cols);
       for_each_set(flags.data(), img.cols, [&](int x) {
         const float v = dst[x];
-        // (Excluded pixels, the masked disk, are all far above the sky's level and never detected.)
-        if (v >= o.saturation_dn || (excl && excl[x >> ws.exclude_shift])) return;
+        if (v >= o.saturation_dn) return;
         const double b = level[x];
         int n = 0;
         double sum = 0.0;
@@ -187,9 +208,7 @@ std::vector<std::vector<int>> pixels_above_threshold(const cv::Mat& filtered, co
         // The mask in a loop the compiler vectorises, then the few pixels above listed.
         threshold_row(f, level, rms, m, cols, k_thr);
         // Excluded pixels (the masked disk and its band) are never grown: the disk would be one huge component.
-        if (excl)
-          for (int x = 0; x < cols; ++x)
-            if (excl[x >> ws.exclude_shift]) m[x] = 0;
+        if (excl) clear_excluded(m, excl, ws.exclude_shift, cols);
         for_each_set(m, cols, [&](int x) { above[sidx].push_back(y * cols + x); });
       }
     }

@@ -79,6 +79,25 @@ TEST(Background, APixelReadAloneIsItsRowsValue) {
   EXPECT_LT(worst, 1e-6);
 }
 
+TEST(Background, AnIgnoredRegionIsTheSameAsMissingPixels) {
+  // The mask's pixels count as if they were not there: the same maps as the image with them set to NaN, bit for bit
+  // (the meshes wholly inside the mask, partly inside, and clear of it all take their own paths).
+  cv::Mat img = sky(true, 9);
+  cv::Mat ignore(kSize / 4, kSize / 4, CV_8U, cv::Scalar(0));  // binned by 4
+  ignore.rowRange(kEdgeRow / 4 - 2, kSize / 4).setTo(1);       // the disk and 8 px above it
+  ignore(cv::Rect(10, 5, 3, 7)).setTo(1);                      // and a patch inside one mesh of the sky
+  cv::Mat missing = img.clone();
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x)
+      if (ignore.at<std::uint8_t>(y / 4, x / 4)) missing.at<float>(y, x) = NAN;
+  const BackgroundMap masked = estimate_background(img, ignore, 2), nan = estimate_background(missing);
+  for (const auto& [a, b] : {std::pair{masked.level_mesh(), nan.level_mesh()}, {masked.rms_mesh(), nan.rms_mesh()}})
+    for (int r = 0; r < a.rows; ++r)
+      for (int c = 0; c < a.cols; ++c) EXPECT_EQ(a.at<double>(r, c), b.at<double>(r, c)) << "mesh " << r << ", " << c;
+  // And the disk's meshes are filled from the sky's: the disk's 200 DN are not in the map.
+  EXPECT_NEAR(masked.level(128, 240), kSky, 1.0);
+}
+
 TEST(Background, SmoothedImageNoiseIsItsPixelRms) {
   // White noise of 10 DN smoothed by the binomial (a Bayer luminance): its pixel rms is 3.75 DN, which the
   // Laplacian alone underestimates; with binomial_noise_scale the map gives the pixel rms (measured directly).

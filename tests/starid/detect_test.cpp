@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
@@ -153,6 +154,52 @@ TEST(Cleaning, AHotPixelTakesItsNeighboursMedianANanTheBackgroundAndTheRestIsCop
   EXPECT_EQ(changed, 2);
   cv::Mat same = img;  // shares its pixels: cleaning in place would read cleaned neighbours
   EXPECT_THROW(clean_sharp_pixels(img, bg, DetectionOptions{}, same), std::invalid_argument);
+}
+
+TEST(Exclusion, NothingInsideTheBinnedMaskIsCleanedOrDetectedAndEverythingOutsideIs) {
+  // A width that is not a multiple of the bin, so that the last binned column is partly outside the image.
+  cv::Mat img(72, 1023, CV_32F);
+  cv::RNG rng(11);
+  rng.fill(img, cv::RNG::NORMAL, 100.0, 3.0);
+  cv::Mat excl(18, 256, CV_8U, cv::Scalar(0));  // binned by 4: pixel (x, y) reads excl(y / 4, x / 4)
+  excl.colRange(50, 60).setTo(1);               // pixels 200-239
+  excl.col(100).setTo(1);                       // 400-403
+  excl.col(255).setTo(1);                       // 1020-1022
+  // Hot pixels on both sides of each edge of the mask; (row, column, excluded).
+  const std::vector<std::array<int, 3>> hot = {{30, 199, 0}, {30, 200, 1}, {34, 239, 1}, {34, 240, 0},  {20, 399, 0},
+                                               {30, 400, 1}, {34, 403, 1}, {40, 404, 0}, {30, 1019, 0}, {30, 1021, 1}};
+  for (const auto& [y, x, in] : hot) img.at<float>(y, x) = 1000.0f;
+  // Stars (a Gaussian of 1 px, wider than the detection's PSF: not sharp) outside and inside the mask.
+  const std::vector<std::array<int, 3>> stars = {{56, 150, 0}, {56, 220, 1}, {56, 600, 0}};
+  for (const auto& [y0, x0, in] : stars)
+    for (int dy = -4; dy <= 4; ++dy)
+      for (int dx = -4; dx <= 4; ++dx)
+        img.at<float>(y0 + dy, x0 + dx) += static_cast<float>(2000.0 * std::exp(-0.5 * (dx * dx + dy * dy)));
+  const BackgroundMap bg = estimate_background(img);
+  const DetectionOptions o;
+  for (const bool masked : {false, true}) {
+    SCOPED_TRACE(masked ? "masked" : "unmasked");
+    DetectionWorkspace ws;
+    if (masked) ws.exclude = excl, ws.exclude_shift = 2;
+    cv::Mat clean;
+    DetectionStats stats;
+    clean_sharp_pixels(img, bg, o, clean, &stats, &ws);
+    int expected_cleaned = 0;
+    for (const auto& [y, x, in] : hot) {
+      const bool kept = masked && in;
+      expected_cleaned += !kept;
+      EXPECT_EQ(clean.at<float>(y, x) == 1000.0f, kept) << "hot pixel at x " << x;
+    }
+    EXPECT_EQ(stats.cleaned_pixels, expected_cleaned);
+    const std::vector<Candidate> cands = detect_sources(clean, bg, o, nullptr, &ws);
+    std::vector<int> found;
+    for (const Candidate& c : cands) found.push_back(c.x);
+    std::sort(found.begin(), found.end());
+    std::vector<int> expected;
+    for (const auto& [y0, x0, in] : stars)
+      if (!(masked && in)) expected.push_back(x0);
+    EXPECT_EQ(found, expected);
+  }
 }
 
 TEST_F(DetectionOnRenderedFrames, Real8BitPngInputWorks) {
