@@ -95,28 +95,22 @@ cv::Mat median_filter(const cv::Mat& m, int size) {
   return out;
 }
 
-// Whether the ignore mask (binned by 2^shift) is clear over pixels [x0, x1] x [y0, y1].
-bool clear_of(const cv::Mat& ignore, int shift, int x0, int y0, int x1, int y1) {
-  if (ignore.empty()) return true;
+// Whether every binned pixel of the ignore mask (binned by 2^shift) over pixels [x0, x1] x [y0, y1] is set (set =
+// true) or clear (false).
+bool mask_is_all(const cv::Mat& ignore, int shift, int x0, int y0, int x1, int y1, bool set) {
   const int c1 = std::min(x1 >> shift, ignore.cols - 1), r1 = std::min(y1 >> shift, ignore.rows - 1);
   for (int r = y0 >> shift; r <= r1; ++r) {
     const std::uint8_t* m = ignore.ptr<std::uint8_t>(r);
     for (int c = x0 >> shift; c <= c1; ++c)
-      if (m[c]) return false;
+      if ((m[c] != 0) != set) return false;
   }
   return true;
 }
-
-// Whether the ignore mask (binned by 2^shift) is set over all of pixels [x0, x1] x [y0, y1].
+bool clear_of(const cv::Mat& ignore, int shift, int x0, int y0, int x1, int y1) {
+  return ignore.empty() || mask_is_all(ignore, shift, x0, y0, x1, y1, false);
+}
 bool all_ignored(const cv::Mat& ignore, int shift, int x0, int y0, int x1, int y1) {
-  if (ignore.empty()) return false;
-  const int c1 = std::min(x1 >> shift, ignore.cols - 1), r1 = std::min(y1 >> shift, ignore.rows - 1);
-  for (int r = y0 >> shift; r <= r1; ++r) {
-    const std::uint8_t* m = ignore.ptr<std::uint8_t>(r);
-    for (int c = x0 >> shift; c <= c1; ++c)
-      if (!m[c]) return false;
-  }
-  return true;
+  return !ignore.empty() && mask_is_all(ignore, shift, x0, y0, x1, y1, true);
 }
 
 // A mesh's values and Laplacians (estimate_background's loop) where every pixel has its four neighbours and none is
