@@ -1,6 +1,6 @@
-# A low-noise star sensor: with it constrained SINS/RCNS reaches the paper's 58.98 m and 0.05 m/s with images
-# (docs/e2e.md, scripts/sensor-sweep), though its refraction stars' static error is not modelled yet (the filter is
-# overconfident with it). The default sensor but for three keys: a scientific-CMOS read noise of 1 e- (default 5),
+# A low-noise star sensor: with it constrained SINS/RCNS reaches the paper's 58.98 m and 0.05 m/s with simulated
+# measurements (55.0 m, scripts/sensor-sweep); with images 63.5 m / 0.032 m/s, the filter consistent (docs/e2e.md:
+# a refraction error all trials of the one trajectory share). The default sensor but for three keys: a scientific-CMOS read noise of 1 e- (default 5),
 # the dark current of a cooled detector, 1 e-/s (default 125), and f/1.0 optics at the same 26.8 mm focal length:
 # twice the collecting area (default f/1.4).
 # Units are in the key names (SI otherwise). Unknown keys are errors.
