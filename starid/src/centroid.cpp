@@ -203,9 +203,13 @@ void psf_axis(double d0, int n, double sigma, double* e, double* de_dx0, double*
 
 // Weighted least squares of lambda_ij = F E(i - x) E(j - y) + b [+ g_x (i - c_x) + g_y (j - c_y)] (and sigma when
 // free) by Levenberg-Marquardt, with weights 1/(rms^2 + gain * model star DN), re-evaluated from the model at every
-// step (the Poisson ML weighting). The covariance is the inverse Fisher matrix at the solution. Parameters: x, y, F,
-// b, then the plane's slopes (DN/px, about the window's centre pixel c) when Plane, then sigma when FreeSigma;
-// fixed-size matrices keep the per-pixel work in registers.
+// step (the Poisson ML weighting: its solution is where J^T W r = 0, the score, with W the solution's own weights).
+// A step is judged by chi^2 under the weights it was computed with: the objective it minimises. chi^2 with each
+// point's own weights is another function, minimal elsewhere (lower model, lower variance), and judged by it the
+// steps towards the score's root were refused near the end (10.5 iterations a star, stopping up to 1e-3 px short).
+// The covariance is the inverse Fisher matrix at the solution. Parameters: x, y, F, b, then the plane's slopes (DN/px,
+// about the window's centre pixel c) when Plane, then sigma when FreeSigma; fixed-size matrices keep the per-pixel
+// work in registers.
 template <bool FreeSigma, bool Plane>
 struct GaussFit {
   static constexpr int NP = 4 + (Plane ? 2 : 0) + (FreeSigma ? 1 : 0);
@@ -251,23 +255,32 @@ struct GaussFit {
     if constexpr (FreeSigma) J(kSigma) = q(2) * (dsx[i] * ey[j] + ex[i] * dsy[j]);
     return J;
   }
-  // Normal equations and chi^2 at q.
-  double normal_equations(const Vec& q, Mat& A, Vec& g) {
+  // chi^2 at a point under its own weights and under the weights of the point before it (the step's objective).
+  struct Chi2 {
+    double own = 0.0, previous = 0.0;
+  };
+  // Normal equations at q with q's own weights, which go to wt_new; wt_old: the previous point's (may be wt_new).
+  Chi2 normal_equations(const Vec& q, Mat& A, Vec& g, const double* wt_old, double* wt_new) {
     evaluate_psf(q);
     A.setZero();
     g.setZero();
-    double chi2 = 0.0;
+    Chi2 chi2;
     for (int j = 0; j < ny; ++j) {
       const float* row = img.ptr<float>(w.y0 + j) + w.x0;
       for (int i = 0; i < nx; ++i) {
+        const int k = j * nx + i;
+        const double old = wt_old[k];
+        wt_new[k] = 0.0;
         if (row[i] >= o.saturation_dn) continue;  // a clipped pixel carries no position information we can model
         const double star = q(2) * ex[i] * ey[j];
         const double wt = weight(star), r = row[i] - (star + background(q, i, j));
+        wt_new[k] = wt;
         const Vec J = jacobian(q, i, j);
         const Vec wJ = wt * J;
         A.noalias() += wJ * J.transpose();
         g += r * wJ;
-        chi2 += wt * r * r;
+        chi2.own += wt * r * r;
+        chi2.previous += old * r * r;
       }
     }
     return chi2;
@@ -281,8 +294,10 @@ struct GaussFit {
   Solution solve(Vec p) {
     Mat JtWJ, A2;
     Vec JtWr, g2;
+    double wt_p[kMax * kMax], wt_q[kMax * kMax];  // the weights at p, at the trial point q
+    std::fill_n(wt_p, nx * ny, 0.0);
     double lambda = 1e-3;
-    double chi2 = normal_equations(p, JtWJ, JtWr);
+    double chi2 = normal_equations(p, JtWJ, JtWr, wt_p, wt_p).own;
     int it = 0;
     for (; it < o.max_iterations; ++it) {
       Mat A = JtWJ;
@@ -290,15 +305,16 @@ struct GaussFit {
       const Vec step = solve_symmetric(A, JtWr);
       Vec q = p + step;
       if constexpr (FreeSigma) q(kSigma) = std::clamp(q(kSigma), 0.2, 10.0);
-      const double chi2_new = normal_equations(q, A2, g2);
+      const Chi2 chi2_q = normal_equations(q, A2, g2, wt_p, wt_q);
       // Converged when the position moves by < 1e-6 px (far below any CRLB) or chi^2 stops changing.
       const bool tiny = std::abs(step(0)) < 1e-6 && std::abs(step(1)) < 1e-6;
-      if (chi2_new <= chi2 * (1.0 + 1e-12)) {
-        const bool flat = chi2 - chi2_new < 1e-10 * chi2;
+      if (chi2_q.previous <= chi2 * (1.0 + 1e-12)) {
+        const bool flat = chi2 - chi2_q.previous < 1e-10 * chi2;
         p = q;
-        chi2 = chi2_new;
+        chi2 = chi2_q.own;
         JtWJ = A2;
         JtWr = g2;
+        std::copy_n(wt_q, nx * ny, wt_p);
         lambda = std::max(lambda * 0.1, 1e-9);
         if (tiny || flat) break;
       } else {

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <numbers>
@@ -10,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "starfix/core/linalg.hpp"
+#include "starfix/core/psf.hpp"
 #include "starfix/render/noise.hpp"
 #include "starfix/render/rasterizer.hpp"
 #include "starfix/starid/crlb.hpp"
@@ -185,6 +188,60 @@ TEST(GaussFit, SitsAtTheCramerRaoBound) {
   const double narrow = fit_error_over_crlb(0.5, 30.0, 5);
   EXPECT_GE(narrow, 0.9);
   EXPECT_LE(narrow, 1.1);
+}
+
+// The fit's weights follow its own model (1/(rms^2 + gain * star)), so its estimate is defined by the score
+// J^T W r = 0 with W the solution's weights (the Poisson ML equations), not by the smallest chi^2 over points with
+// their own weights. At each returned solution, the model's pixels from core/psf, its Jacobian by central
+// differences, and one Gauss-Newton step from there must stay below the fit's 1e-6 px stopping step.
+TEST(GaussFit, EndsAtTheRootOfItsWeightedScore) {
+  const SensorConfig c = small_sensor(0.8);
+  const CentroidOptions o = options_for(c);
+  const auto fit = make_centroider("gauss_level", o);
+  double worst = 0.0;
+  int n = 0;
+  for (const double flux_e : {1500.0, 6000.0}) {
+    const Field f = noisy_field(c, grid_spots(flux_e, 61), 62);
+    const BackgroundMap bg = estimate_background(f.img);
+    for (const auto& s : f.truth) {
+      const int x0 = static_cast<int>(std::lround(s.x_px)), y0 = static_cast<int>(std::lround(s.y_px));
+      const CentroidResult r = fit->measure(f.img, bg, x0, y0);
+      ASSERT_TRUE(r.ok);
+      // The fit's window: 7 x 7 around the brightest pixel within +-1 px, the noise read from the map there.
+      int cx = x0, cy = y0;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+          if (f.img.at<float>(y0 + dy, x0 + dx) > f.img.at<float>(cy, cx)) cx = x0 + dx, cy = y0 + dy;
+      const double rms = bg.rms(cx, cy);
+      const Eigen::Vector4d p(r.x, r.y, r.flux_dn, r.background_dn);
+      const auto star = [&](const Eigen::Vector4d& q, int x, int y) {
+        return q(2) * psf_pixel_fraction(x - q(0), o.psf_sigma_px) * psf_pixel_fraction(y - q(1), o.psf_sigma_px);
+      };
+      Eigen::Matrix4d fisher = Eigen::Matrix4d::Zero();
+      Eigen::Vector4d score = Eigen::Vector4d::Zero();
+      for (int y = cy - 3; y <= cy + 3; ++y)
+        for (int x = cx - 3; x <= cx + 3; ++x) {
+          const double m = star(p, x, y);
+          const double wt = 1.0 / (rms * rms + o.gain_dn_per_e * std::max(0.0, m));
+          Eigen::Vector4d J;
+          for (int k = 0; k < 4; ++k) {
+            const double h = k < 2 ? 1e-5 : 1e-5 * std::max(1.0, std::abs(p(k)));
+            Eigen::Vector4d a = p, b = p;
+            a(k) += h;
+            b(k) -= h;
+            J(k) = (star(a, x, y) + a(3) - star(b, x, y) - b(3)) / (2.0 * h);
+          }
+          fisher += wt * J * J.transpose();
+          score += wt * (f.img.at<float>(y, x) - m - p(3)) * J;
+        }
+      const Eigen::Vector4d step = solve_symmetric(fisher, score);
+      worst = std::max({worst, std::abs(step(0)), std::abs(step(1))});
+      ++n;
+    }
+  }
+  EXPECT_GT(n, 700);
+  EXPECT_LT(worst, 3e-6);
+  RecordProperty("worst_step_micro_px", std::to_string(worst * 1e6));
 }
 
 TEST(Centroiders, ReportedCovarianceMatchesScatter) {

@@ -76,11 +76,16 @@ void BM_FitPerStar(benchmark::State& state, const char* name) {
   const BackgroundMap bg = estimate_background(img);
   const auto cands = detect_sources(img, bg, DetectionOptions{});
   const auto c = make_centroider(name, CentroidOptions{});
-  std::size_t k = 0;
+  std::size_t k = 0, iterations = 0, planes = 0;
   for (auto _ : state) {
     const Candidate& cd = cands[k++ % cands.size()];
-    benchmark::DoNotOptimize(c->measure(img, bg, cd.x, cd.y));
+    const CentroidResult r = c->measure(img, bg, cd.x, cd.y);
+    iterations += r.iterations;
+    planes += r.fitted_plane;
+    benchmark::DoNotOptimize(r);
   }
+  state.counters["iterations"] = static_cast<double>(iterations) / static_cast<double>(k);
+  state.counters["planes"] = static_cast<double>(planes) / static_cast<double>(k);
 }
 BENCHMARK_CAPTURE(BM_FitPerStar, gauss, "gauss")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_FitPerStar, iwc, "iwc")->Unit(benchmark::kMicrosecond);
