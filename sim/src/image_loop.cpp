@@ -1,5 +1,6 @@
 #include "starfix/sim/image_loop.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -248,6 +249,7 @@ RefractionErrorStats refraction_error_stats(const TrialImages& images, const nav
   // A star is known across frames by its catalogue direction (to ~20"; the vehicle's aberration moves it < 0.1").
   struct StarWindow {
     double sum_e = 0.0, sum_t = 0.0, sum_t2 = 0.0, sum_et = 0.0;  // t from the window's start
+    double sum_h = 0.0;                                           // tangent heights
     int n = 0;
   };
   std::map<std::tuple<int, long, long, long>, StarWindow> groups;  // by (window, direction)
@@ -286,6 +288,7 @@ RefractionErrorStats refraction_error_stats(const TrialImages& images, const nav
       g.sum_t += t;
       g.sum_t2 += t * t;
       g.sum_et += e * t;
+      g.sum_h += rs.tangent_height_m;
       ++g.n;
     }
   }
@@ -305,6 +308,8 @@ RefractionErrorStats refraction_error_stats(const TrialImages& images, const nav
     out.max_window_z = std::max(out.max_window_z, z);
     out.sum_n += g.n;
     const double m = g.sum_e / g.n;
+    out.star_window_means.push_back(
+        {std::get<0>(key), {std::get<1>(key), std::get<2>(key), std::get<3>(key)}, m, g.n, g.sum_h / g.n});
     WindowSums& w = windows[std::get<0>(key)];
     w.sum += m;
     w.sum2 += m * m;
@@ -315,6 +320,54 @@ RefractionErrorStats refraction_error_stats(const TrialImages& images, const nav
     out.pairs += static_cast<double>(w.stars) * (w.stars - 1);
   }
   out.add({});  // fills the derived figures
+  return out;
+}
+
+SceneErrorStats scene_error_stats(const std::vector<RefractionErrorStats>& per_trial) {
+  struct Sums {
+    double sum_m = 0.0, sum_m2 = 0.0, sum_inv_n = 0.0, sum_n = 0.0, sum_h = 0.0;
+    int trials = 0;
+  };
+  std::map<std::pair<int, std::array<long, 3>>, Sums> groups;
+  for (const auto& trial : per_trial)
+    for (const auto& g : trial.star_window_means) {
+      Sums& s = groups[{g.window, g.direction}];
+      s.sum_m += g.mean_e;
+      s.sum_m2 += g.mean_e * g.mean_e;
+      s.sum_inv_n += 1.0 / g.frames;
+      s.sum_n += g.frames;
+      s.sum_h += g.tangent_height_m;
+      ++s.trials;
+    }
+  SceneErrorStats out;
+  double sum_scene2 = 0.0, sum_trial2 = 0.0, sum_t = 0.0, sum_scene = 0.0;
+  std::map<int, SceneErrorStats::Window> windows;
+  for (const auto& [key, s] : groups) {
+    if (s.trials < 2) continue;
+    const double T = s.trials, M = s.sum_m / T;
+    const double V = (s.sum_m2 - T * M * M) / (T - 1.0);
+    ++out.star_windows;
+    sum_scene2 += M * M - V / T;
+    sum_trial2 += V - s.sum_inv_n / T;
+    sum_scene += M;
+    sum_t += T;
+    SceneErrorStats::Window& w = windows[key.first];
+    w.window = key.first;
+    ++w.stars;
+    w.mean_scene += M;
+    out.star_window_list.push_back(
+        {key.first, key.second, s.trials, s.sum_n / T, M, std::sqrt(std::max(0.0, V)), s.sum_h / T});
+  }
+  if (out.star_windows == 0) return out;
+  const double G = out.star_windows;
+  out.mean_trials = sum_t / G;
+  out.scene_sigma = std::sqrt(std::max(0.0, sum_scene2 / G));
+  out.trial_sigma = std::sqrt(std::max(0.0, sum_trial2 / G));
+  out.scene_mean = sum_scene / G;
+  for (auto& [index, w] : windows) {
+    w.mean_scene /= w.stars;
+    out.windows.push_back(w);
+  }
   return out;
 }
 

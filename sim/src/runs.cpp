@@ -67,6 +67,20 @@ std::string refraction_errors_csv(const std::vector<RefractionErrorStats>& per_t
   return os.str();
 }
 
+// Each star-window's error across the trials (scene_refraction.csv): its scene part (the mean over the trials), the
+// trials' spread about it, its frames and tangent height.
+std::string scene_refraction_csv(const SceneErrorStats& scene) {
+  std::ostringstream os;
+  os << "window,dir_x,dir_y,dir_z,trials,mean_frames,mean_sigma,spread_sigma,tangent_height_km\n"
+     << std::setprecision(6);
+  for (const auto& g : scene.star_window_list)
+    os << g.window << ',' << static_cast<double>(g.direction[0]) * 1e-4 << ','
+       << static_cast<double>(g.direction[1]) * 1e-4 << ',' << static_cast<double>(g.direction[2]) * 1e-4 << ','
+       << g.trials << ',' << g.mean_frames << ',' << g.mean_e << ',' << g.spread << ',' << g.tangent_height_m / 1e3
+       << '\n';
+  return os.str();
+}
+
 // Frame statistics for the report: what the image pipeline delivered against what the simulator assumes.
 std::string frame_report(const std::vector<std::shared_ptr<const TrialImages>>& trials,
                          const std::vector<RefractionErrorStats>& refraction_per_trial, const config::Scenario& sc) {
@@ -119,6 +133,18 @@ std::string frame_report(const std::vector<std::shared_ptr<const TrialImages>>& 
     os << std::setprecision(0) << "| " << lo << "-" << lo + RefractionErrorStats::kBandWidthM / 1e3 << " | "
        << refraction.band_stars[b] << " | " << std::setprecision(3) << refraction.band_sum_e[b] / n_b << " | "
        << std::sqrt(refraction.band_sum_e2[b] / n_b) << " |\n";
+  }
+  const SceneErrorStats scene = scene_error_stats(refraction_per_trial);
+  if (scene.star_windows > 0) {
+    os << "\nAcross the trials (the same scene, other noise; scene_refraction.csv): " << scene.star_windows
+       << " star-windows seen in " << std::setprecision(1) << scene.mean_trials << " trials on average; of a "
+       << "star-window's mean error, the part common to every trial (the scene's) " << std::setprecision(3)
+       << scene.scene_sigma << " sigma RMS, mean " << scene.scene_mean << " sigma; each trial's own common part "
+       << scene.trial_sigma << " sigma RMS. The scene part's mean over each window's stars:";
+    for (const auto& w : scene.windows)
+      os << (&w == &scene.windows.front() ? " " : ", ") << "window " << w.window << " " << w.mean_scene << " ("
+         << w.stars << " stars)";
+    os << ".\n";
   }
   return os.str();
 }
@@ -350,6 +376,7 @@ E2eStudyResult run_e2e_study(const StudySetup& setup, const E2eStudyOptions& o, 
   std::vector<RefractionErrorStats> refraction;
   for (const auto& t : trials.images) refraction.push_back(refraction_error_stats(*t, setup.truth, atmosphere));
   write_text_atomic(o.out_dir + "/refraction_errors.csv", refraction_errors_csv(refraction));
+  write_text_atomic(o.out_dir + "/scene_refraction.csv", scene_refraction_csv(scene_error_stats(refraction)));
   out.frames_report = frame_report(trials.images, refraction, setup.scenario);
   write_text_atomic(o.out_dir + "/report.md", e2e_report(setup, o, out, epochs.size(), png_dir));
   return out;

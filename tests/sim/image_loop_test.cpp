@@ -5,8 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <fstream>
 #include <numbers>
+#include <random>
 
 #include "starfix/config/sensor_yaml.hpp"
 #include "starfix/core/units.hpp"
@@ -190,6 +193,60 @@ TEST(EndToEnd, RefractionStatsSeparateEachStarsCommonPartFromOneSharedByAll) {
   }
   EXPECT_GE(in_bands, own.stars * 9 / 10);
   EXPECT_GE(checked, 4);
+  // Each star-window's mean, kept for the comparison across trials: the star-windows counted above, their frames.
+  ASSERT_EQ(shared.star_window_means.size(), static_cast<std::size_t>(shared.star_windows));
+  double frames = 0.0, sum_m = 0.0;
+  for (const auto& g : shared.star_window_means) {
+    frames += g.frames;
+    sum_m += g.mean_e;
+    EXPECT_GE(g.tangent_height_m, 19e3);
+    EXPECT_LE(g.tangent_height_m, 51e3);
+  }
+  EXPECT_EQ(frames, shared.sum_n);
+  EXPECT_NEAR(sum_m / shared.star_windows, 0.5, 0.2);
+}
+
+// Star-window means of T trials of one scene: m = s_g + u_gt + w / sqrt(N), a scene part s_g ~ N(mu_window, 0.2^2)
+// that every trial shares, a trial's own part u ~ N(0, 0.3^2), white unit errors over N = 40 frames; some star-windows
+// in one trial only (left out). The scene part's RMS is sqrt(0.2^2 + mean mu^2), each trial's own 0.3.
+TEST(EndToEnd, SceneStatsSeparateWhatEveryTrialSharesFromEachTrialsOwnPart) {
+  constexpr int kTrials = 4, kStarsPerWindow = 100, kFrames = 40;
+  const std::array<double, 4> mu{0.15, -0.1, 0.0, 0.05};
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> n01;
+  std::vector<RefractionErrorStats> trials(kTrials);
+  double sum_s2 = 0.0;
+  for (int w = 0; w < 4; ++w)
+    for (int star = 0; star < kStarsPerWindow; ++star) {
+      const double scene = mu[w] + 0.2 * n01(rng);
+      sum_s2 += scene * scene;
+      for (int t = 0; t < kTrials; ++t) {
+        if (star % 10 == 0 && t > 0) continue;  // seen in one trial only
+        trials[t].star_window_means.push_back(
+            {w, {star, -star, 1}, scene + 0.3 * n01(rng) + n01(rng) / std::sqrt(kFrames), kFrames, 30e3});
+      }
+    }
+  const SceneErrorStats st = scene_error_stats(trials);
+  EXPECT_EQ(st.star_windows, 4 * kStarsPerWindow * 9 / 10);
+  EXPECT_DOUBLE_EQ(st.mean_trials, kTrials);
+  // 360 star-windows, each mean M with the variance (0.3^2 + 1/40) / 4 about its scene part: the scene part's RMS
+  // to ~0.01 (without the - V / T it would read 0.28), the trials' part (V over 3 dof, less 1/40) to ~0.005 (without
+  // the 1/N 0.34).
+  EXPECT_NEAR(st.scene_sigma, std::sqrt(sum_s2 / (4 * kStarsPerWindow)), 0.03);
+  EXPECT_NEAR(st.trial_sigma, 0.3, 0.02);
+  EXPECT_NEAR(st.scene_mean, (0.15 - 0.1 + 0.05) / 4, 0.04);
+  ASSERT_EQ(st.windows.size(), 4u);
+  for (int w = 0; w < 4; ++w) {
+    EXPECT_EQ(st.windows[w].stars, kStarsPerWindow * 9 / 10);
+    EXPECT_NEAR(st.windows[w].mean_scene, mu[w], 0.09) << "window " << w;  // sqrt(0.2^2 + 0.029) / sqrt(90) ~ 0.03
+  }
+  // Trials that are copies of one (no noise between them) share everything: no trial part, the whole mean the scene's.
+  const std::vector<RefractionErrorStats> copies(3, trials[0]);
+  const SceneErrorStats same = scene_error_stats(copies);
+  EXPECT_EQ(same.trial_sigma, 0.0);
+  double m2 = 0.0;
+  for (const auto& g : trials[0].star_window_means) m2 += g.mean_e * g.mean_e;
+  EXPECT_NEAR(same.scene_sigma, std::sqrt(m2 / trials[0].star_window_means.size()), 1e-12);
 }
 
 TEST(EndToEnd, RefractionStatsSeeATrendAlongAStarsFramesThatItsWindowMeanHides) {

@@ -103,8 +103,46 @@ struct RefractionErrorStats {
   void add(const RefractionErrorStats& o);  // pools another trial's
   // sums for pooling
   double sum_e = 0.0, sum_e2 = 0.0, sum_z2 = 0.0, sum_n = 0.0, sum_pairs = 0.0, pairs = 0.0, sum_slope_z2 = 0.0;
+  // This trial's star-windows (>= 10 frames), each with its mean error: for scene_error_stats, not pooled by add().
+  struct StarWindowMean {
+    int window = -1;
+    std::array<long, 3> direction{};  // the catalogue direction, 1e-4 units (the grouping key)
+    double mean_e = 0.0;              // sigma
+    int frames = 0;
+    double tangent_height_m = 0.0;  // mean over the frames
+  };
+  std::vector<StarWindowMean> star_window_means;
 };
 RefractionErrorStats refraction_error_stats(const TrialImages& images, const nav::Trajectory& truth,
                                             const RefractionTable& atmosphere);
+
+// What the trials of a run share. Every trial images the same scene (the true trajectory and attitude, the same stars
+// at the same pixel phases on the same glow) with other noise, so the part of a star-window's mean error that comes
+// from the scene is common to all trials, and the filter, which sees one trial, cannot tell it from the truth. Per
+// star-window seen in T >= 2 trials with means m_t: M = mean m_t and the spread V (sample variance over t); M^2 - V / T
+// estimates the square of its scene part, and V - mean(1 / N_t) the square of each trial's own common part beyond
+// the white noise (N_t frames). Pooled over the star-windows as RMS; per window, the mean over its stars of M (a
+// part shared by all of them in every trial, what the filter's position follows).
+struct SceneErrorStats {
+  int star_windows = 0;      // seen in >= 2 trials
+  double mean_trials = 0.0;  // T on average
+  double scene_sigma = 0.0;  // RMS scene part per star-window (sigma; 0 where the estimate is negative)
+  double trial_sigma = 0.0;  // RMS of each trial's own common part per star-window
+  double scene_mean = 0.0;   // the scene parts' mean over all star-windows (sigma)
+  struct Window {
+    int window = -1;
+    int stars = 0;            // star-windows of it seen in >= 2 trials
+    double mean_scene = 0.0;  // the mean of their M (sigma)
+  };
+  std::vector<Window> windows;
+  struct StarWindow {  // for scene_refraction.csv
+    int window = -1;
+    std::array<long, 3> direction{};
+    int trials = 0;
+    double mean_frames = 0.0, mean_e = 0.0, spread = 0.0, tangent_height_m = 0.0;
+  };
+  std::vector<StarWindow> star_window_list;
+};
+SceneErrorStats scene_error_stats(const std::vector<RefractionErrorStats>& per_trial);
 
 }  // namespace starfix::sim
