@@ -81,6 +81,9 @@ star_sensor:
     # a diagnostic of the replay (docs/e2e.md): refraction or attitude replays the images with the simulator's
     # errors in place of theirs on that measurement (the same stars, sigmas and covariances); none (the images')
     replay_simulated: none
+    # a diagnostic of the replay: each refraction star's error less the mean over the run's trials of that star at
+    # that epoch, its scene part (docs/e2e.md)
+    replay_without_scene: false
     # attitude error common to a window's frames (docs/e2e.md), added N times to each frame's covariance
     correlated_cross_arcsec: 0.02
     correlated_roll_arcsec: 0.3

@@ -120,6 +120,7 @@ Scenario load_scenario(const std::string& path_in, const std::vector<std::string
   img.read("rasterizer", sc.rasterizer, {"auto", "egl", "osmesa", "cpu"});
   img.read("centroid", sc.centroid, kCentroiders);
   img.read("replay_simulated", sc.replay_simulated, {"none", "refraction", "attitude"});
+  img.read("replay_without_scene", sc.replay_without_scene);
   img.finish();
   ConfigSection sim = s.section("simulated");
   sim.read("fov_deg", sc.simulated.fov_deg, 0.1, 90.0);

@@ -84,6 +84,21 @@ void simulate_refraction_errors(nav::StarEpoch& ep, const nav::TruthSample& t, c
   ep.refraction = std::move(kept);
 }
 
+// Each refraction star's R less its scene part (in its centroid sigmas) at this epoch, where the run measured one.
+void remove_scene_part(nav::StarEpoch& ep, const SceneOffsets& scene, int window, const nav::TruthSample& t,
+                       const nav::Trajectory& truth, std::size_t k) {
+  const Mat3 C_i_s = t.q_i_b.toRotationMatrix() * truth.C_b_s;
+  for (nav::RefractionObservation& r : ep.refraction) {
+    if (!r.has_sensor_direction) continue;
+    const std::array<long, 3> dir{std::lround(r.u_star_i.x() * 1e4), std::lround(r.u_star_i.y() * 1e4),
+                                  std::lround(r.u_star_i.z() * 1e4)};
+    const auto it = scene.find({window, dir, k});
+    if (it == scene.end()) continue;
+    const double R = nav::refraction_angle(t.r_i, r.u_star_i, C_i_s * r.u_obs_s) - it->second * r.sigma_centroid_rad;
+    r.u_obs_s = C_i_s.transpose() * nav::raised_direction(t.r_i, r.u_star_i, R);
+  }
+}
+
 // The simulator's error in place of the image's on the attitude, drawn with the reported covariance cov_s.
 void simulate_attitude_error(nav::StarEpoch& ep, const Mat3& cov_s, const nav::TruthSample& t,
                              const nav::Trajectory& truth, int trial, std::size_t k) {
@@ -253,6 +268,7 @@ RefractionErrorStats refraction_error_stats(const TrialImages& images, const nav
     int n = 0;
   };
   std::map<std::tuple<int, long, long, long>, StarWindow> groups;  // by (window, direction)
+  std::vector<RefractionErrorStats::StarFrameError> frames;
   const double dt = truth.dt;
   for (const auto& [k, ep] : images.epochs) {
     if (!ep) continue;
@@ -281,8 +297,10 @@ RefractionErrorStats refraction_error_stats(const TrialImages& images, const nav
         out.band_sum_e[band] += e;
         out.band_sum_e2[band] += e * e;
       }
-      auto& g = groups[{window, std::lround(r.u_star_i.x() * 1e4), std::lround(r.u_star_i.y() * 1e4),
-                        std::lround(r.u_star_i.z() * 1e4)}];
+      const std::array<long, 3> dir{std::lround(r.u_star_i.x() * 1e4), std::lround(r.u_star_i.y() * 1e4),
+                                    std::lround(r.u_star_i.z() * 1e4)};
+      auto& g = groups[{window, dir[0], dir[1], dir[2]}];
+      frames.push_back({window, dir, k, e, rs.tangent_height_m});
       const double t = window >= 0 ? s.t - truth.spec.windows[static_cast<std::size_t>(window)].start_s : s.t;
       g.sum_e += e;
       g.sum_t += t;
@@ -319,11 +337,16 @@ RefractionErrorStats refraction_error_stats(const TrialImages& images, const nav
     out.sum_pairs += w.sum * w.sum - w.sum2;
     out.pairs += static_cast<double>(w.stars) * (w.stars - 1);
   }
+  for (const auto& f : frames)  // those of the star-windows counted
+    if (groups.at({f.window, f.direction[0], f.direction[1], f.direction[2]}).n >= 10)
+      out.star_frame_errors.push_back(f);
   out.add({});  // fills the derived figures
   return out;
 }
 
-SceneErrorStats scene_error_stats(const std::vector<RefractionErrorStats>& per_trial) {
+SceneErrorStats scene_error_stats(const std::vector<RefractionErrorStats>& per_trial, double min_height_m,
+                                  double max_height_m) {
+  const auto in_band = [&](double h) { return h >= min_height_m && h <= max_height_m; };
   struct Sums {
     double sum_m = 0.0, sum_m2 = 0.0, sum_inv_n = 0.0, sum_n = 0.0, sum_h = 0.0;
     int trials = 0;
@@ -346,6 +369,9 @@ SceneErrorStats scene_error_stats(const std::vector<RefractionErrorStats>& per_t
     if (s.trials < 2) continue;
     const double T = s.trials, M = s.sum_m / T;
     const double V = (s.sum_m2 - T * M * M) / (T - 1.0);
+    out.star_window_list.push_back(
+        {key.first, key.second, s.trials, s.sum_n / T, M, std::sqrt(std::max(0.0, V)), s.sum_h / T});
+    if (!in_band(s.sum_h / T)) continue;
     ++out.star_windows;
     sum_scene2 += M * M - V / T;
     sum_trial2 += V - s.sum_inv_n / T;
@@ -355,24 +381,53 @@ SceneErrorStats scene_error_stats(const std::vector<RefractionErrorStats>& per_t
     w.window = key.first;
     ++w.stars;
     w.mean_scene += M;
-    out.star_window_list.push_back(
-        {key.first, key.second, s.trials, s.sum_n / T, M, std::sqrt(std::max(0.0, V)), s.sum_h / T});
   }
-  if (out.star_windows == 0) return out;
-  const double G = out.star_windows;
-  out.mean_trials = sum_t / G;
-  out.scene_sigma = std::sqrt(std::max(0.0, sum_scene2 / G));
-  out.trial_sigma = std::sqrt(std::max(0.0, sum_trial2 / G));
-  out.scene_mean = sum_scene / G;
+  if (out.star_windows > 0) {
+    const double G = out.star_windows;
+    out.mean_trials = sum_t / G;
+    out.scene_sigma = std::sqrt(std::max(0.0, sum_scene2 / G));
+    out.trial_sigma = std::sqrt(std::max(0.0, sum_trial2 / G));
+    out.scene_mean = sum_scene / G;
+  }
   for (auto& [index, w] : windows) {
     w.mean_scene /= w.stars;
     out.windows.push_back(w);
   }
+  struct FrameSums {
+    double sum_e = 0.0, sum_e2 = 0.0, h = 0.0;
+    int trials = 0;
+  };
+  std::map<std::tuple<int, std::array<long, 3>, std::size_t>, FrameSums> frames;
+  for (const auto& trial : per_trial)
+    for (const auto& f : trial.star_frame_errors) {
+      FrameSums& s = frames[{f.window, f.direction, f.epoch}];
+      s.sum_e += f.e;
+      s.sum_e2 += f.e * f.e;
+      s.h = f.tangent_height_m;  // the scene's: the same in every trial
+      ++s.trials;
+    }
+  double sum_frame2 = 0.0;
+  for (const auto& [key, s] : frames) {
+    if (s.trials < 2) continue;
+    const double T = s.trials, M = s.sum_e / T, V = (s.sum_e2 - T * M * M) / (T - 1.0);
+    out.star_frame_list.push_back(
+        {std::get<0>(key), std::get<1>(key), std::get<2>(key), s.trials, M, std::sqrt(std::max(0.0, V)), s.h});
+    if (!in_band(s.h)) continue;
+    ++out.star_frames;
+    sum_frame2 += M * M - V / T;
+  }
+  if (out.star_frames > 0) out.frame_scene_sigma = std::sqrt(std::max(0.0, sum_frame2 / out.star_frames));
+  return out;
+}
+
+SceneOffsets scene_offsets(const SceneErrorStats& scene) {
+  SceneOffsets out;
+  for (const auto& f : scene.star_frame_list) out[{f.window, f.direction, f.epoch}] = f.mean_e;
   return out;
 }
 
 nav::StarSensorSource ImageLoop::replay(std::shared_ptr<const TrialImages> images, const nav::Trajectory& truth,
-                                        const config::Scenario& sc) {
+                                        const config::Scenario& sc, std::shared_ptr<const SceneOffsets> scene) {
   // The window-common attitude error: N times its variance on each of a window's N frames, so that they weigh as
   // their mean with the common error (docs/e2e.md).
   const Vec3 common = Vec3(sc.correlated_cross_arcsec, sc.correlated_cross_arcsec, sc.correlated_roll_arcsec) * kArcsec;
@@ -396,8 +451,8 @@ nav::StarSensorSource ImageLoop::replay(std::shared_ptr<const TrialImages> image
   const nav::Trajectory* tr = &truth;
   const int trial = images->frames.empty() ? 0 : images->frames.front().trial;
   return [images, dt, c, extra = std::move(extra), window_of = std::move(window_of), sim_refraction, sim_attitude,
-          atmosphere, tr,
-          trial](const nav::TruthSample& t, const nav::NavSolution&, std::size_t) -> std::optional<nav::StarEpoch> {
+          atmosphere, tr, trial,
+          scene](const nav::TruthSample& t, const nav::NavSolution&, std::size_t) -> std::optional<nav::StarEpoch> {
     const std::size_t k = static_cast<std::size_t>(std::llround(t.t / dt));
     const auto it = images->epochs.find(k);
     if (it == images->epochs.end() || !it->second) return std::nullopt;
@@ -407,6 +462,7 @@ nav::StarSensorSource ImageLoop::replay(std::shared_ptr<const TrialImages> image
       ep.cov_s += extra[iw];
     }
     for (auto& r : ep.refraction) r.common_fraction = c;
+    if (scene && window_of.count(k)) remove_scene_part(ep, *scene, window_of.at(k), t, *tr, k);
     if (sim_refraction) simulate_refraction_errors(ep, t, *tr, *atmosphere, trial, k);
     if (sim_attitude) simulate_attitude_error(ep, it->second->cov_s, t, *tr, trial, k);  // the covariance as reported
     return ep;

@@ -81,6 +81,17 @@ std::string scene_refraction_csv(const SceneErrorStats& scene) {
   return os.str();
 }
 
+// The same per star-frame (scene_refraction_frames.csv), by truth sample index.
+std::string scene_refraction_frames_csv(const SceneErrorStats& scene) {
+  std::ostringstream os;
+  os << "window,dir_x,dir_y,dir_z,epoch,trials,mean_sigma,spread_sigma,tangent_height_km\n" << std::setprecision(6);
+  for (const auto& f : scene.star_frame_list)
+    os << f.window << ',' << static_cast<double>(f.direction[0]) * 1e-4 << ','
+       << static_cast<double>(f.direction[1]) * 1e-4 << ',' << static_cast<double>(f.direction[2]) * 1e-4 << ','
+       << f.epoch << ',' << f.trials << ',' << f.mean_e << ',' << f.spread << ',' << f.tangent_height_m / 1e3 << '\n';
+  return os.str();
+}
+
 // Frame statistics for the report: what the image pipeline delivered against what the simulator assumes.
 std::string frame_report(const std::vector<std::shared_ptr<const TrialImages>>& trials,
                          const std::vector<RefractionErrorStats>& refraction_per_trial, const config::Scenario& sc) {
@@ -134,13 +145,16 @@ std::string frame_report(const std::vector<std::shared_ptr<const TrialImages>>& 
        << refraction.band_stars[b] << " | " << std::setprecision(3) << refraction.band_sum_e[b] / n_b << " | "
        << std::sqrt(refraction.band_sum_e2[b] / n_b) << " |\n";
   }
-  const SceneErrorStats scene = scene_error_stats(refraction_per_trial);
+  const SceneErrorStats scene = scene_error_stats(refraction_per_trial, sc.nav.filter.refraction_min_km * 1e3,
+                                                  sc.nav.filter.refraction_max_km * 1e3);
   if (scene.star_windows > 0) {
     os << "\nAcross the trials (the same scene, other noise; scene_refraction.csv): " << scene.star_windows
        << " star-windows seen in " << std::setprecision(1) << scene.mean_trials << " trials on average; of a "
        << "star-window's mean error, the part common to every trial (the scene's) " << std::setprecision(3)
        << scene.scene_sigma << " sigma RMS, mean " << scene.scene_mean << " sigma; each trial's own common part "
-       << scene.trial_sigma << " sigma RMS. The scene part's mean over each window's stars:";
+       << scene.trial_sigma << " sigma RMS; per star-frame (scene_refraction_frames.csv) the scene part is "
+       << scene.frame_scene_sigma << " sigma RMS over " << scene.star_frames
+       << " star-frames. The scene part's mean over each window's stars:";
     for (const auto& w : scene.windows)
       os << (&w == &scene.windows.front() ? " " : ", ") << "window " << w.window << " " << w.mean_scene << " ("
          << w.stars << " stars)";
@@ -282,8 +296,17 @@ void run_filter_rows(const ImageTrials& t, const StudySetup& setup, const E2eStu
   const config::Scenario& sc = setup.scenario;
   std::map<std::uint64_t, std::size_t> by_seed;
   for (std::size_t i = 0; i < t.seeds.size(); ++i) by_seed[t.seeds[i]] = i;
+  // replay_without_scene: every trial's refraction errors are needed first (each rank reads them).
+  std::shared_ptr<const SceneOffsets> scene;
+  if (sc.replay_without_scene) {
+    std::vector<RefractionErrorStats> per_trial;
+    for (std::size_t i = 0; i < t.seeds.size(); ++i)
+      per_trial.push_back(refraction_error_stats(*trial_images(t, i), setup.truth, *RefractionTable::us76()));
+    scene = std::make_shared<const SceneOffsets>(scene_offsets(
+        scene_error_stats(per_trial, sc.nav.filter.refraction_min_km * 1e3, sc.nav.filter.refraction_max_km * 1e3)));
+  }
   nav::SourceFactory from_images = [&](std::uint64_t s) {
-    return ImageLoop::replay(trial_images(t, by_seed.at(s)), setup.truth, sc);
+    return ImageLoop::replay(trial_images(t, by_seed.at(s)), setup.truth, sc, scene);
   };
   const nav::SourceFactory simulated = simulated_sensor_factory(setup.truth, setup.stars, sc, setup.sensor);
   for (const auto& [c, con] : table_rows(o.case_name, o.constraint)) {
@@ -315,6 +338,9 @@ std::string e2e_report(const StudySetup& setup, const E2eStudyOptions& o, const 
     report << "The `images` rows are a diagnostic (`star_sensor.images.replay_simulated: " << sc.replay_simulated
            << "`): the simulator's errors in place of the images' on their "
            << (sc.replay_simulated == "refraction" ? "refraction stars" : "attitudes") << ".\n\n";
+  if (sc.replay_without_scene)
+    report << "The `images` rows are a diagnostic (`star_sensor.images.replay_without_scene: true`): each refraction "
+              "star's error less its scene part, the mean over this run's trials of that star at that epoch.\n\n";
   report << "## Navigation at " << sc.trajectory.end_s << " s (RMSE over trials of the error norm)\n\n"
          << out.table << "\n![errors](nav_rmse.png)\n\n## Frames\n\n"
          << out.frames_report << "\nAnnotated frames (grey: detections, "
@@ -376,7 +402,10 @@ E2eStudyResult run_e2e_study(const StudySetup& setup, const E2eStudyOptions& o, 
   std::vector<RefractionErrorStats> refraction;
   for (const auto& t : trials.images) refraction.push_back(refraction_error_stats(*t, setup.truth, atmosphere));
   write_text_atomic(o.out_dir + "/refraction_errors.csv", refraction_errors_csv(refraction));
-  write_text_atomic(o.out_dir + "/scene_refraction.csv", scene_refraction_csv(scene_error_stats(refraction)));
+  const SceneErrorStats scene = scene_error_stats(refraction, setup.scenario.nav.filter.refraction_min_km * 1e3,
+                                                  setup.scenario.nav.filter.refraction_max_km * 1e3);
+  write_text_atomic(o.out_dir + "/scene_refraction.csv", scene_refraction_csv(scene));
+  write_text_atomic(o.out_dir + "/scene_refraction_frames.csv", scene_refraction_frames_csv(scene));
   out.frames_report = frame_report(trials.images, refraction, setup.scenario);
   write_text_atomic(o.out_dir + "/report.md", e2e_report(setup, o, out, epochs.size(), png_dir));
   return out;

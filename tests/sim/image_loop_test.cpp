@@ -143,7 +143,7 @@ const TrialImages& synthetic_epochs() {
   return images;
 }
 
-RefractionErrorStats synthetic_stats(double bias, double outlier = 0.0, double trend = 0.0) {
+TrialImages synthetic_images(double bias, double outlier = 0.0, double trend = 0.0) {
   const nav::Trajectory& tr = test_support::paper_trajectory();
   TrialImages images = synthetic_epochs();
   bool first = true;
@@ -160,7 +160,12 @@ RefractionErrorStats synthetic_stats(double bias, double outlier = 0.0, double t
     }
     first = false;
   }
-  return refraction_error_stats(images, tr, *RefractionTable::us76());
+  return images;
+}
+
+RefractionErrorStats synthetic_stats(double bias, double outlier = 0.0, double trend = 0.0) {
+  return refraction_error_stats(synthetic_images(bias, outlier, trend), test_support::paper_trajectory(),
+                                *RefractionTable::us76());
 }
 
 TEST(EndToEnd, RefractionStatsSeparateEachStarsCommonPartFromOneSharedByAll) {
@@ -226,7 +231,22 @@ TEST(EndToEnd, SceneStatsSeparateWhatEveryTrialSharesFromEachTrialsOwnPart) {
             {w, {star, -star, 1}, scene + 0.3 * n01(rng) + n01(rng) / std::sqrt(kFrames), kFrames, 30e3});
       }
     }
-  const SceneErrorStats st = scene_error_stats(trials);
+  // Below the filter's band one star-window tens of sigma off in two trials (a blend): listed, not counted.
+  for (int t = 0; t < 2; ++t) trials[t].star_window_means.push_back({0, {9999, 0, 0}, 40.0 * (t + 1), kFrames, 12e3});
+  // Star-frames: a scene part of 0.5 sigma fixed per frame, unit white errors in each trial; 400 frames.
+  double sum_f2 = 0.0;
+  for (std::size_t k = 0; k < 400; ++k) {
+    const double scene = 0.5 * n01(rng);
+    sum_f2 += scene * scene;
+    for (int t = 0; t < kTrials; ++t) trials[t].star_frame_errors.push_back({1, {1, 2, 3}, k, scene + n01(rng), 30e3});
+  }
+  for (int t = 0; t < 2; ++t) trials[t].star_frame_errors.push_back({1, {1, 2, 3}, 999, 50.0 * (t + 1), 12e3});
+  const SceneErrorStats st = scene_error_stats(trials, 20e3, 50e3);
+  EXPECT_EQ(st.star_window_list.size(), static_cast<std::size_t>(st.star_windows + 1));
+  EXPECT_EQ(st.star_frames, 400);
+  EXPECT_EQ(st.star_frame_list.size(), 401u);
+  // Each frame's mean over 4 trials has the variance 1/4 about its scene part: the RMS to ~0.03.
+  EXPECT_NEAR(st.frame_scene_sigma, std::sqrt(sum_f2 / 400), 0.06);
   EXPECT_EQ(st.star_windows, 4 * kStarsPerWindow * 9 / 10);
   EXPECT_DOUBLE_EQ(st.mean_trials, kTrials);
   // 360 star-windows, each mean M with the variance (0.3^2 + 1/40) / 4 about its scene part: the scene part's RMS
@@ -242,11 +262,13 @@ TEST(EndToEnd, SceneStatsSeparateWhatEveryTrialSharesFromEachTrialsOwnPart) {
   }
   // Trials that are copies of one (no noise between them) share everything: no trial part, the whole mean the scene's.
   const std::vector<RefractionErrorStats> copies(3, trials[0]);
-  const SceneErrorStats same = scene_error_stats(copies);
+  const SceneErrorStats same = scene_error_stats(copies, 20e3, 50e3);
   EXPECT_EQ(same.trial_sigma, 0.0);
   double m2 = 0.0;
-  for (const auto& g : trials[0].star_window_means) m2 += g.mean_e * g.mean_e;
-  EXPECT_NEAR(same.scene_sigma, std::sqrt(m2 / trials[0].star_window_means.size()), 1e-12);
+  int in_band = 0;
+  for (const auto& g : trials[0].star_window_means)
+    if (g.tangent_height_m >= 20e3) m2 += g.mean_e * g.mean_e, ++in_band;
+  EXPECT_NEAR(same.scene_sigma, std::sqrt(m2 / in_band), 1e-12);
 }
 
 TEST(EndToEnd, RefractionStatsSeeATrendAlongAStarsFramesThatItsWindowMeanHides) {
@@ -261,6 +283,50 @@ TEST(EndToEnd, RefractionStatsSeeATrendAlongAStarsFramesThatItsWindowMeanHides) 
   EXPECT_GT(trend.rms_window_slope_z * trend.rms_window_slope_z, 1.0 + 0.25 * d * d * trend.mean_frames / 12.0)
       << "N " << trend.mean_frames;
   EXPECT_LT(trend.rms_window_slope_z * trend.rms_window_slope_z, 1.5 + d * d * trend.mean_frames / 12.0);
+}
+
+// Trials that are copies of one share all of their errors: the scene part of each star-frame is its error, and the
+// replay without it leaves each refraction star at the truth (and those it has no part for as measured).
+TEST(EndToEnd, ReplayWithoutTheScenePartLeavesWhatTheTrialsDoNotShare) {
+  const nav::Trajectory& tr = test_support::paper_trajectory();
+  auto images = std::make_shared<TrialImages>(synthetic_images(0.5));
+  for (const auto& [k, ep] : images->epochs)
+    for (std::size_t w = 0; w < tr.spec.windows.size(); ++w)
+      if (tr.samples[k].t >= tr.spec.windows[w].start_s - tr.dt && tr.samples[k].t <= tr.spec.windows[w].end_s + tr.dt)
+        images->frames.push_back({0, static_cast<int>(w), tr.samples[k].t, "ok", "track", 0, 0, 0, {}, {}, 0.0, 0.0});
+  const auto atmosphere = RefractionTable::us76();
+  const RefractionErrorStats one = refraction_error_stats(*images, tr, *atmosphere);
+  const auto scene = std::make_shared<const SceneOffsets>(
+      scene_offsets(scene_error_stats(std::vector<RefractionErrorStats>(2, one), 20e3, 50e3)));
+  ASSERT_GE(scene->size(), 100u);
+  config::Scenario sc = run().sc;
+  const auto without = ImageLoop::replay(images, tr, sc, scene);
+  const auto as_measured = ImageLoop::replay(images, tr, sc);
+  int removed = 0, kept = 0;
+  double sum_e = 0.0;
+  for (const auto& [k, ep] : images->epochs) {
+    const nav::TruthSample& s = tr.samples[k];
+    const Mat3 C_i_s = s.q_i_b.toRotationMatrix() * tr.C_b_s;
+    const auto a = without(s, nav::NavSolution{}, 0), b = as_measured(s, nav::NavSolution{}, 0);
+    ASSERT_TRUE(a && b);
+    ASSERT_EQ(a->refraction.size(), b->refraction.size());
+    for (std::size_t i = 0; i < a->refraction.size(); ++i) {
+      const nav::RefractionObservation& o = a->refraction[i];
+      const RefractedStar rs = refract_star(s.r_i, o.u_star_i, tr.C_e_i(s.t), *atmosphere);
+      const double R = nav::refraction_angle(s.r_i, o.u_star_i, C_i_s * o.u_obs_s);
+      const double R_measured = nav::refraction_angle(s.r_i, o.u_star_i, C_i_s * b->refraction[i].u_obs_s);
+      sum_e += (R_measured - rs.bending_rad) / o.sigma_centroid_rad;
+      if (std::abs(R - R_measured) > 0.0) {
+        EXPECT_NEAR((R - rs.bending_rad) / o.sigma_centroid_rad, 0.0, 1e-6);
+        ++removed;
+      } else {
+        ++kept;
+      }
+    }
+  }
+  EXPECT_EQ(removed, static_cast<int>(scene->size()));  // every star-frame of a star-window of >= 10 frames
+  EXPECT_GT(kept, 0);                                   // the stars followed through fewer
+  EXPECT_NEAR(sum_e / (removed + kept), 0.5, 0.2);      // as measured: the bias
 }
 
 TEST(EndToEnd, ReplayWeighsTheWindowCommonRefractionError) {

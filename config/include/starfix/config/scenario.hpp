@@ -44,6 +44,9 @@ struct Scenario {
   // refraction stars (the same stars and sigmas), "attitude" on their attitudes (the same covariance), "none" keeps
   // what the images measured. Which of the images' measurements sets the navigation (docs/e2e.md).
   std::string replay_simulated = "none";
+  // Images, a diagnostic of the replay: each refraction star's error less its scene part, the mean over the run's
+  // trials of that star at that epoch (sim::scene_error_stats): what no trial's noise drew removed (docs/e2e.md).
+  bool replay_without_scene = false;
 };
 
 // Loads a scenario file with "--set a.b=value" overrides; unknown keys and values out

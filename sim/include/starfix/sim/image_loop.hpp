@@ -59,8 +59,11 @@ class ImageLoop {
   // A source for nav::run_trial that replays a trial's epochs, each frame's attitude covariance increased by the
   // scenario's window-common error (star_sensor.images.correlated_*); with star_sensor.images.replay_simulated, the
   // simulator's errors on one measurement. It refers to truth, which must outlive it.
-  static nav::StarSensorSource replay(std::shared_ptr<const TrialImages> images, const nav::Trajectory& truth,
-                                      const config::Scenario& sc);
+  // scene: each refraction star-frame's scene part (SceneOffsets), subtracted from its error when given
+  // (star_sensor.images.replay_without_scene).
+  static nav::StarSensorSource replay(
+      std::shared_ptr<const TrialImages> images, const nav::Trajectory& truth, const config::Scenario& sc,
+      std::shared_ptr<const std::map<std::tuple<int, std::array<long, 3>, std::size_t>, double>> scene = nullptr);
 
  private:
   const nav::Trajectory& truth_;
@@ -112,6 +115,15 @@ struct RefractionErrorStats {
     double tangent_height_m = 0.0;  // mean over the frames
   };
   std::vector<StarWindowMean> star_window_means;
+  // This trial's star-frames of those star-windows (the same key) and their errors, for scene_error_stats.
+  struct StarFrameError {
+    int window = -1;
+    std::array<long, 3> direction{};
+    std::size_t epoch = 0;  // truth sample index
+    double e = 0.0;         // sigma
+    double tangent_height_m = 0.0;
+  };
+  std::vector<StarFrameError> star_frame_errors;
 };
 RefractionErrorStats refraction_error_stats(const TrialImages& images, const nav::Trajectory& truth,
                                             const RefractionTable& atmosphere);
@@ -121,14 +133,20 @@ RefractionErrorStats refraction_error_stats(const TrialImages& images, const nav
 // from the scene is common to all trials, and the filter, which sees one trial, cannot tell it from the truth. Per
 // star-window seen in T >= 2 trials with means m_t: M = mean m_t and the spread V (sample variance over t); M^2 - V / T
 // estimates the square of its scene part, and V - mean(1 / N_t) the square of each trial's own common part beyond
-// the white noise (N_t frames). Pooled over the star-windows as RMS; per window, the mean over its stars of M (a
-// part shared by all of them in every trial, what the filter's position follows).
+// the white noise (N_t frames). Pooled as RMS over the star-windows whose mean tangent height lies in the filter's
+// band [min_height_m, max_height_m] (below it a few stars, blended or misidentified in some trials, are tens of
+// sigma off and would be all of an RMS); per window, the mean over its stars of M (a part shared by all of them in
+// every trial, what the filter's position follows). The lists for the CSV files hold every height.
 struct SceneErrorStats {
-  int star_windows = 0;      // seen in >= 2 trials
+  int star_windows = 0;      // seen in >= 2 trials, in the band
   double mean_trials = 0.0;  // T on average
   double scene_sigma = 0.0;  // RMS scene part per star-window (sigma; 0 where the estimate is negative)
   double trial_sigma = 0.0;  // RMS of each trial's own common part per star-window
   double scene_mean = 0.0;   // the scene parts' mean over all star-windows (sigma)
+  // The same per star-frame (M, V over the trials of each star at each epoch): a scene part that changes along a
+  // star's frames (its pixel phase, its height in the glow) shows here beyond the star-window's.
+  int star_frames = 0;             // seen in >= 2 trials
+  double frame_scene_sigma = 0.0;  // RMS scene part per star-frame (sigma)
   struct Window {
     int window = -1;
     int stars = 0;            // star-windows of it seen in >= 2 trials
@@ -142,7 +160,20 @@ struct SceneErrorStats {
     double mean_frames = 0.0, mean_e = 0.0, spread = 0.0, tangent_height_m = 0.0;
   };
   std::vector<StarWindow> star_window_list;
+  struct StarFrame {  // for scene_refraction_frames.csv
+    int window = -1;
+    std::array<long, 3> direction{};
+    std::size_t epoch = 0;
+    int trials = 0;
+    double mean_e = 0.0, spread = 0.0, tangent_height_m = 0.0;
+  };
+  std::vector<StarFrame> star_frame_list;
 };
-SceneErrorStats scene_error_stats(const std::vector<RefractionErrorStats>& per_trial);
+SceneErrorStats scene_error_stats(const std::vector<RefractionErrorStats>& per_trial, double min_height_m,
+                                  double max_height_m);
+// Each star-frame's scene part (sigma) by (window, catalogue direction in 1e-4 units, truth sample index), from
+// SceneErrorStats::star_frame_list: what ImageLoop::replay subtracts with replay_without_scene.
+using SceneOffsets = std::map<std::tuple<int, std::array<long, 3>, std::size_t>, double>;
+SceneOffsets scene_offsets(const SceneErrorStats& scene);
 
 }  // namespace starfix::sim
