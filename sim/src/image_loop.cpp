@@ -84,15 +84,19 @@ void simulate_refraction_errors(nav::StarEpoch& ep, const nav::TruthSample& t, c
   ep.refraction = std::move(kept);
 }
 
+// A star's key across frames and trials: its catalogue direction in 1e-4 units (~20"; the vehicle's aberration moves
+// it < 0.1").
+std::array<long, 3> direction_key(const Vec3& u_star_i) {
+  return {std::lround(u_star_i.x() * 1e4), std::lround(u_star_i.y() * 1e4), std::lround(u_star_i.z() * 1e4)};
+}
+
 // Each refraction star's R less its scene part (in its centroid sigmas) at this epoch, where the run measured one.
 void remove_scene_part(nav::StarEpoch& ep, const SceneOffsets& scene, int window, const nav::TruthSample& t,
                        const nav::Trajectory& truth, std::size_t k) {
   const Mat3 C_i_s = t.q_i_b.toRotationMatrix() * truth.C_b_s;
   for (nav::RefractionObservation& r : ep.refraction) {
     if (!r.has_sensor_direction) continue;
-    const std::array<long, 3> dir{std::lround(r.u_star_i.x() * 1e4), std::lround(r.u_star_i.y() * 1e4),
-                                  std::lround(r.u_star_i.z() * 1e4)};
-    const auto it = scene.find({window, dir, k});
+    const auto it = scene.find({window, direction_key(r.u_star_i), k});
     if (it == scene.end()) continue;
     const double R = nav::refraction_angle(t.r_i, r.u_star_i, C_i_s * r.u_obs_s) - it->second * r.sigma_centroid_rad;
     r.u_obs_s = C_i_s.transpose() * nav::raised_direction(t.r_i, r.u_star_i, R);
@@ -261,7 +265,7 @@ void RefractionErrorStats::add(const RefractionErrorStats& o) {
 RefractionErrorStats refraction_error_stats(const TrialImages& images, const nav::Trajectory& truth,
                                             const RefractionTable& atmosphere) {
   RefractionErrorStats out;
-  // A star is known across frames by its catalogue direction (to ~20"; the vehicle's aberration moves it < 0.1").
+  // A star is known across frames by its catalogue direction (direction_key).
   struct StarWindow {
     double sum_e = 0.0, sum_t = 0.0, sum_t2 = 0.0, sum_et = 0.0;  // t from the window's start
     double sum_h = 0.0;                                           // tangent heights
@@ -297,8 +301,7 @@ RefractionErrorStats refraction_error_stats(const TrialImages& images, const nav
         out.band_sum_e[band] += e;
         out.band_sum_e2[band] += e * e;
       }
-      const std::array<long, 3> dir{std::lround(r.u_star_i.x() * 1e4), std::lround(r.u_star_i.y() * 1e4),
-                                    std::lround(r.u_star_i.z() * 1e4)};
+      const std::array<long, 3> dir = direction_key(r.u_star_i);
       auto& g = groups[{window, dir[0], dir[1], dir[2]}];
       frames.push_back({window, dir, k, e, rs.tangent_height_m});
       const double t = window >= 0 ? s.t - truth.spec.windows[static_cast<std::size_t>(window)].start_s : s.t;
@@ -344,43 +347,51 @@ RefractionErrorStats refraction_error_stats(const TrialImages& images, const nav
   return out;
 }
 
-SceneErrorStats scene_error_stats(const std::vector<RefractionErrorStats>& per_trial, double min_height_m,
-                                  double max_height_m) {
-  const auto in_band = [&](double h) { return h >= min_height_m && h <= max_height_m; };
+namespace {
+
+// One star-window's or star-frame's values over the trials: their mean M and sample variance V.
+struct AcrossTrials {
+  double sum = 0.0, sum2 = 0.0;
+  int trials = 0;
+  void add(double v) { sum += v, sum2 += v * v, ++trials; }
+  double mean() const { return sum / trials; }
+  double variance() const { return (sum2 - trials * mean() * mean()) / (trials - 1.0); }
+  double scene_part_squared() const { return mean() * mean() - variance() / trials; }  // unbiased for its square
+};
+
+void add_star_window_scene(const std::vector<RefractionErrorStats>& per_trial, double min_height_m, double max_height_m,
+                           SceneErrorStats& out) {
   struct Sums {
-    double sum_m = 0.0, sum_m2 = 0.0, sum_inv_n = 0.0, sum_n = 0.0, sum_h = 0.0;
-    int trials = 0;
+    AcrossTrials m;
+    double sum_inv_n = 0.0, sum_n = 0.0, sum_h = 0.0;
   };
   std::map<std::pair<int, std::array<long, 3>>, Sums> groups;
   for (const auto& trial : per_trial)
     for (const auto& g : trial.star_window_means) {
       Sums& s = groups[{g.window, g.direction}];
-      s.sum_m += g.mean_e;
-      s.sum_m2 += g.mean_e * g.mean_e;
+      s.m.add(g.mean_e);
       s.sum_inv_n += 1.0 / g.frames;
       s.sum_n += g.frames;
       s.sum_h += g.tangent_height_m;
-      ++s.trials;
     }
-  SceneErrorStats out;
   double sum_scene2 = 0.0, sum_trial2 = 0.0, sum_t = 0.0, sum_scene = 0.0;
   std::map<int, SceneErrorStats::Window> windows;
   for (const auto& [key, s] : groups) {
-    if (s.trials < 2) continue;
-    const double T = s.trials, M = s.sum_m / T;
-    const double V = (s.sum_m2 - T * M * M) / (T - 1.0);
+    const double T = s.m.trials;
+    if (T < 2) continue;
+    const double h = s.sum_h / T;
     out.star_window_list.push_back(
-        {key.first, key.second, s.trials, s.sum_n / T, M, std::sqrt(std::max(0.0, V)), s.sum_h / T});
-    if (!in_band(s.sum_h / T)) continue;
+        {key.first, key.second, s.m.trials, s.sum_n / T, s.m.mean(), std::sqrt(std::max(0.0, s.m.variance())), h});
+    if (!(h >= min_height_m && h <= max_height_m)) continue;
     ++out.star_windows;
-    sum_scene2 += M * M - V / T;
-    sum_trial2 += V - s.sum_inv_n / T;
-    sum_scene += M;
+    sum_scene2 += s.m.scene_part_squared();
+    sum_trial2 += s.m.variance() - s.sum_inv_n / T;  // less the white noise's 1/N
+    sum_scene += s.m.mean();
     sum_t += T;
     SceneErrorStats::Window& w = windows[key.first];
     w.window = key.first;
     ++w.stars;
-    w.mean_scene += M;
+    w.mean_scene += s.m.mean();
   }
   if (out.star_windows > 0) {
     const double G = out.star_windows;
@@ -393,30 +404,37 @@ SceneErrorStats scene_error_stats(const std::vector<RefractionErrorStats>& per_t
     w.mean_scene /= w.stars;
     out.windows.push_back(w);
   }
-  struct FrameSums {
-    double sum_e = 0.0, sum_e2 = 0.0, h = 0.0;
-    int trials = 0;
-  };
-  std::map<std::tuple<int, std::array<long, 3>, std::size_t>, FrameSums> frames;
+}
+
+void add_star_frame_scene(const std::vector<RefractionErrorStats>& per_trial, double min_height_m, double max_height_m,
+                          SceneErrorStats& out) {
+  std::map<std::tuple<int, std::array<long, 3>, std::size_t>, std::pair<AcrossTrials, double>> frames;  // and h
   for (const auto& trial : per_trial)
     for (const auto& f : trial.star_frame_errors) {
-      FrameSums& s = frames[{f.window, f.direction, f.epoch}];
-      s.sum_e += f.e;
-      s.sum_e2 += f.e * f.e;
-      s.h = f.tangent_height_m;  // the scene's: the same in every trial
-      ++s.trials;
+      auto& [e, h] = frames[{f.window, f.direction, f.epoch}];
+      e.add(f.e);
+      h = f.tangent_height_m;  // the scene's: the same in every trial
     }
   double sum_frame2 = 0.0;
-  for (const auto& [key, s] : frames) {
-    if (s.trials < 2) continue;
-    const double T = s.trials, M = s.sum_e / T, V = (s.sum_e2 - T * M * M) / (T - 1.0);
-    out.star_frame_list.push_back(
-        {std::get<0>(key), std::get<1>(key), std::get<2>(key), s.trials, M, std::sqrt(std::max(0.0, V)), s.h});
-    if (!in_band(s.h)) continue;
+  for (const auto& [key, frame] : frames) {
+    const auto& [e, h] = frame;
+    if (e.trials < 2) continue;
+    out.star_frame_list.push_back({std::get<0>(key), std::get<1>(key), std::get<2>(key), e.trials, e.mean(),
+                                   std::sqrt(std::max(0.0, e.variance())), h});
+    if (!(h >= min_height_m && h <= max_height_m)) continue;
     ++out.star_frames;
-    sum_frame2 += M * M - V / T;
+    sum_frame2 += e.scene_part_squared();
   }
   if (out.star_frames > 0) out.frame_scene_sigma = std::sqrt(std::max(0.0, sum_frame2 / out.star_frames));
+}
+
+}  // namespace
+
+SceneErrorStats scene_error_stats(const std::vector<RefractionErrorStats>& per_trial, double min_height_m,
+                                  double max_height_m) {
+  SceneErrorStats out;
+  add_star_window_scene(per_trial, min_height_m, max_height_m, out);
+  add_star_frame_scene(per_trial, min_height_m, max_height_m, out);
   return out;
 }
 
