@@ -206,7 +206,7 @@ void psf_axis(double d0, int n, double sigma, double* e, double* de_dx0, double*
 // step (the Poisson ML weighting: its solution is where J^T W r = 0, the score, with W the solution's own weights).
 // A step is judged by chi^2 under the weights it was computed with: the objective it minimises. chi^2 with each
 // point's own weights is another function, minimal elsewhere (lower model, lower variance), and judged by it the
-// steps towards the score's root were refused near the end (10.5 iterations a star, stopping up to 1e-3 px short).
+// steps towards the score's root were refused near the end (10.5 iterations a star, stopping up to 2.7e-3 px short).
 // The covariance is the inverse Fisher matrix at the solution. Parameters: x, y, F, b, then the plane's slopes (DN/px,
 // about the window's centre pixel c) when Plane, then sigma when FreeSigma; fixed-size matrices keep the per-pixel
 // work in registers.
