@@ -271,7 +271,7 @@ RefractionErrorStats refraction_error_stats(const TrialImages& images, const nav
     double sum_h = 0.0;                                           // tangent heights
     int n = 0;
   };
-  std::map<std::tuple<int, long, long, long>, StarWindow> groups;  // by (window, direction)
+  std::map<std::pair<int, std::array<long, 3>>, StarWindow> groups;  // by (window, direction)
   std::vector<RefractionErrorStats::StarFrameError> frames;
   const double dt = truth.dt;
   for (const auto& [k, ep] : images.epochs) {
@@ -302,7 +302,7 @@ RefractionErrorStats refraction_error_stats(const TrialImages& images, const nav
         out.band_sum_e2[band] += e * e;
       }
       const std::array<long, 3> dir = direction_key(r.u_star_i);
-      auto& g = groups[{window, dir[0], dir[1], dir[2]}];
+      auto& g = groups[{window, dir}];
       frames.push_back({window, dir, k, e, rs.tangent_height_m});
       const double t = window >= 0 ? s.t - truth.spec.windows[static_cast<std::size_t>(window)].start_s : s.t;
       g.sum_e += e;
@@ -329,9 +329,8 @@ RefractionErrorStats refraction_error_stats(const TrialImages& images, const nav
     out.max_window_z = std::max(out.max_window_z, z);
     out.sum_n += g.n;
     const double m = g.sum_e / g.n;
-    out.star_window_means.push_back(
-        {std::get<0>(key), {std::get<1>(key), std::get<2>(key), std::get<3>(key)}, m, g.n, g.sum_h / g.n});
-    WindowSums& w = windows[std::get<0>(key)];
+    out.star_window_means.push_back({key.first, key.second, m, g.n, g.sum_h / g.n});
+    WindowSums& w = windows[key.first];
     w.sum += m;
     w.sum2 += m * m;
     ++w.stars;
@@ -341,8 +340,7 @@ RefractionErrorStats refraction_error_stats(const TrialImages& images, const nav
     out.pairs += static_cast<double>(w.stars) * (w.stars - 1);
   }
   for (const auto& f : frames)  // those of the star-windows counted
-    if (groups.at({f.window, f.direction[0], f.direction[1], f.direction[2]}).n >= 10)
-      out.star_frame_errors.push_back(f);
+    if (groups.at({f.window, f.direction}).n >= 10) out.star_frame_errors.push_back(f);
   out.add({});  // fills the derived figures
   return out;
 }

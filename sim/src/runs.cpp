@@ -67,17 +67,29 @@ std::string refraction_errors_csv(const std::vector<RefractionErrorStats>& per_t
   return os.str();
 }
 
+// The scene part in the filter's band (scene_error_stats).
+SceneErrorStats scene_stats(const std::vector<RefractionErrorStats>& per_trial, const config::Scenario& sc) {
+  return scene_error_stats(per_trial, sc.nav.filter.refraction_min_km * 1e3, sc.nav.filter.refraction_max_km * 1e3);
+}
+
+// A star's catalogue direction from its key (1e-4 units), as three CSV columns.
+void write_direction(std::ostream& os, const std::array<long, 3>& d) {
+  os << static_cast<double>(d[0]) * 1e-4 << ',' << static_cast<double>(d[1]) * 1e-4 << ','
+     << static_cast<double>(d[2]) * 1e-4;
+}
+
 // Each star-window's error across the trials (scene_refraction.csv): its scene part (the mean over the trials), the
 // trials' spread about it, its frames and tangent height.
 std::string scene_refraction_csv(const SceneErrorStats& scene) {
   std::ostringstream os;
   os << "window,dir_x,dir_y,dir_z,trials,mean_frames,mean_sigma,spread_sigma,tangent_height_km\n"
      << std::setprecision(6);
-  for (const auto& g : scene.star_window_list)
-    os << g.window << ',' << static_cast<double>(g.direction[0]) * 1e-4 << ','
-       << static_cast<double>(g.direction[1]) * 1e-4 << ',' << static_cast<double>(g.direction[2]) * 1e-4 << ','
-       << g.trials << ',' << g.mean_frames << ',' << g.mean_e << ',' << g.spread << ',' << g.tangent_height_m / 1e3
-       << '\n';
+  for (const auto& g : scene.star_window_list) {
+    os << g.window << ',';
+    write_direction(os, g.direction);
+    os << ',' << g.trials << ',' << g.mean_frames << ',' << g.mean_e << ',' << g.spread << ','
+       << g.tangent_height_m / 1e3 << '\n';
+  }
   return os.str();
 }
 
@@ -85,16 +97,19 @@ std::string scene_refraction_csv(const SceneErrorStats& scene) {
 std::string scene_refraction_frames_csv(const SceneErrorStats& scene) {
   std::ostringstream os;
   os << "window,dir_x,dir_y,dir_z,epoch,trials,mean_sigma,spread_sigma,tangent_height_km\n" << std::setprecision(6);
-  for (const auto& f : scene.star_frame_list)
-    os << f.window << ',' << static_cast<double>(f.direction[0]) * 1e-4 << ','
-       << static_cast<double>(f.direction[1]) * 1e-4 << ',' << static_cast<double>(f.direction[2]) * 1e-4 << ','
-       << f.epoch << ',' << f.trials << ',' << f.mean_e << ',' << f.spread << ',' << f.tangent_height_m / 1e3 << '\n';
+  for (const auto& f : scene.star_frame_list) {
+    os << f.window << ',';
+    write_direction(os, f.direction);
+    os << ',' << f.epoch << ',' << f.trials << ',' << f.mean_e << ',' << f.spread << ',' << f.tangent_height_m / 1e3
+       << '\n';
+  }
   return os.str();
 }
 
 // Frame statistics for the report: what the image pipeline delivered against what the simulator assumes.
 std::string frame_report(const std::vector<std::shared_ptr<const TrialImages>>& trials,
-                         const std::vector<RefractionErrorStats>& refraction_per_trial, const config::Scenario& sc) {
+                         const std::vector<RefractionErrorStats>& refraction_per_trial, const SceneErrorStats& scene,
+                         const config::Scenario& sc) {
   double n = 0, ok = 0, e_cross2 = 0, e_roll2 = 0, s_cross2 = 0, s_roll2 = 0, refr = 0, render = 0, process = 0,
          nees = 0;
   for (const auto& t : trials)
@@ -145,8 +160,6 @@ std::string frame_report(const std::vector<std::shared_ptr<const TrialImages>>& 
        << refraction.band_stars[b] << " | " << std::setprecision(3) << refraction.band_sum_e[b] / n_b << " | "
        << std::sqrt(refraction.band_sum_e2[b] / n_b) << " |\n";
   }
-  const SceneErrorStats scene = scene_error_stats(refraction_per_trial, sc.nav.filter.refraction_min_km * 1e3,
-                                                  sc.nav.filter.refraction_max_km * 1e3);
   if (scene.star_windows > 0) {
     os << "\nAcross the trials (the same scene, other noise; scene_refraction.csv): " << scene.star_windows
        << " star-windows seen in " << std::setprecision(1) << scene.mean_trials << " trials on average; of a "
@@ -302,8 +315,7 @@ void run_filter_rows(const ImageTrials& t, const StudySetup& setup, const E2eStu
     std::vector<RefractionErrorStats> per_trial;
     for (std::size_t i = 0; i < t.seeds.size(); ++i)
       per_trial.push_back(refraction_error_stats(*trial_images(t, i), setup.truth, *RefractionTable::us76()));
-    scene = std::make_shared<const SceneOffsets>(scene_offsets(
-        scene_error_stats(per_trial, sc.nav.filter.refraction_min_km * 1e3, sc.nav.filter.refraction_max_km * 1e3)));
+    scene = std::make_shared<const SceneOffsets>(scene_offsets(scene_stats(per_trial, sc)));
   }
   nav::SourceFactory from_images = [&](std::uint64_t s) {
     return ImageLoop::replay(trial_images(t, by_seed.at(s)), setup.truth, sc, scene);
@@ -402,11 +414,10 @@ E2eStudyResult run_e2e_study(const StudySetup& setup, const E2eStudyOptions& o, 
   std::vector<RefractionErrorStats> refraction;
   for (const auto& t : trials.images) refraction.push_back(refraction_error_stats(*t, setup.truth, atmosphere));
   write_text_atomic(o.out_dir + "/refraction_errors.csv", refraction_errors_csv(refraction));
-  const SceneErrorStats scene = scene_error_stats(refraction, setup.scenario.nav.filter.refraction_min_km * 1e3,
-                                                  setup.scenario.nav.filter.refraction_max_km * 1e3);
+  const SceneErrorStats scene = scene_stats(refraction, setup.scenario);
   write_text_atomic(o.out_dir + "/scene_refraction.csv", scene_refraction_csv(scene));
   write_text_atomic(o.out_dir + "/scene_refraction_frames.csv", scene_refraction_frames_csv(scene));
-  out.frames_report = frame_report(trials.images, refraction, setup.scenario);
+  out.frames_report = frame_report(trials.images, refraction, scene, setup.scenario);
   write_text_atomic(o.out_dir + "/report.md", e2e_report(setup, o, out, epochs.size(), png_dir));
   return out;
 }

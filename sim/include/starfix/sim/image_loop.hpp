@@ -50,6 +50,10 @@ ImageLoopResources load_image_loop_resources(const SensorConfig& sensor, const s
                                              std::ostream* log = nullptr);
 
 // One worker's loop: its own renderer (a GL context) and pipeline (scratch images) over the shared resources.
+// Each star-frame's scene part (sigma) by (window, catalogue direction in 1e-4 units, truth sample index): what
+// ImageLoop::replay subtracts with replay_without_scene (scene_offsets, below).
+using SceneOffsets = std::map<std::tuple<int, std::array<long, 3>, std::size_t>, double>;
+
 class ImageLoop {
  public:
   ImageLoop(const SensorConfig& sensor, const ImageLoopResources& resources, const nav::Trajectory& truth,
@@ -61,9 +65,8 @@ class ImageLoop {
   // simulator's errors on one measurement. It refers to truth, which must outlive it.
   // scene: each refraction star-frame's scene part (SceneOffsets), subtracted from its error when given
   // (star_sensor.images.replay_without_scene).
-  static nav::StarSensorSource replay(
-      std::shared_ptr<const TrialImages> images, const nav::Trajectory& truth, const config::Scenario& sc,
-      std::shared_ptr<const std::map<std::tuple<int, std::array<long, 3>, std::size_t>, double>> scene = nullptr);
+  static nav::StarSensorSource replay(std::shared_ptr<const TrialImages> images, const nav::Trajectory& truth,
+                                      const config::Scenario& sc, std::shared_ptr<const SceneOffsets> scene = nullptr);
 
  private:
   const nav::Trajectory& truth_;
@@ -171,9 +174,7 @@ struct SceneErrorStats {
 };
 SceneErrorStats scene_error_stats(const std::vector<RefractionErrorStats>& per_trial, double min_height_m,
                                   double max_height_m);
-// Each star-frame's scene part (sigma) by (window, catalogue direction in 1e-4 units, truth sample index), from
-// SceneErrorStats::star_frame_list: what ImageLoop::replay subtracts with replay_without_scene.
-using SceneOffsets = std::map<std::tuple<int, std::array<long, 3>, std::size_t>, double>;
+// SceneOffsets from SceneErrorStats::star_frame_list.
 SceneOffsets scene_offsets(const SceneErrorStats& scene);
 
 }  // namespace starfix::sim
