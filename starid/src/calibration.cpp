@@ -16,14 +16,28 @@ void CalibrationBuilder::add(const cv::Mat& dn, cv::Mat& sum, cv::Mat& sum2, int
                                 std::to_string(dark_sum_.rows));
   if (!flat_sum_.empty() && dn.size() != flat_sum_.size())
     throw std::invalid_argument("calibration: frames of different sizes");
-  cv::Mat v;
-  dn.convertTo(v, CV_64F);
+  if (dn.depth() != CV_16U && dn.depth() != CV_32F)
+    throw std::invalid_argument("calibration: expected a 16-bit or float frame");
   if (sum.empty()) {
     sum = cv::Mat::zeros(dn.size(), CV_64F);
     sum2 = cv::Mat::zeros(dn.size(), CV_64F);
   }
-  sum += v;
-  cv::accumulateSquare(v, sum2);
+  // One pass a frame (hundreds are taken), the sum and the sum of squares together. Doubles hold a 16-bit frame's
+  // sums exactly (a square is below 2^32), whatever the number of frames.
+  cv::parallel_for_(cv::Range(0, dn.rows), [&](const cv::Range& rows) {
+    for (int y = rows.start; y < rows.end; ++y) {
+      double* s = sum.ptr<double>(y);
+      double* s2 = sum2.ptr<double>(y);
+      auto accumulate = [&](const auto* v) {
+        for (int x = 0; x < dn.cols; ++x) {
+          const double d = v[x];
+          s[x] += d;
+          s2[x] += d * d;
+        }
+      };
+      dn.depth() == CV_16U ? accumulate(dn.ptr<std::uint16_t>(y)) : accumulate(dn.ptr<float>(y));
+    }
+  });
   ++n;
 }
 
@@ -61,10 +75,9 @@ DetectorCalibration CalibrationBuilder::finish() const {
 void apply_calibration(const DetectorCalibration& c, const cv::Mat& raw, cv::Mat& out) {
   if (c.empty()) throw std::invalid_argument("apply_calibration: empty calibration");
   if (raw.size() != c.dark_dn.size() || raw.channels() != 1 || (raw.depth() != CV_16U && raw.depth() != CV_32F))
-    throw std::invalid_argument("apply_calibration: a " + std::to_string(raw.cols) + " x " +
-                                std::to_string(raw.rows) + " frame for a calibration of " +
-                                std::to_string(c.dark_dn.cols) + " x " + std::to_string(c.dark_dn.rows) +
-                                " (16-bit or float, one channel)");
+    throw std::invalid_argument("apply_calibration: a " + std::to_string(raw.cols) + " x " + std::to_string(raw.rows) +
+                                " frame for a calibration of " + std::to_string(c.dark_dn.cols) + " x " +
+                                std::to_string(c.dark_dn.rows) + " (16-bit or float, one channel)");
   if (out.data != raw.data) out.create(raw.size(), CV_32F);
   const float offset = static_cast<float>(c.dark_mean_dn);
   // One pass (it runs on every frame): the corrected value in place of the raw one, rows split over threads.

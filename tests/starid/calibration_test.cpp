@@ -137,12 +137,37 @@ TEST(Calibration, CorrectedStarsLoseTheErrorCommonToTheirFrames) {
   RecordProperty("independent_px", std::to_string(independent));
 }
 
+TEST(Calibration, FloatFramesGiveTheMapsOfTheir16BitValues) {
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> dn(0, 65535);
+  CalibrationBuilder b16, b32;
+  double dark_35 = 0.0;  // pixel (3, 5) of the darks, summed by hand
+  for (int k = 0; k < 6; ++k) {
+    cv::Mat f(8, 16, CV_16U);
+    for (int i = 0; i < f.rows * f.cols; ++i) f.at<std::uint16_t>(i / f.cols, i % f.cols) = dn(rng);
+    if (k >= 3) f += 20000;  // the flats brighter (saturating at 65535)
+    if (k < 3) dark_35 += f.at<std::uint16_t>(3, 5);
+    cv::Mat f32;
+    f.convertTo(f32, CV_32F);
+    k < 3 ? b16.add_dark(f) : b16.add_flat(f);
+    k < 3 ? b32.add_dark(f32) : b32.add_flat(f32);
+  }
+  const DetectorCalibration a = b16.finish(), c = b32.finish();
+  EXPECT_EQ(cv::norm(a.dark_dn, c.dark_dn, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(a.gain, c.gain, cv::NORM_INF), 0.0);
+  EXPECT_EQ(a.dark_error_dn, c.dark_error_dn);
+  EXPECT_EQ(a.gain_error, c.gain_error);
+  EXPECT_FLOAT_EQ(a.dark_dn.at<float>(3, 5), static_cast<float>(dark_35 / 3.0));
+  EXPECT_GT(a.dark_error_dn, 100.0);  // uniform values: ~18900 DN of temporal spread over sqrt(3)
+}
+
 TEST(Calibration, BadInputsAreRejected) {
   CalibrationBuilder b;
   b.add_dark(cv::Mat(4, 4, CV_16U, cv::Scalar(100)));
   EXPECT_THROW(b.add_dark(cv::Mat(4, 5, CV_16U, cv::Scalar(100))), std::invalid_argument);
   b.add_dark(cv::Mat(4, 4, CV_16U, cv::Scalar(101)));
-  EXPECT_THROW(b.finish(), std::invalid_argument);  // no flats
+  EXPECT_THROW(b.add_dark(cv::Mat(4, 4, CV_8U, cv::Scalar(100))), std::invalid_argument);  // neither 16-bit nor float
+  EXPECT_THROW(b.finish(), std::invalid_argument);                                         // no flats
   b.add_flat(cv::Mat(4, 4, CV_16U, cv::Scalar(90)));
   b.add_flat(cv::Mat(4, 4, CV_16U, cv::Scalar(90)));
   EXPECT_THROW(b.finish(), std::invalid_argument);  // flats no brighter than darks
