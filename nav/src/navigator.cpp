@@ -372,43 +372,40 @@ MonteCarloResult run_monte_carlo(const Trajectory& truth, const NavConfig& cfg, 
   return run_monte_carlo(truth, cfg, c, constraint, trials, seed, factory, *make_thread_queue(threads), progress);
 }
 
-MonteCarloResult run_monte_carlo(const Trajectory& truth, const NavConfig& cfg, Case c, bool constraint, int trials,
-                                 std::uint64_t seed, const SourceFactory& factory, WorkQueue& queue,
-                                 const std::function<void(int done)>& progress) {
-  const auto t0 = std::chrono::steady_clock::now();
-  MonteCarloResult mc;
-  mc.c = c;
-  mc.constraint = constraint;
-  mc.trials = trials;
-  mc.nees_final.assign(trials, 0.0);
-  mc.error_final.assign(trials, StateVec::Zero());
-  mc.sigma_final.assign(trials, StateVec::Zero());
-  std::vector<double> pos2, vel2, att2, pos3, vel3, att3;
-  int consistent = 0, twin_consistent = 0, twin_trials = 0;
-  double twin_nees_sum = 0.0, expected_sum = 0.0;
-  long outside_total = 0;
+namespace {
 
-  // Trials run in any order, anywhere in the job; each is folded into the sums in trial order, so the result
-  // depends on the seed and the trial count only, never on the layout or which trial finished first.
-  auto fold = [&](int i, TrialResult& r) {
-    if (pos2.empty()) {
-      mc.t = r.t;
-      for (auto* v : {&pos2, &vel2, &att2, &pos3, &vel3, &att3}) v->assign(r.t.size(), 0.0);
+// One row's sums over its trials, folded in trial order, so that the result depends on the seed and the trial count
+// only, never on the layout or which trial finished first.
+class MonteCarloSums {
+ public:
+  MonteCarloSums(Case c, bool constraint, int trials) {
+    mc_.c = c;
+    mc_.constraint = constraint;
+    mc_.trials = trials;
+    mc_.nees_final.assign(trials, 0.0);
+    mc_.error_final.assign(trials, StateVec::Zero());
+    mc_.sigma_final.assign(trials, StateVec::Zero());
+  }
+
+  void add(int i, TrialResult& r) {
+    if (pos2_.empty()) {
+      mc_.t = r.t;
+      for (auto* v : {&pos2_, &vel2_, &att2_, &pos3_, &vel3_, &att3_}) v->assign(r.t.size(), 0.0);
     }
     for (std::size_t j = 0; j < r.t.size(); ++j) {
       const StateVec& e = r.error[j];
       const StateVec& s = r.sigma[j];
-      pos2[j] += e.segment<3>(ix::r).squaredNorm();
-      vel2[j] += e.segment<3>(ix::v).squaredNorm();
-      att2[j] += e.segment<3>(ix::th).squaredNorm();
-      pos3[j] += 3.0 * s.segment<3>(ix::r).norm();
-      vel3[j] += 3.0 * s.segment<3>(ix::v).norm();
-      att3[j] += 3.0 * s.segment<3>(ix::th).norm();
+      pos2_[j] += e.segment<3>(ix::r).squaredNorm();
+      vel2_[j] += e.segment<3>(ix::v).squaredNorm();
+      att2_[j] += e.segment<3>(ix::th).squaredNorm();
+      pos3_[j] += 3.0 * s.segment<3>(ix::r).norm();
+      vel3_[j] += 3.0 * s.segment<3>(ix::v).norm();
+      att3_[j] += 3.0 * s.segment<3>(ix::th).norm();
     }
-    mc.nees_final[i] = r.nees_final;
+    mc_.nees_final[i] = r.nees_final;
     if (!r.t.empty()) {
-      mc.error_final[i] = r.error.back();
-      mc.sigma_final[i] = r.sigma.back();
+      mc_.error_final[i] = r.error.back();
+      mc_.sigma_final[i] = r.sigma.back();
     }
     int outside = 0;
     std::uint32_t any = 0;
@@ -416,69 +413,109 @@ MonteCarloResult run_monte_carlo(const Trajectory& truth, const NavConfig& cfg, 
       outside += std::popcount(m);
       any |= m;
     }
-    for (int j = 0; j < kNavStates; ++j) mc.trials_outside_by_component[j] += (any >> j) & 1u;
+    for (int j = 0; j < kNavStates; ++j) mc_.trials_outside_by_component[j] += (any >> j) & 1u;
     if (!r.twin_outside_3sigma_window_end.empty()) {
       bool twin_any = false;
       for (std::uint32_t m : r.twin_outside_3sigma_window_end) twin_any |= m != 0;
-      twin_consistent += twin_any ? 0 : 1;
-      twin_nees_sum += r.twin_nees_final;
-      expected_sum += r.expected_consistent;
-      ++twin_trials;
+      twin_consistent_ += twin_any ? 0 : 1;
+      twin_nees_sum_ += r.twin_nees_final;
+      expected_sum_ += r.expected_consistent;
+      ++twin_trials_;
     }
-    consistent += outside == 0 ? 1 : 0;
-    outside_total += outside;
-    mc.checks_per_trial = static_cast<int>(r.outside_3sigma_window_end.size()) * kNavStates;
+    consistent_ += outside == 0 ? 1 : 0;
+    outside_total_ += outside;
+    mc_.checks_per_trial = static_cast<int>(r.outside_3sigma_window_end.size()) * kNavStates;
     for (auto [sum, one] :
-         {std::pair{&mc.constraint_counts, &r.constraint}, std::pair{&mc.attitude_counts, &r.attitude},
-          std::pair{&mc.refraction_counts, &r.refraction}}) {
+         {std::pair{&mc_.constraint_counts, &r.constraint}, std::pair{&mc_.attitude_counts, &r.attitude},
+          std::pair{&mc_.refraction_counts, &r.refraction}}) {
       sum->fused += one->fused;
       sum->rejected += one->rejected;
     }
-    mc.frames_failed += r.frames_failed;
-    if (i == 0) mc.examples.push_back(std::move(r));
-  };
-  std::vector<std::optional<TrialResult>> finished(static_cast<std::size_t>(trials));
-  int folded = 0, done = 0;
+    mc_.frames_failed += r.frames_failed;
+    if (i == 0) mc_.examples.push_back(std::move(r));
+  }
+
+  MonteCarloResult finish(double seconds) {
+    const double N = mc_.trials;
+    for (std::size_t j = 0; j < mc_.t.size(); ++j) {
+      mc_.pos_rmse_m.push_back(std::sqrt(pos2_[j] / N));
+      mc_.vel_rmse_mps.push_back(std::sqrt(vel2_[j] / N));
+      mc_.att_rmse_rad.push_back(std::sqrt(att2_[j] / N));
+      mc_.pos_sigma3_m.push_back(pos3_[j] / N);
+      mc_.vel_sigma3_mps.push_back(vel3_[j] / N);
+      mc_.att_sigma3_rad.push_back(att3_[j] / N);
+    }
+    mc_.consistent_fraction = consistent_ / N;
+    if (twin_trials_ > 0) {
+      mc_.twin_consistent_fraction = static_cast<double>(twin_consistent_) / twin_trials_;
+      mc_.twin_nees_mean = twin_nees_sum_ / twin_trials_;
+      mc_.expected_consistent_fraction = expected_sum_ / twin_trials_;
+    }
+    mc_.component_within_fraction = 1.0 - static_cast<double>(outside_total_) / (N * std::max(1, mc_.checks_per_trial));
+    mc_.seconds = seconds;
+    return std::move(mc_);
+  }
+
+ private:
+  MonteCarloResult mc_;
+  std::vector<double> pos2_, vel2_, att2_, pos3_, vel3_, att3_;
+  int consistent_ = 0, twin_consistent_ = 0, twin_trials_ = 0;
+  double twin_nees_sum_ = 0.0, expected_sum_ = 0.0;
+  long outside_total_ = 0;
+};
+
+}  // namespace
+
+MonteCarloResult run_monte_carlo(const Trajectory& truth, const NavConfig& cfg, Case c, bool constraint, int trials,
+                                 std::uint64_t seed, const SourceFactory& factory, WorkQueue& queue,
+                                 const std::function<void(int done)>& progress) {
+  std::vector<MonteCarloResult> rows =
+      run_monte_carlo_rows(truth, {{cfg, c, constraint, factory}}, trials, seed, queue, progress);
+  return std::move(rows.front());
+}
+
+std::vector<MonteCarloResult> run_monte_carlo_rows(const Trajectory& truth, const std::vector<MonteCarloRow>& rows,
+                                                   int trials, std::uint64_t seed, WorkQueue& queue,
+                                                   const std::function<void(int done)>& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto n_rows = rows.size();
+  std::vector<MonteCarloSums> sums;
+  for (const MonteCarloRow& row : rows) sums.emplace_back(row.c, row.constraint, trials);
+  std::vector<double> seconds(n_rows, 0.0);
+  // Item k is trial k % trials of row k / trials; each row's finished trials wait for the ones before them.
+  std::vector<std::optional<TrialResult>> finished(n_rows * static_cast<std::size_t>(trials));
+  std::vector<int> folded(n_rows, 0);
+  int done = 0;
   std::string first_error;
   queue.run(
-      trials,
-      [&](int, int i) {
-        const std::uint64_t s = trial_seed(seed, static_cast<std::uint64_t>(i));
-        return encode_trial(run_trial(truth, cfg, c, constraint, s, factory(s)));
+      static_cast<int>(finished.size()),
+      [&](int, int k) {
+        const MonteCarloRow& row = rows[static_cast<std::size_t>(k / trials)];
+        const std::uint64_t s = trial_seed(seed, static_cast<std::uint64_t>(k % trials));
+        return encode_trial(run_trial(truth, row.cfg, row.c, row.constraint, s, row.factory(s)));
       },
-      [&](int i, std::string bytes) {
-        finished[static_cast<std::size_t>(i)] = decode_trial(bytes);
-        while (folded < trials && finished[static_cast<std::size_t>(folded)]) {
-          fold(folded, *finished[static_cast<std::size_t>(folded)]);
-          finished[static_cast<std::size_t>(folded)].reset();
-          ++folded;
+      [&](int k, std::string bytes) {
+        finished[static_cast<std::size_t>(k)] = decode_trial(bytes);
+        const auto r = static_cast<std::size_t>(k / trials);
+        const std::size_t first = r * static_cast<std::size_t>(trials);
+        while (folded[r] < trials && finished[first + folded[r]]) {
+          sums[r].add(folded[r], *finished[first + folded[r]]);
+          finished[first + folded[r]].reset();
+          if (++folded[r] == trials)
+            seconds[r] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         }
         if (progress) progress(++done);
       },
-      [&](int i, const std::string& message) {
-        if (first_error.empty()) first_error = "trial " + std::to_string(i) + ": " + message;
+      [&](int k, const std::string& message) {
+        if (first_error.empty())
+          first_error = (n_rows > 1 ? "row " + std::to_string(k / trials) + ", " : std::string()) + "trial " +
+                        std::to_string(k % trials) + ": " + message;
       });
   if (!first_error.empty()) throw std::runtime_error(first_error);
-  if (!queue.is_root()) return MonteCarloResult{};
-
-  const double N = trials;
-  for (std::size_t j = 0; j < mc.t.size(); ++j) {
-    mc.pos_rmse_m.push_back(std::sqrt(pos2[j] / N));
-    mc.vel_rmse_mps.push_back(std::sqrt(vel2[j] / N));
-    mc.att_rmse_rad.push_back(std::sqrt(att2[j] / N));
-    mc.pos_sigma3_m.push_back(pos3[j] / N);
-    mc.vel_sigma3_mps.push_back(vel3[j] / N);
-    mc.att_sigma3_rad.push_back(att3[j] / N);
-  }
-  mc.consistent_fraction = consistent / N;
-  if (twin_trials > 0) {
-    mc.twin_consistent_fraction = static_cast<double>(twin_consistent) / twin_trials;
-    mc.twin_nees_mean = twin_nees_sum / twin_trials;
-    mc.expected_consistent_fraction = expected_sum / twin_trials;
-  }
-  mc.component_within_fraction = 1.0 - static_cast<double>(outside_total) / (N * std::max(1, mc.checks_per_trial));
-  mc.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return mc;
+  std::vector<MonteCarloResult> out(n_rows);
+  if (!queue.is_root()) return out;
+  for (std::size_t r = 0; r < n_rows; ++r) out[r] = sums[r].finish(seconds[r]);
+  return out;
 }
 
 }  // namespace starfix::nav

@@ -304,7 +304,7 @@ std::shared_ptr<const TrialImages> trial_images(const ImageTrials& t, std::size_
 }
 
 // The filter on every row, with the images and with simulated measurements of the same trials.
-void run_filter_rows(const ImageTrials& t, const StudySetup& setup, const E2eStudyOptions& o, WorkQueue& queue,
+void run_filter_rows(const ImageTrials& t, const StudySetup& setup, const E2eStudyOptions& o,
                      const RunObserver& observer, E2eStudyResult& out) {
   const config::Scenario& sc = setup.scenario;
   std::map<std::uint64_t, std::size_t> by_seed;
@@ -321,21 +321,29 @@ void run_filter_rows(const ImageTrials& t, const StudySetup& setup, const E2eStu
     return ImageLoop::replay(trial_images(t, by_seed.at(s)), setup.truth, sc, scene);
   };
   const nav::SourceFactory simulated = simulated_sensor_factory(setup.truth, setup.stars, sc, setup.sensor);
-  for (const auto& [c, con] : table_rows(o.case_name, o.constraint)) {
-    const std::string stem = row_stem(c, con);
+  std::vector<nav::MonteCarloRow> rows;
+  std::vector<std::pair<std::string, std::string>> labels;  // mode, row stem
+  for (const auto& [c, con] : table_rows(o.case_name, o.constraint))
     for (const std::string mode : {"images", "simulated"}) {
       if (mode == "simulated" && !o.simulated) continue;
-      nav::MonteCarloResult mc = nav::run_monte_carlo(setup.truth, sc.nav, c, con, o.trials, o.seed,
-                                                      mode == "images" ? from_images : simulated, queue);
-      if (!queue.is_root()) continue;
-      std::ostringstream note;
-      note << "e2e " << mode << " " << stem << ": " << std::setprecision(3) << mc.seconds << " s";
-      say(observer, note.str());
-      write_series(o.out_dir, mode + "_" + stem, mc);
-      out.summary.push_back({mode, std::move(mc)});
-      write_text_atomic(o.out_dir + "/summary.csv", summary_csv(out.summary));
+      rows.push_back({sc.nav, c, con, mode == "images" ? from_images : simulated});
+      labels.emplace_back(mode, row_stem(c, con));
     }
+  // Every row's trials on one queue: a run of few trials fills the threads that one row's trials would leave idle.
+  const std::unique_ptr<WorkQueue> threads =
+      o.queue ? nullptr : make_thread_queue(worker_count(o.threads, static_cast<int>(rows.size()) * o.trials));
+  WorkQueue& queue = o.queue ? *o.queue : *threads;
+  std::vector<nav::MonteCarloResult> results = nav::run_monte_carlo_rows(setup.truth, rows, o.trials, o.seed, queue);
+  if (!queue.is_root()) return;
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    const auto& [mode, stem] = labels[r];
+    std::ostringstream note;
+    note << "e2e " << mode << " " << stem << ": " << std::setprecision(3) << results[r].seconds << " s";
+    say(observer, note.str());
+    write_series(o.out_dir, mode + "_" + stem, results[r]);
+    out.summary.push_back({mode, std::move(results[r])});
   }
+  write_text_atomic(o.out_dir + "/summary.csv", summary_csv(out.summary));
 }
 
 std::string e2e_report(const StudySetup& setup, const E2eStudyOptions& o, const E2eStudyResult& out,
@@ -404,7 +412,7 @@ E2eStudyResult run_e2e_study(const StudySetup& setup, const E2eStudyOptions& o, 
   }
 
   // 2. The filter on every row.
-  run_filter_rows(trials, setup, o, queue, observer, out);
+  run_filter_rows(trials, setup, o, observer, out);
   if (!queue.is_root()) return out;
   write_truth_csv(o.out_dir + "/truth.csv", setup.truth, 10.0);
 

@@ -5,8 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <numbers>
+#include <tuple>
 
 #include "starfix/core/units.hpp"
+#include "starfix/core/work_queue.hpp"
 #include "starfix/nav/information_filter.hpp"
 #include "support/paper_trajectory.hpp"
 
@@ -74,8 +76,17 @@ TEST(Navigator, ShortMonteCarloIsConsistent) {
     };
   };
   const int trials = 12;
-  const MonteCarloResult on = run_monte_carlo(truth(), cfg, Case::cns, true, trials, 5, factory, 2);
-  const MonteCarloResult off = run_monte_carlo(truth(), cfg, Case::cns, false, trials, 5, factory, 2);
+  // Both rows on one queue; each trial is the one run_trial makes from its row and seed.
+  const std::vector<MonteCarloResult> rows = run_monte_carlo_rows(
+      truth(), {{cfg, Case::cns, true, factory}, {cfg, Case::cns, false, factory}}, trials, 5, *make_thread_queue(2));
+  ASSERT_EQ(rows.size(), 2u);
+  const MonteCarloResult &on = rows[0], &off = rows[1];
+  EXPECT_TRUE(on.constraint);
+  EXPECT_FALSE(off.constraint);
+  for (auto [row, con, i] : {std::tuple{&on, true, 3}, std::tuple{&off, false, 7}}) {
+    const std::uint64_t s = trial_seed(5, i);
+    EXPECT_EQ(row->nees_final[i], run_trial(truth(), cfg, Case::cns, con, s, factory(s)).nees_final) << "trial " << i;
+  }
   for (const auto* mc : {&on, &off}) {
     double mean = 0.0;
     for (double x : mc->nees_final) mean += x / trials;

@@ -133,6 +133,20 @@ MonteCarloResult run_monte_carlo(const Trajectory& truth, const NavConfig& cfg, 
                                  std::uint64_t seed, const SourceFactory& factory, WorkQueue& queue,
                                  const std::function<void(int done)>& progress = {});
 
+// One row of a table: a filter and the measurements it fuses.
+struct MonteCarloRow {
+  NavConfig cfg;
+  Case c = Case::sins;
+  bool constraint = false;
+  SourceFactory factory;
+};
+// Several rows' trials on one queue (rows x trials items), so that a few trials of several rows fill the workers one
+// row's would leave idle. Each row's result is run_monte_carlo's for it, digit for digit (the same seeds, folded in
+// trial order); its seconds count from the start to its last trial. progress(done) counts every row's trials.
+std::vector<MonteCarloResult> run_monte_carlo_rows(const Trajectory& truth, const std::vector<MonteCarloRow>& rows,
+                                                   int trials, std::uint64_t seed, WorkQueue& queue,
+                                                   const std::function<void(int done)>& progress = {});
+
 // A trial's result as bytes and back (what a process sends the root), bit for bit.
 std::string encode_trial(const TrialResult& r);
 TrialResult decode_trial(std::string_view bytes);
