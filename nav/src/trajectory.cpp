@@ -6,9 +6,11 @@
 #include <limits>
 #include <numbers>
 #include <stdexcept>
+#include <vector>
 
 #include "starfix/core/atmosphere.hpp"
 #include "starfix/core/limb.hpp"
+#include "starfix/core/parallel.hpp"
 #include "starfix/core/units.hpp"
 
 namespace starfix::nav {
@@ -332,14 +334,19 @@ void point_windows(Trajectory& tr, AttitudeProfile& profile, double focal_px, co
     };
     double az_deg = w.azimuth_deg;
     if (w.azimuth_search_deg > 0.0 && score) {
-      // The best-scored view; ties go to the azimuth nearest the nominal one.
-      double best = -std::numeric_limits<double>::infinity();
+      // The best-scored view; ties go to the azimuth nearest the nominal one. The candidates are scored on every
+      // core (each traces the catalogue's grazing stars), then compared in that order.
+      std::vector<double> candidates;
       for (double d = 0.0; d <= w.azimuth_search_deg + 1e-9; d += 2.0)
-        for (double sgn : {1.0, -1.0}) {
-          const double az = w.azimuth_deg + sgn * d;
-          const double value = score(mid.r_i, C_e, pointing(heading + az * kDeg).toRotationMatrix());
-          if (value > best) best = value, az_deg = az;
-        }
+        for (double sgn : {1.0, -1.0}) candidates.push_back(w.azimuth_deg + sgn * d);
+      std::vector<double> values(candidates.size());
+      parallel_for(static_cast<int>(candidates.size()), 0, [&](int, int i) {
+        const double az = candidates[static_cast<std::size_t>(i)];
+        values[static_cast<std::size_t>(i)] = score(mid.r_i, C_e, pointing(heading + az * kDeg).toRotationMatrix());
+      });
+      double best = -std::numeric_limits<double>::infinity();
+      for (std::size_t i = 0; i < candidates.size(); ++i)
+        if (values[i] > best) best = values[i], az_deg = candidates[i];
     }
     tr.window_azimuth_deg.push_back(az_deg);
     const Quat q_i_s = pointing(heading + az_deg * kDeg);
