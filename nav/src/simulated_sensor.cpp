@@ -102,8 +102,9 @@ std::optional<StarEpoch> SimulatedStarSensor::operator()(const TruthSample& s, c
       cache_ ? cache_->at(static_cast<std::size_t>(std::llround(s.t / truth_->dt)), [&] { return grazing_stars(s); })
              : (traced = grazing_stars(s));
   for (const GrazingStar& g : in_view) {
-    const double sigma = cfg_.refraction_sigma ? cfg_.refraction_sigma(g.vmag, g.refracted.attenuation)
-                                               : cfg_.refraction_sigma_arcsec * kArcsec;
+    const double sigma = cfg_.refraction_sigma
+                             ? cfg_.refraction_sigma(g.vmag, g.refracted.attenuation, g.refracted.apparent_height_m)
+                             : cfg_.refraction_sigma_arcsec * kArcsec;
     const double c = cfg_.correlated_refraction_fraction;
     const double common = c > 0.0 ? c * sigma * common_normal(seed_, g.index, window) : 0.0;
     const double R = g.refracted.bending_rad + sigma * normal_(rng_) + common;

@@ -8,6 +8,7 @@
 #include "random.hpp"
 #include "starfix/catalog/apparent.hpp"
 #include "starfix/core/earth.hpp"
+#include "starfix/core/earth_radiance.hpp"
 #include "starfix/core/sky_direction.hpp"
 #include "starfix/core/units.hpp"
 
@@ -36,10 +37,9 @@ namespace {
 // The Earth's disk and limb glow from the closest approach of each pixel's ray. A ray from the observer at p along d
 // (both scaled to a sphere of radius a: z times a/b; d of any length) comes nearest the centre at the squared
 // distance |p|^2 - (p.d)^2/|d|^2 where it comes nearer at all (p.d < 0); the height h above the sphere gives the
-// disk's radiance at h <= 0 and the glow's at 0 < h < 150 km.
-constexpr double kGlowTop_m = 150e3, kGlowScale_m = 8000.0;
+// disk's radiance at h <= 0 and the glow's at 0 < h < 150 km (core/earth_radiance.hpp).
 // A ray that points away from the centre: as if it passed far above the glow.
-constexpr double kFarSquared = (wgs84::kA + 2.0 * kGlowTop_m) * (wgs84::kA + 2.0 * kGlowTop_m);
+constexpr double kFarSquared = (wgs84::kA + 2.0 * kLimbGlowTop_m) * (wgs84::kA + 2.0 * kLimbGlowTop_m);
 
 // The squared closest distances along n rays d0 + k dd, as plain arrays for the vectoriser (the division was most
 // of it).
@@ -62,15 +62,15 @@ double closest_squared_distance(const Vec3& p, const Vec3& d) {
 // Adds the radiance of n pixels whose squared closest distances are in q[0, n); g holds n doubles of scratch. The
 // square root and the exponential of the whole run through OpenCV (vectorised): per pixel they were most of a limb
 // frame's disk and glow.
-void add_earth_run(float* signal, int n, double* q, double* g, const RenderOptions& o) {
+void add_earth_run(float* signal, int n, double* q, double* g, const EarthSignal& earth) {
   cv::Mat qm(1, n, CV_64F, q), gm(1, n, CV_64F, g);
   cv::sqrt(qm, qm);
-  for (int k = 0; k < n; ++k) g[k] = std::min(wgs84::kA - q[k], 0.0) / kGlowScale_m;  // -h / H, 0 on the disk
+  for (int k = 0; k < n; ++k) g[k] = std::min(wgs84::kA - q[k], 0.0) / kLimbGlowScaleHeight_m;  // -h / H, 0 on the disk
   cv::exp(gm, gm);
   for (int k = 0; k < n; ++k) {
     const double h = q[k] - wgs84::kA;
-    const double e = h <= 0.0 ? o.earth_disk_e : (h < kGlowTop_m ? o.limb_glow_e * g[k] : 0.0);
-    signal[k] += static_cast<float>(std::max(e, 0.0));
+    const double e = h <= 0.0 ? earth.disk_e : (h < kLimbGlowTop_m ? earth.glow_e * g[k] : 0.0);
+    signal[k] += static_cast<float>(e);
   }
 }
 
@@ -81,7 +81,7 @@ void FrameRenderer::add_earth(ElectronImage& signal, const Pose& pose, const Ren
   // angular radius (glow included) plus the half diagonal.
   const Mat3 C_i_s = pose.q_i_s.normalized().toRotationMatrix();
   const Vec3 boresight = C_i_s.col(2);
-  const double earth_radius_angle = std::asin(std::min(1.0, (wgs84::kA + kGlowTop_m) / pose.r_i.norm()));
+  const double earth_radius_angle = std::asin(std::min(1.0, (wgs84::kA + kLimbGlowTop_m) / pose.r_i.norm()));
   const double half_diag = std::atan(std::hypot(camera_.width(), camera_.height()) / (2.0 * camera_.focal_px()));
   if (std::acos(std::clamp(boresight.dot(-pose.r_i.normalized()), -1.0, 1.0)) >= earth_radius_angle + half_diag) return;
   // Everything in the sphere-scaled Earth frame: z times a/b makes the ellipsoid a sphere of radius a.
@@ -102,7 +102,9 @@ void FrameRenderer::add_earth(ElectronImage& signal, const Pose& pose, const Ren
   constexpr int kBlock = 8;
   constexpr double kMargin = 10e3;
   const int w = camera_.width(), blocks_y = (camera_.height() + kBlock - 1) / kBlock;
-  const auto disk = static_cast<float>(std::max(o.earth_disk_e, 0.0));
+  // Through this sensor's photometry, as its stars (the vignetting follows over the whole image).
+  const EarthSignal earth = earth_signal(sensor_, camera_.focal_px(), o.earth_radiance);
+  const auto disk = static_cast<float>(earth.disk_e);
   auto block_rows = [&](int first, int step) {
     std::vector<double> q(w), g(w);
     std::vector<std::uint8_t> kind;  // of a row of blocks: 0 sky, 1 disk, 2 the glow or the disk's edge
@@ -113,7 +115,7 @@ void FrameRenderer::add_earth(ElectronImage& signal, const Pose& pose, const Ren
         const int x1 = std::min(bx + kBlock, w) - 1;
         const double h00 = height(bx, by), h10 = height(x1, by), h01 = height(bx, y1), h11 = height(x1, y1);
         const double lo = std::min({h00, h10, h01, h11}), hi = std::max({h00, h10, h01, h11});
-        kind.push_back(lo > kGlowTop_m + kMargin ? 0 : hi < -kMargin ? 1 : 2);
+        kind.push_back(lo > kLimbGlowTop_m + kMargin ? 0 : hi < -kMargin ? 1 : 2);
       }
       for (int y = by; y <= y1; ++y) {
         float* row = &signal.at(0, y);
@@ -128,7 +130,7 @@ void FrameRenderer::add_earth(ElectronImage& signal, const Pose& pose, const Ren
               closest_squared_distances(p, ray(x0, y), dx, x1 - x0, q.data());
             else
               for (int x = x0; x < x1; ++x) q[x - x0] = closest_squared_distance(p, ray(x, y));
-            add_earth_run(row + x0, x1 - x0, q.data(), g.data(), o);
+            add_earth_run(row + x0, x1 - x0, q.data(), g.data(), earth);
           }
         }
       }

@@ -54,12 +54,15 @@ CatalogueDirections catalogue_directions(const std::string& catalog_path, const 
   return {u, v};
 }
 
-std::function<double(double, double)> refraction_centroid_sigma(const SensorConfig& sensor) {
+std::function<double(double, double, double)> refraction_centroid_sigma(const SensorConfig& sensor,
+                                                                        const EarthRadiance& radiance) {
   const double focal_px = CameraModel(sensor.camera).focal_px();
-  return [sensor, focal_px](double vmag, double attenuation) {
+  const EarthSignal earth = earth_signal(sensor, focal_px, radiance);
+  return [sensor, focal_px, earth](double vmag, double attenuation, double apparent_height_m) {
     starid::CrlbInput in;
     in.flux_e = render::electrons_from_vmag(sensor, vmag) * attenuation;
-    in.background_e = sensor.detector.dark_current_e_s * sensor.detector.exposure_s;
+    in.background_e =
+        sensor.detector.dark_current_e_s * sensor.detector.exposure_s + earth.at_height(apparent_height_m);
     in.read_noise_e = sensor.detector.read_noise_e;
     in.psf_sigma_px = sensor.optics.psf_sigma_px;
     return starid::crlb_x_mortensen(in) / focal_px;
@@ -73,17 +76,17 @@ nav::ViewScore refraction_information_score(const CatalogueDirections& stars, co
   const double fov_deg = CameraModel(sensor.camera).fov_x_rad() * 180.0 / std::numbers::pi;
   const double min_km = sc.nav.filter.refraction_min_km, max_km = sc.nav.filter.refraction_max_km;
   const double b_m = RefractionFitModel{}.b_km * 1e3;
-  return
-      [stars, atmosphere, sigma, fov_deg, min_km, max_km, b_m](const Vec3& r_i, const Mat3& C_e_i, const Mat3& C_i_s) {
-        double information = 0.0;
-        for (const nav::GrazingStar& g : nav::grazing_stars_in_view(r_i, C_e_i, C_i_s, fov_deg, *stars.u_i,
-                                                                    stars.vmag.get(), *atmosphere, min_km, max_km)) {
-          const double L = tangent_point(r_i, g.refracted.u_obs_i, C_e_i).s_m;
-          const double f_prime = L + b_m / g.refracted.bending_rad;
-          information += 1.0 / std::pow(f_prime * sigma(g.vmag, g.refracted.attenuation), 2);
-        }
-        return information;
-      };
+  return [stars, atmosphere, sigma, fov_deg, min_km, max_km, b_m](const Vec3& r_i, const Mat3& C_e_i,
+                                                                  const Mat3& C_i_s) {
+    double information = 0.0;
+    for (const nav::GrazingStar& g : nav::grazing_stars_in_view(r_i, C_e_i, C_i_s, fov_deg, *stars.u_i,
+                                                                stars.vmag.get(), *atmosphere, min_km, max_km)) {
+      const double L = tangent_point(r_i, g.refracted.u_obs_i, C_e_i).s_m;
+      const double f_prime = L + b_m / g.refracted.bending_rad;
+      information += 1.0 / std::pow(f_prime * sigma(g.vmag, g.refracted.attenuation, g.refracted.apparent_height_m), 2);
+    }
+    return information;
+  };
 }
 
 std::string window_summary(const nav::Trajectory& truth) {

@@ -16,6 +16,7 @@
 
 #include "starfix/catalog/io.hpp"
 #include "starfix/core/earth.hpp"
+#include "starfix/core/earth_radiance.hpp"
 #include "starfix/core/limb.hpp"
 #include "starfix/core/units.hpp"
 #include "support/built_catalog.hpp"
@@ -320,11 +321,13 @@ TEST_F(FrameRendererTest, SignalSumsToTheTruthFlux) {
 // model evaluated independently: the closest approach of each pixel's ray to the sphere-scaled Earth (z times a/b)
 // found by a golden-section search along the ray, the disk's level where the ray meets the Earth, the glow
 // exp(-h / 8 km) up to 150 km, nothing above (where the renderer skips whole blocks). And the scaled height against
-// the geodetic one of the ray's lowest point (core's tangent_point): within the flattening's part of h.
+// the geodetic one of the ray's lowest point (core's tangent_point): within the flattening's part of h. The levels
+// are the sensor's (core's earth_signal): the distorted camera has twice the aperture.
 TEST_F(FrameRendererTest, EarthDiskAndGlowFollowEachRaysClosestApproach) {
   for (const double k1 : {0.0, -0.08}) {
     SensorConfig sensor;
     sensor.camera.k1 = k1;
+    if (k1 != 0.0) sensor.optics.aperture_cm2 *= 2.0;
     FrameRenderer r(sensor, *index_, make_cpu_rasterizer(1024, 1024, sensor.optics.psf_sigma_px));
     Pose pose;
     pose.t = Epoch::parse_utc("2015-03-01T04:00:00");
@@ -337,6 +340,7 @@ TEST_F(FrameRendererTest, EarthDiskAndGlowFollowEachRaysClosestApproach) {
     o.mag_max = -30.0;  // no stars: the signal is the Earth alone
     const RenderedFrame f = r.render(pose, 1, o);
     ASSERT_TRUE(f.truth.empty());
+    const EarthSignal earth = earth_signal(sensor, r.camera().focal_px(), o.earth_radiance);
 
     const Vec3 scale(1.0, 1.0, wgs84::kA / wgs84::kB);
     const Vec3 r_e = C_e_i_t * pose.r_i;
@@ -361,7 +365,7 @@ TEST_F(FrameRendererTest, EarthDiskAndGlowFollowEachRaysClosestApproach) {
       }
       const double h = scaled_radius(0.5 * (lo + hi)) - wgs84::kA;
       if (std::abs(h) < 1.0 || std::abs(h - 150e3) < 1.0) continue;  // on a boundary: either side is right
-      const double expected = h <= 0.0 ? o.earth_disk_e : h < 150e3 ? o.limb_glow_e * std::exp(-h / 8000.0) : 0.0;
+      const double expected = h <= 0.0 ? earth.disk_e : h < 150e3 ? earth.glow_e * std::exp(-h / 8000.0) : 0.0;
       const double got = f.signal.at(x, y);
       EXPECT_NEAR(got, expected, 2e-6 * expected + 1e-30) << "pixel " << x << "," << y << " h " << h << " k1 " << k1;
       (h <= 0.0 ? disk : h < 150e3 ? glow : sky)++;

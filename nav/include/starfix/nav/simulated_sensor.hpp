@@ -20,9 +20,10 @@ struct SimulatedSensorConfig {
   double sigma_cross_arcsec = 0.23;  // per axis, per frame (limb frames of the default sensor, docs/nav.md)
   double sigma_roll_arcsec = 2.8;
   double refraction_sigma_arcsec = 0.6;  // per star, when refraction_sigma is not given
-  // The centroid sigma (rad) of a refracted star of V magnitude dimmed by `attenuation` (dilution x transmission):
-  // the sensor's photometry and CRLB, given by apps (nav does not know the detector).
-  std::function<double(double vmag, double attenuation)> refraction_sigma;
+  // The centroid sigma (rad) of a refracted star of V magnitude dimmed by `attenuation` (dilution x transmission),
+  // seen where its apparent ray passes apparent_height_m above the ellipsoid (the limb glow under it): the sensor's
+  // photometry and CRLB, given by the caller (nav does not know the detector).
+  std::function<double(double vmag, double attenuation, double apparent_height_m)> refraction_sigma;
   double min_tangent_km = 20.0, max_tangent_km = 50.0;
   // A part c sigma of each refraction star's error is common to its frames in a window (measured on images: the
   // scene is static there, docs/e2e.md), drawn once per star and window and reported with the observation, which the

@@ -8,6 +8,7 @@
 
 #include "starfix/catalog/sky_index.hpp"
 #include "starfix/core/camera.hpp"
+#include "starfix/core/earth_radiance.hpp"
 #include "starfix/core/frame_file.hpp"
 #include "starfix/core/limb.hpp"
 #include "starfix/core/time.hpp"
@@ -35,8 +36,7 @@ struct RenderOptions {
   // The Earth (for an observer away from the geocentre): occultation, refraction of grazing stars, the disk.
   bool earth = true;
   double min_tangent_height_km = 10.0;  // stars whose rays graze lower are hidden (too dim, too refracted)
-  double earth_disk_e = 300.0;          // night-side radiance, electrons per pixel per exposure
-  double limb_glow_e = 150.0;           // airglow at the limb, falling off as exp(-h / 8 km) above it
+  EarthRadiance earth_radiance;         // the night-side disk and the limb glow (surface brightness)
   // Sky background (scattered light, airglow, light pollution of a ground camera), electrons per pixel per
   // exposure at the principal point, changing by sky_gradient_e per image width along a direction drawn from the
   // frame seed (never below 0).

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "starfix/config/scenario.hpp"
+#include "starfix/core/earth_radiance.hpp"
 #include "starfix/core/limb.hpp"
 #include "starfix/core/sensor_config.hpp"
 #include "starfix/nav/navigator.hpp"
@@ -38,8 +39,10 @@ nav::SourceFactory simulated_sensor_factory(const nav::Trajectory& truth, const 
                                             const config::Scenario& sc, const SensorConfig& sensor);
 
 // Each refraction star's centroid sigma (rad) on the sensor: its photometry and the Cramer-Rao bound (Mortensen) of
-// its image dimmed by `attenuation` (dilution x transmission).
-std::function<double(double vmag, double attenuation)> refraction_centroid_sigma(const SensorConfig& sensor);
+// its image dimmed by `attenuation` (dilution x transmission), over a background of the dark charge and the limb
+// glow where its apparent ray passes (the renderer's radiance, in this sensor's electrons).
+std::function<double(double vmag, double attenuation, double apparent_height_m)> refraction_centroid_sigma(
+    const SensorConfig& sensor, const EarthRadiance& radiance = {});
 
 // The windows' azimuth search, as a mission planner would choose: the apparent-height information the view's
 // refraction stars are expected to give, sum over the stars grazing the filter's band of 1 / (f' sigma_R)^2 with
