@@ -413,7 +413,8 @@ void add_star_frame_scene(const std::vector<RefractionErrorStats>& per_trial, do
       e.add(f.e);
       h = f.tangent_height_m;  // the scene's: the same in every trial
     }
-  double sum_frame2 = 0.0;
+  double sum_frame2 = 0.0, sum_all2 = 0.0, sum_some2 = 0.0, sum_some = 0.0;
+  const auto every = static_cast<int>(per_trial.size());
   for (const auto& [key, frame] : frames) {
     const auto& [e, h] = frame;
     if (e.trials < 2) continue;
@@ -422,8 +423,20 @@ void add_star_frame_scene(const std::vector<RefractionErrorStats>& per_trial, do
     if (!(h >= min_height_m && h <= max_height_m)) continue;
     ++out.star_frames;
     sum_frame2 += e.scene_part_squared();
+    if (e.trials == every) {
+      ++out.frames_in_all;
+      sum_all2 += e.scene_part_squared();
+    } else {
+      ++out.frames_in_some;
+      sum_some2 += e.scene_part_squared();
+      sum_some += e.mean();
+    }
   }
-  if (out.star_frames > 0) out.frame_scene_sigma = std::sqrt(std::max(0.0, sum_frame2 / out.star_frames));
+  auto rms = [](double sum2, int n) { return n > 0 ? std::sqrt(std::max(0.0, sum2 / n)) : 0.0; };
+  out.frame_scene_sigma = rms(sum_frame2, out.star_frames);
+  out.frame_scene_sigma_all = rms(sum_all2, out.frames_in_all);
+  out.frame_scene_sigma_some = rms(sum_some2, out.frames_in_some);
+  out.frame_mean_some = out.frames_in_some > 0 ? sum_some / out.frames_in_some : 0.0;
 }
 
 }  // namespace

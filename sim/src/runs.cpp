@@ -167,7 +167,11 @@ std::string frame_report(const std::vector<std::shared_ptr<const TrialImages>>& 
        << scene.scene_sigma << " sigma RMS, mean " << scene.scene_mean << " sigma; each trial's own common part "
        << scene.trial_sigma << " sigma RMS; per star-frame (scene_refraction_frames.csv) the scene part is "
        << scene.frame_scene_sigma << " sigma RMS over " << scene.star_frames
-       << " star-frames. The scene part's mean over each window's stars:";
+       << " star-frames: " << scene.frame_scene_sigma_all << " over the " << scene.frames_in_all
+       << " that every trial measured, " << scene.frame_scene_sigma_some << " (mean " << scene.frame_mean_some
+       << ") over the " << scene.frames_in_some
+       << " that only some did (a star at the detection limit: the mean of the trials whose noise kept it). The "
+       << "scene part's mean over each window's stars:";
     for (const auto& w : scene.windows)
       os << (&w == &scene.windows.front() ? " " : ", ") << "window " << w.window << " " << w.mean_scene << " ("
          << w.stars << " stars)";

@@ -241,12 +241,21 @@ TEST(EndToEnd, SceneStatsSeparateWhatEveryTrialSharesFromEachTrialsOwnPart) {
     for (int t = 0; t < kTrials; ++t) trials[t].star_frame_errors.push_back({1, {1, 2, 3}, k, scene + n01(rng), 30e3});
   }
   for (int t = 0; t < 2; ++t) trials[t].star_frame_errors.push_back({1, {1, 2, 3}, 999, 50.0 * (t + 1), 12e3});
+  // And 100 star-frames in the band that only the two trials whose noise lifted them measured: no scene part, a
+  // selection of +1 sigma each.
+  for (std::size_t k = 1000; k < 1100; ++k)
+    for (int t = 0; t < 2; ++t) trials[t].star_frame_errors.push_back({1, {1, 2, 3}, k, 1.0 + 0.1 * n01(rng), 30e3});
   const SceneErrorStats st = scene_error_stats(trials, 20e3, 50e3);
   EXPECT_EQ(st.star_window_list.size(), static_cast<std::size_t>(st.star_windows + 1));
-  EXPECT_EQ(st.star_frames, 400);
-  EXPECT_EQ(st.star_frame_list.size(), 401u);
+  EXPECT_EQ(st.star_frames, 500);
+  EXPECT_EQ(st.star_frame_list.size(), 501u);
+  EXPECT_EQ(st.frames_in_all, 400);
+  EXPECT_EQ(st.frames_in_some, 100);
   // Each frame's mean over 4 trials has the variance 1/4 about its scene part: the RMS to ~0.03.
-  EXPECT_NEAR(st.frame_scene_sigma, std::sqrt(sum_f2 / 400), 0.06);
+  EXPECT_NEAR(st.frame_scene_sigma_all, std::sqrt(sum_f2 / 400), 0.06);
+  EXPECT_NEAR(st.frame_scene_sigma_some, 1.0, 0.02);  // M^2 - V / 2: 1 - 0.005
+  EXPECT_NEAR(st.frame_mean_some, 1.0, 0.02);
+  EXPECT_NEAR(st.frame_scene_sigma, std::sqrt((sum_f2 + 100.0) / 500), 0.06);
   EXPECT_EQ(st.star_windows, 4 * kStarsPerWindow * 9 / 10);
   EXPECT_DOUBLE_EQ(st.mean_trials, kTrials);
   // 360 star-windows, each mean M with the variance (0.3^2 + 1/40) / 4 about its scene part: the scene part's RMS
