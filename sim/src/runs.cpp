@@ -170,7 +170,7 @@ std::string frame_report(const std::vector<std::shared_ptr<const TrialImages>>& 
        << " star-frames: " << scene.frame_scene_sigma_all << " over the " << scene.frames_in_all
        << " that every trial measured, " << scene.frame_scene_sigma_some << " (mean " << scene.frame_mean_some
        << ") over the " << scene.frames_in_some
-       << " that only some did (a star at the detection limit: the mean of the trials whose noise kept it). The "
+       << " that only some did (the mean of the trials that kept the star: a selection, not a part all share). The "
        << "scene part's mean over each window's stars:";
     for (const auto& w : scene.windows)
       os << (&w == &scene.windows.front() ? " " : ", ") << "window " << w.window << " " << w.mean_scene << " ("

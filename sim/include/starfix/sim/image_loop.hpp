@@ -150,8 +150,8 @@ struct SceneErrorStats {
   // star's frames (its pixel phase, its height in the glow) shows here beyond the star-window's.
   int star_frames = 0;             // seen in >= 2 trials
   double frame_scene_sigma = 0.0;  // RMS scene part per star-frame (sigma)
-  // Split by whether every trial measured the star-frame: a star that only some trials keep (at the detection
-  // limit) has the mean of the trials whose noise kept it, a selection, not a part of the scene they all share.
+  // Split by whether every trial measured the star-frame: a star that only some trials keep has the mean of the
+  // trials whose noise kept it, a selection, not a part of the scene they all share.
   int frames_in_all = 0, frames_in_some = 0;
   double frame_scene_sigma_all = 0.0, frame_scene_sigma_some = 0.0;
   double frame_mean_some = 0.0;  // the mean of M over those only some trials measured (sigma)
