@@ -160,8 +160,7 @@ FrameResult AttitudePipeline::process(const cv::Mat& dn, const Epoch& t, const V
   if (geo && fr.solution.status == starid::SolveStatus::kOk) {
     starid::RefractionOptions ro;
     ro.mag_max = identifier_->options().verify_mag_max;
-    fr.refraction =
-        starid::measure_refraction(last_.stars, fr.solution, *resources_.index, ap, *geo, camera_, ro, last_.exclusion);
+    fr.refraction = starid::measure_refraction(last_.stars, fr.solution, *resources_.index, ap, *geo, camera_, ro);
   }
   return fr;
 }

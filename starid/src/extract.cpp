@@ -60,16 +60,6 @@ bool StarExtractor::find_extended(const cv::Mat& img) {
   return true;
 }
 
-bool ExclusionMask::near(double x_px, double y_px, double radius_px) const {
-  if (bins.empty()) return false;
-  auto bin = [&](double v, int n) {  // of the pixel holding v (pixel k spans k - 0.5 to k + 0.5)
-    return std::clamp(static_cast<int>(std::lround(v)) >> shift, 0, n - 1);
-  };
-  const int x0 = bin(x_px - radius_px, bins.cols), x1 = bin(x_px + radius_px, bins.cols);
-  const int y0 = bin(y_px - radius_px, bins.rows), y1 = bin(y_px + radius_px, bins.rows);
-  return cv::countNonZero(bins(cv::Range(y0, y1 + 1), cv::Range(x0, x1 + 1))) > 0;
-}
-
 double plateau_saturation_dn(const cv::Mat& img) {
   double max_dn = 0.0;
   cv::minMaxLoc(img, nullptr, &max_dn);
@@ -113,10 +103,7 @@ ExtractResult StarExtractor::extract(const cv::Mat& img) {
   }
   ExtractResult r;
   const bool masked = o_.mask_extended && find_extended(img);
-  if (masked) {
-    ws_.exclude = exclude_, ws_.exclude_shift = kBinShift;  // shares the buffer
-    r.exclusion = {exclude_.clone(), kBinShift};            // the next image reuses the buffer
-  }
+  if (masked) ws_.exclude = exclude_, ws_.exclude_shift = kBinShift;  // shares the buffer
   // With the disk masked the background is the sky's; detections are trusted up to masked_band_px from it.
   r.background =
       masked ? estimate_background(img, dilated_, kBinShift, o_.background) : estimate_background(img, o_.background);

@@ -10,7 +10,7 @@ namespace starfix::starid {
 std::vector<RefractionMeasurement> measure_refraction(const std::vector<MeasuredStar>& stars, const Solution& sol,
                                                       const catalog::SkyIndex& index, const catalog::ApparentPlace& ap,
                                                       const ObserverGeometry& geo, const CameraModel& camera,
-                                                      const RefractionOptions& o, const ExclusionMask& exclusion) {
+                                                      const RefractionOptions& o) {
   std::vector<RefractionMeasurement> out;
   if (sol.status != SolveStatus::kOk) return out;
   const FittedRefraction model;
@@ -30,7 +30,6 @@ std::vector<RefractionMeasurement> measure_refraction(const std::vector<Measured
     const auto p_cat = camera.project(sol.C_s_i * f.u_i);
     const auto p_pred = camera.project(sol.C_s_i * pred.u_obs_i);
     if (!p_cat || !p_pred || !camera.inside(*p_pred)) continue;
-    if (exclusion.near(p_pred->x, p_pred->y, o.exclusion_margin_px)) continue;
     // The vertical in the image: from the unrefracted towards the refracted position.
     Eigen::Vector2d v(p_pred->x - p_cat->x, p_pred->y - p_cat->y);
     const double shift_px = v.norm();

@@ -169,33 +169,5 @@ TEST(Extract, FaintStarsNextToTheDiskAreFoundAndMeasured) {
   EXPECT_LT(std::sqrt(sum_dy2 / std::max(1, found_masked)), 1.4);
 }
 
-TEST(Extract, TheExclusionMaskIsTheDiskAndItsBandBinned) {
-  ExtractOptions o;
-  o.detection.psf_sigma_px = 0.8;
-  o.centroid.psf_sigma_px = 0.8;
-  const ExtractResult r = StarExtractor(o).extract(sky(true, 21));
-  ASSERT_FALSE(r.exclusion.bins.empty());
-  EXPECT_EQ(r.exclusion.shift, 2);
-  // The disk below the edge row is excluded, the sky well above the band is not.
-  EXPECT_TRUE(r.exclusion.near(100.0, kEdgeRow + 30.0, 0.0));
-  EXPECT_FALSE(r.exclusion.near(100.0, kEdgeRow - 40.0, 0.0));
-  // near() against a scan of every pixel in the square (pixel k holds k - 0.5 to k + 0.5).
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<double> row(kEdgeRow - 40.0, kEdgeRow), col(0.0, kSize - 1.0), radius(0.0, 6.0);
-  int both = 0;
-  for (int n = 0; n < 2000; ++n) {
-    const double x = col(rng), y = row(rng), rad = radius(rng);
-    bool any = false;
-    for (long py = std::lround(y - rad); py <= std::lround(y + rad); ++py)
-      for (long px = std::lround(x - rad); px <= std::lround(x + rad); ++px)
-        if (px >= 0 && py >= 0 && px < kSize && py < kSize)
-          any |= r.exclusion.bins.at<std::uint8_t>(static_cast<int>(py >> 2), static_cast<int>(px >> 2)) != 0;
-    EXPECT_EQ(r.exclusion.near(x, y, rad), any) << x << "," << y << " r " << rad;
-    both += any ? 1 : 0;
-  }
-  EXPECT_GT(both, 200);  // the points straddle the band's edge
-  EXPECT_LT(both, 1800);
-}
-
 }  // namespace
 }  // namespace starfix::starid

@@ -59,20 +59,10 @@ double plateau_saturation_dn(const cv::Mat& img);
 // stars whose own a / b is within 4 times the b-weighted median (blends and clipped cores left out); 0 when none.
 double pooled_gain(const std::vector<std::array<double, 2>>& stars);
 
-// Where the extraction trusted no detection: the extended objects (the Earth's disk) and the band around them, in
-// bins of 2^shift pixels: pixel (x, y) is excluded where bins(y >> shift, x >> shift) is set. Empty: none.
-struct ExclusionMask {
-  cv::Mat bins;  // CV_8U
-  int shift = 0;
-  // Whether an excluded pixel lies within radius_px of (x_px, y_px) along either axis (the square around it).
-  bool near(double x_px, double y_px, double radius_px) const;
-};
-
 struct ExtractResult {
   std::vector<MeasuredStar> stars;  // brightest first
   DetectionStats detection;
   BackgroundMap background;
-  ExclusionMask exclusion;
   double gain_dn_per_e = 0.0;  // the gain the centroids were weighted with (measured with gain_from_stars)
 };
 

@@ -22,10 +22,6 @@ struct RefractionOptions {
   double along_min_fraction = 0.5;  // along the vertical: between these fractions of the predicted shift
   double along_max_fraction = 1.5;  // (the fit and the truth differ by < 10 % in R over 15-50 km)
   double along_slack_px = 0.5;      // (plus this and 3 sigma)
-  // A star predicted within this of the extraction's exclusion band (the Earth's disk and the band around it) is
-  // not measured: the band clears the pixels of a star it cuts, so whether it is found at all depends on its own
-  // noise, and the frames that keep it are those whose noise drew it away from the Earth (a bias of the kept ones).
-  double exclusion_margin_px = 1.5;
 };
 
 struct RefractionMeasurement {
@@ -41,11 +37,9 @@ struct RefractionMeasurement {
   Vec3 u_star_i = Vec3::UnitX();   // catalogue apparent direction
 };
 
-// exclusion: where the extraction trusted no detection (ExtractResult::exclusion; empty: nowhere).
 std::vector<RefractionMeasurement> measure_refraction(const std::vector<MeasuredStar>& stars, const Solution& solution,
                                                       const catalog::SkyIndex& index, const catalog::ApparentPlace& ap,
                                                       const ObserverGeometry& geo, const CameraModel& camera,
-                                                      const RefractionOptions& o = {},
-                                                      const ExclusionMask& exclusion = {});
+                                                      const RefractionOptions& o = {});
 
 }  // namespace starfix::starid
