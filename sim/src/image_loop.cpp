@@ -359,28 +359,50 @@ struct AcrossTrials {
 
 void add_star_window_scene(const std::vector<RefractionErrorStats>& per_trial, double min_height_m, double max_height_m,
                            SceneErrorStats& out) {
-  struct Sums {
+  using Key = std::pair<int, std::array<long, 3>>;
+  // The CSV's list: every star-window, its mean over all its frames.
+  struct Listed {
     AcrossTrials m;
-    double sum_inv_n = 0.0, sum_n = 0.0, sum_h = 0.0;
+    double sum_n = 0.0, sum_h = 0.0;
   };
-  std::map<std::pair<int, std::array<long, 3>>, Sums> groups;
+  std::map<Key, Listed> listed;
   for (const auto& trial : per_trial)
     for (const auto& g : trial.star_window_means) {
-      Sums& s = groups[{g.window, g.direction}];
-      s.m.add(g.mean_e);
-      s.sum_inv_n += 1.0 / g.frames;
-      s.sum_n += g.frames;
-      s.sum_h += g.tangent_height_m;
+      Listed& l = listed[{g.window, g.direction}];
+      l.m.add(g.mean_e);
+      l.sum_n += g.frames;
+      l.sum_h += g.tangent_height_m;
     }
+  for (const auto& [key, l] : listed)
+    if (l.m.trials >= 2)
+      out.star_window_list.push_back({key.first, key.second, l.m.trials, l.sum_n / l.m.trials, l.m.mean(),
+                                      std::sqrt(std::max(0.0, l.m.variance())), l.sum_h / l.m.trials});
+  // The statistics: each trial's mean over the star-window's frames in the band (what the filter fuses; a star
+  // whose window mean height is in the band can have frames far below it, matched to wrong detections).
+  struct Sums {
+    AcrossTrials m;
+    double sum_inv_n = 0.0;
+  };
+  std::map<Key, Sums> groups;
+  for (const auto& trial : per_trial) {
+    std::map<Key, std::pair<double, int>> in_band;  // sum of e, frames
+    for (const auto& f : trial.star_frame_errors)
+      if (f.tangent_height_m >= min_height_m && f.tangent_height_m <= max_height_m) {
+        auto& [sum, n] = in_band[{f.window, f.direction}];
+        sum += f.e;
+        ++n;
+      }
+    for (const auto& [key, g] : in_band) {
+      Sums& s = groups[key];
+      s.m.add(g.first / g.second);
+      s.sum_inv_n += 1.0 / g.second;
+    }
+  }
   double sum_scene2 = 0.0, sum_trial2 = 0.0, sum_t = 0.0, sum_scene = 0.0;
   std::map<int, SceneErrorStats::Window> windows;
   for (const auto& [key, s] : groups) {
     const double T = s.m.trials;
     if (T < 2) continue;
-    const double h = s.sum_h / T;
-    out.star_window_list.push_back(
-        {key.first, key.second, s.m.trials, s.sum_n / T, s.m.mean(), std::sqrt(std::max(0.0, s.m.variance())), h});
-    if (!(h >= min_height_m && h <= max_height_m)) continue;
     ++out.star_windows;
     sum_scene2 += s.m.scene_part_squared();
     sum_trial2 += s.m.variance() - s.sum_inv_n / T;  // less the white noise's 1/N

@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <numbers>
 #include <random>
 
@@ -211,15 +212,26 @@ TEST(EndToEnd, RefractionStatsSeparateEachStarsCommonPartFromOneSharedByAll) {
   EXPECT_NEAR(sum_m / shared.star_windows, 0.5, 0.2);
 }
 
-// Star-window means of T trials of one scene: m = s_g + u_gt + w / sqrt(N), a scene part s_g ~ N(mu_window, 0.2^2)
-// that every trial shares, a trial's own part u ~ N(0, 0.3^2), white unit errors over N = 40 frames; some star-windows
-// in one trial only (left out). The scene part's RMS is sqrt(0.2^2 + mean mu^2), each trial's own 0.3.
+// Star-windows of T trials of one scene: each frame's error e = s_g + u_gt + w, a scene part s_g ~ N(mu_window, 0.2^2)
+// that every trial shares, a trial's own part u ~ N(0, 0.3^2), white unit errors over N = 40 frames; some
+// star-windows in one trial only (left out). The scene part's RMS is sqrt(0.2^2 + mean mu^2), each trial's own 0.3.
 TEST(EndToEnd, SceneStatsSeparateWhatEveryTrialSharesFromEachTrialsOwnPart) {
   constexpr int kTrials = 4, kStarsPerWindow = 100, kFrames = 40;
   const std::array<double, 4> mu{0.15, -0.1, 0.0, 0.05};
   std::mt19937_64 rng(7);
   std::normal_distribution<double> n01;
   std::vector<RefractionErrorStats> trials(kTrials);
+  // A star-window's frames, and its mean over them as refraction_error_stats lists it.
+  auto add_window = [&](RefractionErrorStats& t, int w, std::array<long, 3> dir, const std::vector<double>& e,
+                        const std::vector<double>& h) {
+    double sum_e = 0.0, sum_h = 0.0;
+    for (std::size_t k = 0; k < e.size(); ++k) {
+      t.star_frame_errors.push_back({w, dir, 1000 * static_cast<std::size_t>(w) + k, e[k], h[k]});
+      sum_e += e[k], sum_h += h[k];
+    }
+    const auto n = static_cast<double>(e.size());
+    t.star_window_means.push_back({w, dir, sum_e / n, static_cast<int>(e.size()), sum_h / n});
+  };
   double sum_s2 = 0.0;
   for (int w = 0; w < 4; ++w)
     for (int star = 0; star < kStarsPerWindow; ++star) {
@@ -227,57 +239,85 @@ TEST(EndToEnd, SceneStatsSeparateWhatEveryTrialSharesFromEachTrialsOwnPart) {
       sum_s2 += scene * scene;
       for (int t = 0; t < kTrials; ++t) {
         if (star % 10 == 0 && t > 0) continue;  // seen in one trial only
-        trials[t].star_window_means.push_back(
-            {w, {star, -star, 1}, scene + 0.3 * n01(rng) + n01(rng) / std::sqrt(kFrames), kFrames, 30e3});
+        const double own = 0.3 * n01(rng);
+        std::vector<double> e(kFrames), h(kFrames, 30e3);
+        for (double& x : e) x = scene + own + n01(rng);
+        add_window(trials[t], w, {star, -star, 1}, e, h);
       }
     }
-  // Below the filter's band one star-window tens of sigma off in two trials (a blend): listed, not counted.
-  for (int t = 0; t < 2; ++t) trials[t].star_window_means.push_back({0, {9999, 0, 0}, 40.0 * (t + 1), kFrames, 12e3});
-  // Star-frames: a scene part of 0.5 sigma fixed per frame, unit white errors in each trial; 400 frames.
+  // Below the filter's band one star-window tens of sigma off in two trials (a blend): listed, not counted. And a
+  // star-window whose mean height is in the band (28 km) with 10 of its 40 frames far below it at 12 km, -30 sigma
+  // (matched to a wrong detection) in each trial: listed with them, counted by its 30 frames in the band (no scene
+  // part, no trial part).
+  for (int t = 0; t < 2; ++t)
+    add_window(trials[t], 0, {9999, 0, 0}, std::vector<double>(kFrames, 40.0 * (t + 1)),
+               std::vector<double>(kFrames, 12e3));
+  for (int t = 0; t < kTrials; ++t) {
+    std::vector<double> e(kFrames), h(kFrames, 33.3e3);
+    for (int k = 0; k < kFrames; ++k) e[k] = k < 30 ? n01(rng) : -30.0;
+    std::fill(h.begin() + 30, h.end(), 12e3);
+    add_window(trials[t], 1, {8888, 0, 0}, e, h);
+  }
+  const SceneErrorStats st = scene_error_stats(trials, 20e3, 50e3);
+  EXPECT_EQ(st.star_windows, 4 * kStarsPerWindow * 9 / 10 + 1);
+  EXPECT_EQ(st.star_window_list.size(), static_cast<std::size_t>(st.star_windows + 1));
+  EXPECT_DOUBLE_EQ(st.mean_trials, kTrials);
+  // 361 star-windows, each mean M with the variance (0.3^2 + 1/40) / 4 about its scene part: the scene part's RMS
+  // to ~0.01 (without the - V / T it would read 0.28), the trials' part (V over 3 dof, less 1/40) to ~0.005 (without
+  // the 1/N 0.34). With its 12 km frames in its means the one star-window would add 7.5^2 / 361 to the square: 0.39^2.
+  const double G = st.star_windows;
+  EXPECT_NEAR(st.scene_sigma, std::sqrt(sum_s2 / G), 0.03);
+  EXPECT_NEAR(st.trial_sigma, 0.3 * std::sqrt((G - 1) / G), 0.02);
+  EXPECT_NEAR(st.scene_mean, (0.15 - 0.1 + 0.05) / 4 * (G - 1) / G, 0.04);
+  ASSERT_EQ(st.windows.size(), 4u);
+  for (int w = 0; w < 4; ++w) {
+    EXPECT_EQ(st.windows[w].stars, kStarsPerWindow * 9 / 10 + (w == 1 ? 1 : 0));
+    EXPECT_NEAR(st.windows[w].mean_scene, mu[w], 0.09) << "window " << w;  // sqrt(0.2^2 + 0.029) / sqrt(90) ~ 0.03
+  }
+  // The list keeps that star-window's mean over all its frames.
+  for (const auto& g : st.star_window_list) {
+    if (g.direction[0] == 8888) {
+      EXPECT_LT(g.mean_e, -7.0);
+    }
+  }
+
+  // Star-frames: a scene part of 0.5 sigma fixed per frame, unit white errors in each trial; 400 frames in the band,
+  // one below it off by tens of sigma in two trials, and 100 in the band that only the two trials whose noise lifted
+  // them measured: no scene part, a selection of +1 sigma each.
+  std::vector<RefractionErrorStats> frames(kTrials);
   double sum_f2 = 0.0;
   for (std::size_t k = 0; k < 400; ++k) {
     const double scene = 0.5 * n01(rng);
     sum_f2 += scene * scene;
-    for (int t = 0; t < kTrials; ++t) trials[t].star_frame_errors.push_back({1, {1, 2, 3}, k, scene + n01(rng), 30e3});
+    for (int t = 0; t < kTrials; ++t) frames[t].star_frame_errors.push_back({1, {1, 2, 3}, k, scene + n01(rng), 30e3});
   }
-  for (int t = 0; t < 2; ++t) trials[t].star_frame_errors.push_back({1, {1, 2, 3}, 999, 50.0 * (t + 1), 12e3});
-  // And 100 star-frames in the band that only the two trials whose noise lifted them measured: no scene part, a
-  // selection of +1 sigma each.
+  for (int t = 0; t < 2; ++t) frames[t].star_frame_errors.push_back({1, {1, 2, 3}, 999, 50.0 * (t + 1), 12e3});
   for (std::size_t k = 1000; k < 1100; ++k)
-    for (int t = 0; t < 2; ++t) trials[t].star_frame_errors.push_back({1, {1, 2, 3}, k, 1.0 + 0.1 * n01(rng), 30e3});
-  const SceneErrorStats st = scene_error_stats(trials, 20e3, 50e3);
-  EXPECT_EQ(st.star_window_list.size(), static_cast<std::size_t>(st.star_windows + 1));
-  EXPECT_EQ(st.star_frames, 500);
-  EXPECT_EQ(st.star_frame_list.size(), 501u);
-  EXPECT_EQ(st.frames_in_all, 400);
-  EXPECT_EQ(st.frames_in_some, 100);
+    for (int t = 0; t < 2; ++t) frames[t].star_frame_errors.push_back({1, {1, 2, 3}, k, 1.0 + 0.1 * n01(rng), 30e3});
+  const SceneErrorStats fs = scene_error_stats(frames, 20e3, 50e3);
+  EXPECT_EQ(fs.star_frames, 500);
+  EXPECT_EQ(fs.star_frame_list.size(), 501u);
+  EXPECT_EQ(fs.frames_in_all, 400);
+  EXPECT_EQ(fs.frames_in_some, 100);
   // Each frame's mean over 4 trials has the variance 1/4 about its scene part: the RMS to ~0.03.
-  EXPECT_NEAR(st.frame_scene_sigma_all, std::sqrt(sum_f2 / 400), 0.06);
-  EXPECT_NEAR(st.frame_scene_sigma_some, 1.0, 0.02);  // M^2 - V / 2: 1 - 0.005
-  EXPECT_NEAR(st.frame_mean_some, 1.0, 0.02);
-  EXPECT_NEAR(st.frame_scene_sigma, std::sqrt((sum_f2 + 100.0) / 500), 0.06);
-  EXPECT_EQ(st.star_windows, 4 * kStarsPerWindow * 9 / 10);
-  EXPECT_DOUBLE_EQ(st.mean_trials, kTrials);
-  // 360 star-windows, each mean M with the variance (0.3^2 + 1/40) / 4 about its scene part: the scene part's RMS
-  // to ~0.01 (without the - V / T it would read 0.28), the trials' part (V over 3 dof, less 1/40) to ~0.005 (without
-  // the 1/N 0.34).
-  EXPECT_NEAR(st.scene_sigma, std::sqrt(sum_s2 / (4 * kStarsPerWindow)), 0.03);
-  EXPECT_NEAR(st.trial_sigma, 0.3, 0.02);
-  EXPECT_NEAR(st.scene_mean, (0.15 - 0.1 + 0.05) / 4, 0.04);
-  ASSERT_EQ(st.windows.size(), 4u);
-  for (int w = 0; w < 4; ++w) {
-    EXPECT_EQ(st.windows[w].stars, kStarsPerWindow * 9 / 10);
-    EXPECT_NEAR(st.windows[w].mean_scene, mu[w], 0.09) << "window " << w;  // sqrt(0.2^2 + 0.029) / sqrt(90) ~ 0.03
-  }
+  EXPECT_NEAR(fs.frame_scene_sigma_all, std::sqrt(sum_f2 / 400), 0.06);
+  EXPECT_NEAR(fs.frame_scene_sigma_some, 1.0, 0.02);  // M^2 - V / 2: 1 - 0.005
+  EXPECT_NEAR(fs.frame_mean_some, 1.0, 0.02);
+  EXPECT_NEAR(fs.frame_scene_sigma, std::sqrt((sum_f2 + 100.0) / 500), 0.06);
+
   // Trials that are copies of one (no noise between them) share everything: no trial part, the whole mean the scene's.
   const std::vector<RefractionErrorStats> copies(3, trials[0]);
   const SceneErrorStats same = scene_error_stats(copies, 20e3, 50e3);
   EXPECT_EQ(same.trial_sigma, 0.0);
+  std::map<std::pair<int, std::array<long, 3>>, std::pair<double, int>> in_band;  // trial 0's, over its frames in band
+  for (const auto& f : trials[0].star_frame_errors)
+    if (f.tangent_height_m >= 20e3) {
+      auto& [sum, n] = in_band[{f.window, f.direction}];
+      sum += f.e, ++n;
+    }
   double m2 = 0.0;
-  int in_band = 0;
-  for (const auto& g : trials[0].star_window_means)
-    if (g.tangent_height_m >= 20e3) m2 += g.mean_e * g.mean_e, ++in_band;
-  EXPECT_NEAR(same.scene_sigma, std::sqrt(m2 / in_band), 1e-12);
+  for (const auto& [key, g] : in_band) m2 += (g.first / g.second) * (g.first / g.second);
+  EXPECT_NEAR(same.scene_sigma, std::sqrt(m2 / in_band.size()), 1e-12);
 }
 
 TEST(EndToEnd, RefractionStatsSeeATrendAlongAStarsFramesThatItsWindowMeanHides) {

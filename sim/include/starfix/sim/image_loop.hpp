@@ -136,12 +136,14 @@ RefractionErrorStats refraction_error_stats(const TrialImages& images, const nav
 // from the scene is common to all trials, and the filter, which sees one trial, cannot tell it from the truth. Per
 // star-window seen in T >= 2 trials with means m_t: M = mean m_t and the spread V (sample variance over t); M^2 - V / T
 // estimates the square of its scene part, and V - mean(1 / N_t) the square of each trial's own common part beyond
-// the white noise (N_t frames). Pooled as RMS over the star-windows whose mean tangent height lies in the filter's
-// band [min_height_m, max_height_m] (below it a few stars, blended or misidentified in some trials, are tens of
-// sigma off and would be all of an RMS); per window, the mean over its stars of M (a part shared by all of them in
-// every trial, what the filter's position follows). The lists for the CSV files hold every height.
+// the white noise (N_t frames). m_t is the mean over the star-window's frames in the filter's band [min_height_m,
+// max_height_m] (what the filter fuses; below it a few stars, blended or misidentified in some trials, are tens of
+// sigma off and would be all of an RMS, also when their window's mean height is in the band), pooled as RMS over the
+// star-windows; per window, the mean over its stars of M (a part shared by all of them in every trial, what the
+// filter's position follows). The lists for the CSV files hold every height (star_window_list: the means over all
+// of a star-window's frames).
 struct SceneErrorStats {
-  int star_windows = 0;      // seen in >= 2 trials, in the band
+  int star_windows = 0;      // with frames in the band in >= 2 trials
   double mean_trials = 0.0;  // T on average
   double scene_sigma = 0.0;  // RMS scene part per star-window (sigma; 0 where the estimate is negative)
   double trial_sigma = 0.0;  // RMS of each trial's own common part per star-window
