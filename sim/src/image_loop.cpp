@@ -508,12 +508,11 @@ nav::StarSensorSource ImageLoop::replay(std::shared_ptr<const TrialImages> image
     const auto it = images->epochs.find(k);
     if (it == images->epochs.end() || !it->second) return std::nullopt;
     nav::StarEpoch ep = *it->second;
-    if (const auto w = window_of.find(k); w != window_of.end()) {
-      const auto iw = static_cast<std::size_t>(w->second);
-      ep.cov_s += extra[iw];
-    }
     for (auto& r : ep.refraction) r.common_fraction = c;
-    if (scene && window_of.count(k)) remove_scene_part(ep, *scene, window_of.at(k), t, *tr, k);
+    if (const auto w = window_of.find(k); w != window_of.end()) {
+      ep.cov_s += extra[static_cast<std::size_t>(w->second)];
+      if (scene) remove_scene_part(ep, *scene, w->second, t, *tr, k);
+    }
     if (sim_refraction) simulate_refraction_errors(ep, t, *tr, *atmosphere, trial, k);
     if (sim_attitude) simulate_attitude_error(ep, it->second->cov_s, t, *tr, trial, k);  // the covariance as reported
     return ep;

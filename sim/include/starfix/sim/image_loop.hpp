@@ -49,11 +49,11 @@ ImageLoopResources load_image_loop_resources(const SensorConfig& sensor, const s
                                              const std::string& pattern_db_path, const config::Scenario& scenario,
                                              std::ostream* log = nullptr);
 
-// One worker's loop: its own renderer (a GL context) and pipeline (scratch images) over the shared resources.
 // Each star-frame's scene part (sigma) by (window, catalogue direction in 1e-4 units, truth sample index): what
 // ImageLoop::replay subtracts with replay_without_scene (scene_offsets, below).
 using SceneOffsets = std::map<std::tuple<int, std::array<long, 3>, std::size_t>, double>;
 
+// One worker's loop: its own renderer (a GL context) and pipeline (scratch images) over the shared resources.
 class ImageLoop {
  public:
   ImageLoop(const SensorConfig& sensor, const ImageLoopResources& resources, const nav::Trajectory& truth,
