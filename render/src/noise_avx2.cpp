@@ -122,7 +122,6 @@ bool SensorNoise::PixelLoop::has_avx2() {
   for (; k + 4 <= k1; k += 4) {
     const __m256i base = _mm256_set1_epi64x(static_cast<long long>(key + 3 * k * detail::kSplitmixGamma));
     const __m256i w0 = splitmix64_mix(_mm256_add_epi64(base, lane_counter[0]));
-    const __m256i w1 = splitmix64_mix(_mm256_add_epi64(base, lane_counter[1]));
     const __m256i w2 = splitmix64_mix(_mm256_add_epi64(base, lane_counter[2]));
 
     __m128 signal4 = _mm_loadu_ps(signal_e + k);
@@ -134,6 +133,11 @@ bool SensorNoise::PixelLoop::has_avx2() {
     const __m256d mean = _mm256_blendv_pd(dark, _mm256_add_pd(signal, dark), lit);
     const __m256d bright = _mm256_cmp_pd(mean, one_normal_min, _CMP_GE_OQ);
     __m256d redo = _mm256_cmp_pd(mean, too_large, _CMP_GT_OQ);
+    // The second word is for a fraction above a table (lit lanes) and a large mean's normal; a dark group of the sky
+    // (most of a frame, every pixel of a dark frame) does without it.
+    const __m256i w1 = (_mm256_movemask_pd(lit) | _mm256_movemask_pd(bright)) != 0
+                           ? splitmix64_mix(_mm256_add_epi64(base, lane_counter[1]))
+                           : _mm256_setzero_si256();
 
     // The table of dark + j and its draw (the sky's, table 0, with no fraction): the guide entry's k and the
     // cumulative probabilities at k and k + 1, one 32-byte load a lane: the scalar loop's first two steps.
