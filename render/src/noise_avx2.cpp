@@ -8,6 +8,7 @@
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #include <immintrin.h>
 
+#include <algorithm>
 #include <cstring>
 
 namespace starfix::render {
@@ -128,14 +129,16 @@ bool SensorNoise::PixelLoop::has_avx2() {
     if (cosmic_e) signal4 = _mm_add_ps(signal4, _mm_loadu_ps(cosmic_e + k));
     __m256d signal = _mm256_cvtps_pd(signal4);
     const __m256d lit = _mm256_cmp_pd(signal, zero, _CMP_GT_OQ);
-    signal = _mm256_blendv_pd(signal, _mm256_mul_pd(signal, _mm256_cvtps_pd(_mm_loadu_ps(prnu_gain + k))), lit);
+    const bool any_lit = _mm256_movemask_pd(lit) != 0;  // a dark group reads neither the PRNU nor the second word
+    if (any_lit)
+      signal = _mm256_blendv_pd(signal, _mm256_mul_pd(signal, _mm256_cvtps_pd(_mm_loadu_ps(prnu_gain + k))), lit);
     // Unlit lanes (the sky) draw table 0 with no fraction: the scalar loop's sky branch gives the same.
     const __m256d mean = _mm256_blendv_pd(dark, _mm256_add_pd(signal, dark), lit);
     const __m256d bright = _mm256_cmp_pd(mean, one_normal_min, _CMP_GE_OQ);
     __m256d redo = _mm256_cmp_pd(mean, too_large, _CMP_GT_OQ);
     // The second word is for a fraction above a table (lit lanes) and a large mean's normal; a dark group of the sky
     // (most of a frame, every pixel of a dark frame) does without it.
-    const __m256i w1 = (_mm256_movemask_pd(lit) | _mm256_movemask_pd(bright)) != 0
+    const __m256i w1 = any_lit || _mm256_movemask_pd(bright) != 0
                            ? splitmix64_mix(_mm256_add_epi64(base, lane_counter[1]))
                            : _mm256_setzero_si256();
 
@@ -195,7 +198,6 @@ bool SensorNoise::PixelLoop::has_avx2() {
     e = _mm256_add_pd(e, _mm256_cvtps_pd(_mm_loadu_ps(dsnu_e + k)));  // after the clamp, as the scalar loop
     __m256d accepted;
     const __m256d z = ziggurat(w2, layers, accepted);
-    redo = _mm256_or_pd(redo, _mm256_xor_pd(accepted, _mm256_castsi256_pd(_mm256_set1_epi64x(-1))));
     const __m256d v = _mm256_add_pd(
         clamp(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(gain, e), offset), _mm256_mul_pd(read, z)), zero, top), half);
     const __m128i code = _mm256_cvttpd_epi32(v);
@@ -205,8 +207,24 @@ bool SensorNoise::PixelLoop::has_avx2() {
     std::memcpy(&hot4, is_hot + k, sizeof hot4);
     unsigned lanes = static_cast<unsigned>(_mm256_movemask_pd(redo));
     for (int l = 0; l < 4; ++l) lanes |= ((hot4 >> (8 * l)) & 0xffU) != 0 ? 1U << l : 0U;
-    for (int l = 0; l < 4; ++l)
-      if (lanes & (1U << l)) dn[k + l] = pixel<true>(k + l, key, next_hot, all_on);
+    // A lane whose read-noise normal alone was rejected (most redone lanes: ~1.2 % of the normals) has its charge
+    // right: only that normal continues, from the pixel's own stream, untouched until then as in pixel<true>.
+    const unsigned read_rejected = static_cast<unsigned>(_mm256_movemask_pd(accepted)) ^ 0xfU;
+    if ((lanes | read_rejected) == 0) continue;
+    alignas(32) double e_lane[4];
+    alignas(32) std::uint64_t w2_lane[4];
+    _mm256_store_pd(e_lane, e);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(w2_lane), w2);
+    for (int l = 0; l < 4; ++l) {
+      if (lanes & (1U << l)) {
+        dn[k + l] = pixel<true>(k + l, key, next_hot, all_on);
+      } else if (read_rejected & (1U << l)) {
+        MoreWords more(key, k + static_cast<std::size_t>(l));
+        double value = K * e_lane[l] + offset_dn;
+        value += read_dn * normal->from(w2_lane[l], more);
+        dn[k + l] = static_cast<std::uint16_t>(std::clamp(value, 0.0, max_dn) + 0.5);
+      }
+    }
   }
   for (; k < k1; ++k) dn[k] = pixel<true>(k, key, next_hot, all_on);
 }

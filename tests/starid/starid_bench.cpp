@@ -6,6 +6,7 @@
 
 #include "starfix/catalog/io.hpp"
 #include "starfix/render/frame_renderer.hpp"
+#include "starfix/starid/calibration.hpp"
 #include "starfix/starid/extract.hpp"
 
 namespace starfix::starid {
@@ -90,6 +91,35 @@ void BM_FitPerStar(benchmark::State& state, const char* name) {
 BENCHMARK_CAPTURE(BM_FitPerStar, gauss, "gauss")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_FitPerStar, iwc, "iwc")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_FitPerStar, cog5, "cog5")->Unit(benchmark::kMicrosecond);
+
+// The calibration: one dark frame into the builder's sums (an e2e command takes 320), and a frame corrected.
+cv::Mat dark_frame() {
+  const SensorConfig c;
+  render::ElectronImage dark;
+  dark.width = dark.height = 1024;
+  dark.e.assign(1024 * 1024, 0.0f);
+  render::DigitalImage d = render::SensorNoise(c).apply(dark, 7);
+  cv::Mat dn(1024, 1024, CV_16U);
+  std::copy(d.dn.begin(), d.dn.end(), dn.ptr<std::uint16_t>());
+  return dn;
+}
+
+void BM_CalibrationAdd(benchmark::State& state) {
+  const cv::Mat dn = dark_frame();
+  CalibrationBuilder b;
+  for (auto _ : state) b.add_dark(dn);
+}
+BENCHMARK(BM_CalibrationAdd)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_ApplyCalibration(benchmark::State& state) {
+  const cv::Mat dn = dark_frame();
+  CalibrationBuilder b;
+  for (int k = 0; k < 2; ++k) b.add_dark(dn), b.add_flat(dn + 1000);
+  const DetectorCalibration cal = b.finish();
+  cv::Mat out;
+  for (auto _ : state) apply_calibration(cal, dn, out);
+}
+BENCHMARK(BM_ApplyCalibration)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace starfix::starid
