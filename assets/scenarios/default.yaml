@@ -70,6 +70,8 @@ star_sensor:
     calibration_flats: 64
     # the seed of their temporal noise: one calibration serves every trial of a run (docs/e2e.md)
     calibration_seed: 1
+    # true: each trial takes its own darks and flats (their residual drawn per trial, as the simulator's errors)
+    calibration_per_trial: false
     # another draw of every frame's noise for the same trials (0: the trial seed's own; docs/e2e.md)
     noise_seed: 0
     # how the stars are drawn: auto (a GPU through EGL, else OSMesa, else EGL on the CPU, else the CPU reference),

@@ -116,6 +116,7 @@ Scenario load_scenario(const std::string& path_in, const std::vector<std::string
                       ": with calibration_darks, both 0 (no calibration) or both at least 2");
   img.set_required(false);  // newer than the scenario files users have: absent, auto
   img.read("calibration_seed", sc.calibration_seed);
+  img.read("calibration_per_trial", sc.calibration_per_trial);
   img.read("noise_seed", sc.noise_seed);
   img.read("rasterizer", sc.rasterizer, {"auto", "egl", "osmesa", "cpu"});
   img.read("centroid", sc.centroid, kCentroiders);

@@ -124,19 +124,30 @@ std::vector<std::pair<std::size_t, int>> star_epochs(const nav::Trajectory& trut
   return out;
 }
 
+namespace {
+CalibrationPlan calibration_plan(const config::Scenario& scenario, std::uint64_t seed) {
+  CalibrationPlan plan;
+  plan.dark_frames = scenario.calibration_darks;
+  plan.flat_frames = scenario.calibration_flats;
+  plan.seed = seed;
+  return plan;
+}
+}  // namespace
+
+std::uint64_t trial_calibration_seed(const config::Scenario& scenario, std::uint64_t trial_seed) {
+  return nav::trial_seed(scenario.calibration_seed ^ 0xca11b4a7e0ULL, trial_seed);
+}
+
 ImageLoopResources load_image_loop_resources(const SensorConfig& sensor, const std::string& catalog_path,
                                              const std::string& pattern_db_path, const config::Scenario& scenario,
                                              std::ostream* log) {
   ImageLoopResources r;
   r.pipeline = pipeline::load_pipeline_resources(sensor, catalog_path, pattern_db_path, log);
-  if (scenario.calibration_darks > 0) {
-    // The sensor's own darks and flats before the flight (the same fixed patterns as its sky frames).
-    CalibrationPlan plan;
-    plan.dark_frames = scenario.calibration_darks;
-    plan.flat_frames = scenario.calibration_flats;
-    plan.seed = scenario.calibration_seed;
-    r.calibration = std::make_shared<const starid::DetectorCalibration>(take_calibration_frames(sensor, plan));
-  }
+  // The sensor's own darks and flats before the flight (the same fixed patterns as its sky frames); per trial, each
+  // trial takes its own (ImageLoop::run).
+  if (scenario.calibration_darks > 0 && !scenario.calibration_per_trial)
+    r.calibration = std::make_shared<const starid::DetectorCalibration>(
+        take_calibration_frames(sensor, calibration_plan(scenario, scenario.calibration_seed)));
   return r;
 }
 
@@ -156,6 +167,9 @@ ImageLoop::ImageLoop(const SensorConfig& sensor, const ImageLoopResources& resou
 
 TrialImages ImageLoop::run(int trial, std::uint64_t trial_seed, const std::string& png_dir) {
   TrialImages out;
+  if (scenario_.calibration_per_trial && scenario_.calibration_darks > 0)
+    pipeline_->set_calibration(std::make_shared<const starid::DetectorCalibration>(
+        take_calibration_frames(sensor_, calibration_plan(scenario_, trial_calibration_seed(scenario_, trial_seed)))));
   std::optional<Quat> prior;
   int last_window = -1;
   for (const auto& [k, w] : star_epochs(truth_, scenario_.nav.star_rate_hz)) {

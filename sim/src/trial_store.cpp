@@ -36,6 +36,7 @@ std::string trial_run_key(const config::Scenario& sc, const std::string& catalog
   std::ostringstream q;
   q << std::setprecision(17) << trial_seed << ',' << sc.star_mag_limit << ',' << sc.calibration_darks << ','
     << sc.calibration_flats << ',' << sc.calibration_seed << ',' << sc.noise_seed << ',' << sc.centroid;
+  if (sc.calibration_per_trial) q << ",calibration per trial";  // absent before the key: earlier runs' keys hold
   for (const auto& [k, w] : star_epochs(truth, sc.nav.star_rate_hz)) {
     const nav::TruthSample& s = truth.samples[k];
     q << ';' << k << ',' << w << ',' << s.r_i.x() << ',' << s.r_i.y() << ',' << s.r_i.z() << ',' << s.v_i.x() << ','

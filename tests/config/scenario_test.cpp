@@ -66,6 +66,12 @@ TEST(Scenario, OverridesAndErrors) {
                ConfigError);
   EXPECT_EQ(config::load_scenario(test::default_scenario_file()).noise_seed, 0u);
   EXPECT_EQ(config::load_scenario(test::default_scenario_file(), {"star_sensor.images.noise_seed=3"}).noise_seed, 3u);
+  EXPECT_FALSE(config::load_scenario(test::default_scenario_file()).calibration_per_trial);
+  EXPECT_TRUE(config::load_scenario(test::default_scenario_file(), {"star_sensor.images.calibration_per_trial=true"})
+                  .calibration_per_trial);
+  EXPECT_THROW(
+      config::load_scenario(test::default_scenario_file(), {"star_sensor.images.calibration_per_trial=sometimes"}),
+      ConfigError);
 }
 
 TEST(Scenario, CentroidIsAnyOfStaridsCentroiders) {

@@ -53,6 +53,11 @@ const ShortRun& run() {
   return r;
 }
 
+config::Scenario with_shared_key(config::Scenario sc) {
+  sc.calibration_per_trial = false;
+  return sc;
+}
+
 TEST(EndToEnd, FramesSolveWithTheirReportedAccuracy) {
   const ShortRun& r = run();
   ASSERT_EQ(r.images->frames.size(), 7u);
@@ -473,6 +478,43 @@ TEST(EndToEnd, RunKeyFollowsWhatTheImagesDependOn) {
   config::Scenario redrawn = r.sc;
   redrawn.noise_seed = 2;
   EXPECT_NE(trial_run_key(redrawn, test::built_catalog_file(), r.truth, r.seed), key);
+}
+
+TEST(EndToEnd, ACalibrationPerTrialIsTheTrialsOwnDraw) {
+  const ShortRun& r = run();
+  config::Scenario per_trial = r.sc;
+  per_trial.calibration_darks = 8;  // few frames: what is tested is whose they are
+  per_trial.calibration_flats = 4;
+  per_trial.calibration_per_trial = true;
+  const ImageLoopResources none = load_image_loop_resources(r.sensor, test::built_catalog_file(), "", per_trial);
+  EXPECT_EQ(none.calibration, nullptr) << "no calibration shared by the trials";
+  const std::uint64_t other_seed = nav::trial_seed(3, 1);
+  ImageLoop loop(r.sensor, none, r.truth, per_trial);
+  const TrialImages first = loop.run(0, r.seed), second = loop.run(1, other_seed);
+  // Each trial's images are those of a run whose one calibration was drawn with that trial's calibration seed.
+  const auto with_shared = [&](std::uint64_t calibration_seed, std::uint64_t trial_seed) {
+    config::Scenario shared = per_trial;
+    shared.calibration_per_trial = false;
+    shared.calibration_seed = calibration_seed;
+    const ImageLoopResources res = load_image_loop_resources(r.sensor, test::built_catalog_file(), "", shared);
+    ImageLoop l(r.sensor, res, r.truth, shared);
+    return l.run(0, trial_seed).frames;
+  };
+  const std::uint64_t own = trial_calibration_seed(per_trial, r.seed);
+  EXPECT_NE(own, trial_calibration_seed(per_trial, other_seed));
+  const std::vector<FrameRecord> as_own = with_shared(own, r.seed), as_other = with_shared(own, other_seed);
+  ASSERT_EQ(as_own.size(), first.frames.size());
+  ASSERT_EQ(as_other.size(), second.frames.size());
+  int moved = 0;
+  for (std::size_t i = 0; i < as_own.size(); ++i) {
+    EXPECT_EQ(first.frames[i].error_arcsec, as_own[i].error_arcsec) << "frame " << i;
+    EXPECT_EQ(first.frames[i].status, "ok");
+    // The second trial with the first trial's calibration is not the second trial: it took its own.
+    moved += second.frames[i].error_arcsec != as_other[i].error_arcsec;
+  }
+  EXPECT_EQ(moved, static_cast<int>(as_other.size()));
+  EXPECT_NE(trial_run_key(per_trial, test::built_catalog_file(), r.truth, r.seed),
+            trial_run_key(with_shared_key(per_trial), test::built_catalog_file(), r.truth, r.seed));
 }
 
 TEST(EndToEnd, TrialImagesRoundTripThroughTheResumeFile) {

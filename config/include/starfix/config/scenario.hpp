@@ -33,6 +33,9 @@ struct Scenario {
   // Images: the seed of the calibration frames' temporal noise. One calibration serves every trial of a run, so its
   // residual is an error the trials share (docs/e2e.md): another seed draws another.
   std::uint64_t calibration_seed = 1;
+  // Images: each trial takes its own darks and flats (seeded by calibration_seed and the trial's seed), so that the
+  // calibration's residual is drawn per trial as the simulator draws its errors, not shared by every trial of a run.
+  bool calibration_per_trial = false;
   // Images: a draw of the frames' noise apart from the trial's seed (0: the trial's own). The same trials (truth,
   // IMU, initial errors, simulated rows) with other frames: how much one table's image rows owe to their draw.
   std::uint64_t noise_seed = 0;

@@ -40,11 +40,15 @@ struct TrialImages {
 std::vector<std::pair<std::size_t, int>> star_epochs(const nav::Trajectory& truth, double star_rate_hz);
 
 // What every worker's loop reads and none writes: the pipeline's catalogue, sky index and pattern database, and the
-// detector calibration the sensor takes before the flight (scenario star_sensor.images.calibration_*; none if 0).
+// detector calibration the sensor takes before the flight (scenario star_sensor.images.calibration_*; none if 0, or
+// if each trial takes its own: calibration_per_trial).
 struct ImageLoopResources {
   pipeline::PipelineResources pipeline;
   std::shared_ptr<const starid::DetectorCalibration> calibration;
 };
+// The seed of a trial's own darks and flats (star_sensor.images.calibration_per_trial): from the scenario's
+// calibration_seed and the trial's seed, whichever worker or process runs the trial.
+std::uint64_t trial_calibration_seed(const config::Scenario& scenario, std::uint64_t trial_seed);
 ImageLoopResources load_image_loop_resources(const SensorConfig& sensor, const std::string& catalog_path,
                                              const std::string& pattern_db_path, const config::Scenario& scenario,
                                              std::ostream* log = nullptr);
