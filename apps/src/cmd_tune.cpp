@@ -45,7 +45,8 @@ int run_tune(const TuneCliOptions& o) {
 
   std::ostringstream tune, scurve;
   tune << "algorithm,psf_sigma_px,snr,flux_e,background_e,read_noise_e,window_px,threshold_sigma,n_stars,failures,"
-          "gradient_e_px,rms_error_px,crlb_px,ratio,bias_px,bias_y_px,plane_fraction,saturated_fraction\n";
+          "gradient_e_px,rms_error_px,crlb_px,ratio,bias_px,bias_y_px,plane_fraction,saturated_fraction,glow_scale_px,"
+          "phase_bias_y_px\n";
   scurve << "algorithm,psf_sigma_px,snr,phase_px,bias_px,n\n";
   Progress progress("centroid-tune", points.size());
   for (std::size_t k = 0; k < points.size(); ++k) {
@@ -54,7 +55,7 @@ int run_tune(const TuneCliOptions& o) {
            << r.background_e << "," << r.read_noise_e << "," << r.window_px << "," << r.threshold_sigma << ","
            << r.n_stars << "," << r.failures << "," << r.gradient_e_px << "," << r.rms_error_px << "," << r.crlb_px
            << "," << r.ratio << "," << r.bias_px << "," << r.bias_y_px << "," << r.plane_fraction << ","
-           << r.saturated_fraction << "\n";
+           << r.saturated_fraction << "," << r.glow_scale_px << "," << r.phase_bias_y_px << "\n";
       const int bins = static_cast<int>(r.scurve_n.size());
       for (int b = 0; b < bins; ++b) {
         scurve << r.algorithm << "," << r.psf_sigma_px << "," << r.snr << "," << (b + 0.5) / bins - 0.5 << ","
@@ -88,8 +89,8 @@ void add_tune_command(CLI::App& parent, CommandList& out) {
   auto o = std::make_shared<TuneCliOptions>();
   cmd->add_option("--sweep", o->sweeps,
                   "name=a:b:step or name=v1,v2 with name in psf_sigma, snr, mag, background, read_noise, window, "
-                  "threshold, gradient (the background's slope along y, e-/px per px; repeatable; default "
-                  "snr=10,20,50,100,200)");
+                  "threshold, gradient (the background's slope along y, e-/px per px), glow_scale (px: the background "
+                  "falls along y as exp(-y / glow_scale), as the limb glow; repeatable; default snr=10,20,50,100,200)");
   cmd->add_option("--algorithms", o->algorithms, "Comma-separated centroiders")->capture_default_str();
   cmd->add_option("--stars", o->stars, "Stars per sweep point")->check(CLI::Range(10, 10000000))->capture_default_str();
   cmd->add_option("--seed", o->seed, "Seed")->check(seed_check())->capture_default_str();

@@ -16,8 +16,8 @@ namespace starfix::sim {
 
 namespace {
 
-const std::vector<std::string> kSweepNames{"psf_sigma",  "snr",    "mag",       "background",
-                                           "read_noise", "window", "threshold", "gradient"};
+const std::vector<std::string> kSweepNames{"psf_sigma", "snr",       "mag",      "background", "read_noise",
+                                           "window",    "threshold", "gradient", "glow_scale"};
 
 // A sloped background (gradient sweeps): a plane along y over the band of star rows about the image's middle row,
 // level background_e there; it holds to kRampPx either side (the star windows and the background meshes next to
@@ -95,7 +95,11 @@ std::vector<TuneRow> run_tune_point(const TuneSettings& st, const TunePoint& p, 
   sensor.optics.psf_sigma_px = param(p, "psf_sigma", sensor.optics.psf_sigma_px);
   sensor.detector.read_noise_e = param(p, "read_noise", sensor.detector.read_noise_e);
   const double background_e = param(p, "background", sensor.detector.dark_current_e_s * sensor.detector.exposure_s);
-  const double gradient = param(p, "gradient", 0.0);   // e-/px per px along y
+  const double gradient = param(p, "gradient", 0.0);      // e-/px per px along y
+  const double glow_scale = param(p, "glow_scale", 0.0);  // px
+  if (glow_scale < 0.0 || (glow_scale > 0.0 && gradient != 0.0))
+    throw std::invalid_argument("glow_scale " + std::to_string(glow_scale) +
+                                ": a positive scale in px, and not with a gradient (the glow has its own slope)");
   const double ramp_e = kRampPx * std::abs(gradient);  // the plane's depth below the middle row's level
   if (ramp_e > background_e) {
     std::ostringstream msg;
@@ -103,7 +107,14 @@ std::vector<TuneRow> run_tune_point(const TuneSettings& st, const TunePoint& p, 
         << "least " << ramp_e << " e- (it is " << background_e << "; sweep background too)";
     throw std::invalid_argument(msg.str());
   }
-  sensor.detector.dark_current_e_s = (background_e - ramp_e) / sensor.detector.exposure_s;
+  // What is added to the dark level at row y (the ramp or the glow, level beyond +-kRampPx of the middle row).
+  const int y_mid = sensor.camera.height_px / 2;
+  auto added_e = [&](double y) {
+    const double d = std::clamp(y - y_mid, -double(kRampPx), double(kRampPx));
+    return glow_scale > 0.0 ? background_e * std::exp(-d / glow_scale) : gradient * d + ramp_e;
+  };
+  // With a glow the whole level is the glow's (the dark current off); with a ramp the dark current is its base.
+  sensor.detector.dark_current_e_s = glow_scale > 0.0 ? 0.0 : (background_e - ramp_e) / sensor.detector.exposure_s;
   sensor.detector.cosmic_ray_rate_cm2_s = 0.0;
   const double sigma = sensor.optics.psf_sigma_px;
   const double K = sensor.detector.adc_gain_dn_per_e;
@@ -125,9 +136,9 @@ std::vector<TuneRow> run_tune_point(const TuneSettings& st, const TunePoint& p, 
   const int w = sensor.camera.width_px, h = sensor.camera.height_px;
   const int spacing = std::max(16, static_cast<int>(std::ceil(16.0 * sigma)));
   const int margin = spacing;
-  // With a gradient the stars sit in the rows of the band, where the plane holds.
-  const bool sloped = gradient != 0.0;
-  const int y_mid = h / 2, band = std::min(kBandPx, spacing);
+  // With a gradient or a glow the stars sit in the rows of the band, where the profile holds.
+  const bool sloped = gradient != 0.0 || glow_scale > 0.0;
+  const int band = std::min(kBandPx, spacing);
   const int first_row = sloped ? y_mid - band : margin;
   const int per_row = (w - 2 * margin) / spacing + 1;
   const int per_col = sloped ? 3 : (h - 2 * margin) / spacing + 1;
@@ -137,7 +148,8 @@ std::vector<TuneRow> run_tune_point(const TuneSettings& st, const TunePoint& p, 
   double bound2 = 0.0;
   for (int gy = 0; gy < per_col; ++gy) {
     starid::CrlbInput local = crlb;
-    local.background_e = background_e + gradient * (first_row + gy * row_step - y_mid);
+    const double row = first_row + gy * row_step;
+    local.background_e = glow_scale > 0.0 ? added_e(row) : background_e + gradient * (row - y_mid);  // glow: no dark
     bound2 += std::pow(starid::crlb_x_phase_averaged(local), 2) / per_col;
   }
   const double bound = std::sqrt(bound2);
@@ -167,11 +179,15 @@ std::vector<TuneRow> run_tune_point(const TuneSettings& st, const TunePoint& p, 
     r.window_px = co.window_px;
     r.threshold_sigma = co.threshold_sigma;
     r.gradient_e_px = gradient;
+    r.glow_scale_px = glow_scale;
     r.crlb_px = bound;
     r.scurve_bias_px.assign(static_cast<std::size_t>(st.scurve_bins), 0.0);
     r.scurve_n.assign(static_cast<std::size_t>(st.scurve_bins), 0);
   }
   std::vector<double> sum2(rows.size(), 0.0), sum_dx(rows.size(), 0.0), sum_dy(rows.size(), 0.0);
+  // Per algorithm and y-phase bin: the y errors' count, sum and sum of squares.
+  const auto bins = static_cast<std::size_t>(st.scurve_bins);
+  std::vector<std::vector<double>> y_n(rows.size(), std::vector<double>(bins)), y_sum = y_n, y_sum2 = y_n;
 
   // Saturation: the brightest pixel's expected electrons above what the ADC (or the full well) can record.
   const double max_e = std::min(sensor.detector.full_well_e,
@@ -193,8 +209,8 @@ std::vector<TuneRow> run_tune_point(const TuneSettings& st, const TunePoint& p, 
     render::ElectronImage e = raster->draw(spots);
     if (sloped)
       for (int y = 0; y < h; ++y) {
-        const double ramp = std::clamp(gradient * (y - y_mid), -ramp_e, ramp_e) + ramp_e;
-        for (int x = 0; x < w; ++x) e.at(x, y) += static_cast<float>(ramp);
+        const auto added = static_cast<float>(added_e(y));
+        for (int x = 0; x < w; ++x) e.at(x, y) += added;
       }
     const render::DigitalImage dn = noise.apply(e, rng(), no);
     cv::Mat img(h, w, CV_32F);
@@ -220,6 +236,12 @@ std::vector<TuneRow> run_tune_point(const TuneSettings& st, const TunePoint& p, 
         const int bin = std::clamp(static_cast<int>((phase + 0.5) * st.scurve_bins), 0, st.scurve_bins - 1);
         r.scurve_bias_px[static_cast<std::size_t>(bin)] += dx;
         ++r.scurve_n[static_cast<std::size_t>(bin)];
+        const double phase_y = s.y_px - std::round(s.y_px);
+        const auto bin_y = static_cast<std::size_t>(
+            std::clamp(static_cast<int>((phase_y + 0.5) * st.scurve_bins), 0, st.scurve_bins - 1));
+        y_n[a][bin_y] += 1.0;
+        y_sum[a][bin_y] += dy;
+        y_sum2[a][bin_y] += dy * dy;
       }
     }
   }
@@ -234,6 +256,17 @@ std::vector<TuneRow> run_tune_point(const TuneSettings& st, const TunePoint& p, 
     r.plane_fraction /= r.n_stars;
     for (std::size_t b = 0; b < r.scurve_n.size(); ++b)
       if (r.scurve_n[b]) r.scurve_bias_px[b] /= r.scurve_n[b];
+    // Each bin's mean squared, less its variance (the sample variance over n): the phase's own part, squared.
+    double part2 = 0.0;
+    int used = 0;
+    for (std::size_t b = 0; b < bins; ++b) {
+      const double n = y_n[a][b];
+      if (n < 2.0) continue;
+      const double mean = y_sum[a][b] / n, var = (y_sum2[a][b] - n * mean * mean) / (n - 1.0);
+      part2 += mean * mean - var / n;
+      ++used;
+    }
+    r.phase_bias_y_px = used ? std::sqrt(std::max(0.0, part2 / used)) : 0.0;
   }
   return rows;
 }

@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "starfix/config/sensor_yaml.hpp"
+#include "support/default_files.hpp"
+
 namespace starfix::sim {
 namespace {
 
@@ -86,6 +89,33 @@ TEST(CentroidTune, GradientSweepShowsTheLevelFitsBiasAndThePlaneRemovesIt) {
   // The plane must stay above zero over the band: a background too small for the gradient is refused.
   p.params = {{"snr", 40.0}, {"background", 5.0}, {"gradient", 0.35}};
   EXPECT_THROW(run_tune_point(s, p, 0), std::invalid_argument);
+}
+
+TEST(CentroidTune, UnderAGlowProfileTheGaussFitTakesItsPlaneAndStaysAtTheBound) {
+  // The limb glow as it is under a refraction star of the low-noise sensor: 25 e- falling by e every 14 px (the
+  // glow's 8 km seen from ~3000 km). Each star's bound is that of its own row's level.
+  TuneSettings s;
+  s.sensor = config::load_sensor_config(std::string(STARFIX_SOURCE_DIR) + "/assets/sensors/low_noise_f1.yaml");
+  s.algorithms = {"gauss", "cog5"};
+  s.stars = 3000;
+  s.rasterizer = "cpu";
+  TunePoint glow, flat;
+  glow.params = {{"mag", 6.5}, {"background", 25.0}, {"glow_scale", 14.0}};
+  flat.params = {{"mag", 6.5}, {"background", 25.0}};
+  const auto g = run_tune_point(s, glow, 0), f = run_tune_point(s, flat, 1);
+  EXPECT_EQ(g[0].failures, 0);
+  EXPECT_DOUBLE_EQ(g[0].glow_scale_px, 14.0);
+  EXPECT_GT(g[0].plane_fraction, 0.95);
+  EXPECT_LT(f[0].plane_fraction, 0.05);
+  // The rows' levels are 25 e- times e^(16/14), 1 and e^(-16/14): their bounds' RMS is above the flat field's.
+  EXPECT_GT(g[0].crlb_px, 1.02 * f[0].crlb_px);
+  EXPECT_LT(g[0].ratio, 1.1);
+  EXPECT_LT(std::abs(g[0].bias_y_px) / g[0].crlb_px, 3.0 * g[0].ratio / std::sqrt(3000.0));
+  // A centre of gravity subtracts one level: the glow's slope pulls it towards the brighter side (-y).
+  EXPECT_LT(g[1].bias_y_px / g[1].crlb_px, -0.5);
+  EXPECT_LT(std::abs(f[1].bias_y_px) / f[1].crlb_px, 0.1);
+  EXPECT_THROW(run_tune_point(s, TunePoint{{{"background", 25.0}, {"glow_scale", 14.0}, {"gradient", 0.1}}}, 0),
+               std::invalid_argument);
 }
 
 }  // namespace

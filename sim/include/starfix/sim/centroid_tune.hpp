@@ -12,7 +12,9 @@ namespace starfix::sim {
 
 // One parameter swept: psf_sigma (px), snr, mag (V, instead of snr), background (e-/px/frame), read_noise (e-),
 // window (px), threshold (sigma, for tcog), gradient (the background's slope along y, e-/px per px: the limb glow's;
-// the stars then sit in three rows about the image's middle, where the background is `background`).
+// the stars then sit in three rows about the image's middle, where the background is `background`), glow_scale (px:
+// the background falls as the limb glow does, exp(-(y - middle) / glow_scale), from `background` at the middle row;
+// its curvature across a star's window is what a fitted plane cannot follow).
 struct Sweep {
   std::string name;
   std::vector<double> values;
@@ -43,9 +45,14 @@ struct TuneRow {
   int n_stars = 0, failures = 0;
   double saturated_fraction = 0;  // stars whose brightest pixel exceeds full well or the ADC range
   double gradient_e_px = 0;
+  double glow_scale_px = 0;  // 0: no glow profile
   double rms_error_px = 0, crlb_px = 0, ratio = 0;
-  double bias_px = 0;                  // |mean error|
-  double bias_y_px = 0;                // mean error along y (up a gradient: positive)
+  double bias_px = 0;    // |mean error|
+  double bias_y_px = 0;  // mean error along y (up a gradient: positive)
+  // The part of the y error that the star's sub-pixel phase along y decides: the RMS over phase bins of each bin's
+  // mean y error, less the bins' own noise (an estimate; 0 when the noise covers it). The same star at the same
+  // phase has it in every frame: no number of frames averages it away.
+  double phase_bias_y_px = 0;
   double plane_fraction = 0;           // share of the stars measured with a background plane (Gaussian fits)
   std::vector<double> scurve_bias_px;  // mean x error per sub-pixel phase bin
   std::vector<int> scurve_n;
