@@ -50,8 +50,8 @@ struct TuneRow {
   double bias_px = 0;    // |mean error|
   double bias_y_px = 0;  // mean error along y (up a gradient: positive)
   // The part of the y error that the star's sub-pixel phase along y decides: the RMS over phase bins of each bin's
-  // mean y error, less the bins' own noise (an estimate; 0 when the noise covers it). The same star at the same
-  // phase has it in every frame: no number of frames averages it away.
+  // mean y error (bias_y_px included), less the bins' own noise (an estimate; 0 when the noise covers it). The same
+  // star at the same phase has it in every frame: no number of frames averages it away.
   double phase_bias_y_px = 0;
   double plane_fraction = 0;           // share of the stars measured with a background plane (Gaussian fits)
   std::vector<double> scurve_bias_px;  // mean x error per sub-pixel phase bin
