@@ -53,11 +53,6 @@ const ShortRun& run() {
   return r;
 }
 
-config::Scenario with_shared_key(config::Scenario sc) {
-  sc.calibration_per_trial = false;
-  return sc;
-}
-
 TEST(EndToEnd, FramesSolveWithTheirReportedAccuracy) {
   const ShortRun& r = run();
   ASSERT_EQ(r.images->frames.size(), 7u);
@@ -492,17 +487,15 @@ TEST(EndToEnd, ACalibrationPerTrialIsTheTrialsOwnDraw) {
   ImageLoop loop(r.sensor, none, r.truth, per_trial);
   const TrialImages first = loop.run(0, r.seed), second = loop.run(1, other_seed);
   // Each trial's images are those of a run whose one calibration was drawn with that trial's calibration seed.
-  const auto with_shared = [&](std::uint64_t calibration_seed, std::uint64_t trial_seed) {
-    config::Scenario shared = per_trial;
-    shared.calibration_per_trial = false;
-    shared.calibration_seed = calibration_seed;
-    const ImageLoopResources res = load_image_loop_resources(r.sensor, test::built_catalog_file(), "", shared);
-    ImageLoop l(r.sensor, res, r.truth, shared);
-    return l.run(0, trial_seed).frames;
-  };
-  const std::uint64_t own = trial_calibration_seed(per_trial, r.seed);
-  EXPECT_NE(own, trial_calibration_seed(per_trial, other_seed));
-  const std::vector<FrameRecord> as_own = with_shared(own, r.seed), as_other = with_shared(own, other_seed);
+  config::Scenario shared = per_trial;
+  shared.calibration_per_trial = false;
+  shared.calibration_seed = trial_calibration_seed(per_trial, r.seed);
+  EXPECT_NE(shared.calibration_seed, trial_calibration_seed(per_trial, other_seed));
+  const ImageLoopResources first_calibration =
+      load_image_loop_resources(r.sensor, test::built_catalog_file(), "", shared);
+  ImageLoop with_first(r.sensor, first_calibration, r.truth, shared);
+  const std::vector<FrameRecord> as_own = with_first.run(0, r.seed).frames,
+                                 as_other = with_first.run(1, other_seed).frames;
   ASSERT_EQ(as_own.size(), first.frames.size());
   ASSERT_EQ(as_other.size(), second.frames.size());
   int moved = 0;
@@ -513,8 +506,10 @@ TEST(EndToEnd, ACalibrationPerTrialIsTheTrialsOwnDraw) {
     moved += second.frames[i].error_arcsec != as_other[i].error_arcsec;
   }
   EXPECT_EQ(moved, static_cast<int>(as_other.size()));
+  config::Scenario once = per_trial;  // the same but for the key
+  once.calibration_per_trial = false;
   EXPECT_NE(trial_run_key(per_trial, test::built_catalog_file(), r.truth, r.seed),
-            trial_run_key(with_shared_key(per_trial), test::built_catalog_file(), r.truth, r.seed));
+            trial_run_key(once, test::built_catalog_file(), r.truth, r.seed));
 }
 
 TEST(EndToEnd, TrialImagesRoundTripThroughTheResumeFile) {
