@@ -59,9 +59,9 @@ double closest_squared_distance(const Vec3& p, const Vec3& d) {
   return q;
 }
 
-// Adds the radiance of n pixels whose squared closest distances are in q[0, n); g holds n doubles of scratch. The
-// square root and the exponential of the whole run through OpenCV (vectorised): per pixel they were most of a limb
-// frame's disk and glow.
+// Adds the radiance of n pixels whose squared closest distances are in q[0, n): EarthSignal::at_height a run at a
+// time; g holds n doubles of scratch. The square root and the exponential of the whole run through OpenCV
+// (vectorised): per pixel they were most of a limb frame's disk and glow.
 void add_earth_run(float* signal, int n, double* q, double* g, const EarthSignal& earth) {
   cv::Mat qm(1, n, CV_64F, q), gm(1, n, CV_64F, g);
   cv::sqrt(qm, qm);
