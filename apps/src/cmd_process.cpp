@@ -180,8 +180,8 @@ void add_process_command(CLI::App& parent, CommandList& out) {
   cmd->add_option("--calibration", o->calibration,
                   "Dark and flat-field calibration FITS (starfix calibrate): applied to every frame first");
   cmd->add_option("--centroid", o->centroid,
-                  "Centroider: gauss (a background plane where the background slopes), gauss_level, gauss_plane, "
-                  "gauss_free, iwc, cog, ... (docs/starid.md)")
+                  "Centroider: gauss (a level, or the glow model where the background slopes), gauss_level, "
+                  "gauss_plane, gauss_glow, gauss_free, iwc, cog, ... (docs/starid.md)")
       ->check(CLI::IsMember(starid::centroider_names()))
       ->capture_default_str();
   cmd->add_option("--stars-out", o->stars_out, "Per-star CSV: frame,id,x,y,residual_x_px,residual_y_px");

@@ -77,8 +77,9 @@ star_sensor:
     # how the stars are drawn: auto (a GPU through EGL, else OSMesa, else EGL on the CPU, else the CPU reference),
     # egl, osmesa or cpu (docs/render.md)
     rasterizer: auto
-    # the image pipeline's centroider: gauss (a Gaussian fit on a background level, or on a plane where the
-    # background slopes: the limb glow under refraction stars; docs/starid.md), gauss_level, gauss_plane, iwc, ...
+    # the image pipeline's centroider: gauss (a Gaussian fit on a background level, or on a plane and its
+    # curvature where the background slopes: the limb glow under refraction stars; docs/starid.md), gauss_level,
+    # gauss_plane, gauss_glow, iwc, ...
     centroid: gauss
     # a diagnostic of the replay (docs/e2e.md): refraction or attitude replays the images with the simulator's
     # errors in place of theirs on that measurement (the same stars, sigmas and covariances); none (the images')

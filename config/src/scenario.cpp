@@ -12,8 +12,8 @@ namespace starfix::config {
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // starid::centroider_names(): config does not link starid (tests/config checks that every one loads).
-const std::vector<std::string> kCentroiders{"cog", "cog3",  "cog5",        "cog7",        "tcog",
-                                            "iwc", "gauss", "gauss_level", "gauss_plane", "gauss_free"};
+const std::vector<std::string> kCentroiders{"cog",   "cog3",        "cog5",        "cog7",       "tcog",      "iwc",
+                                            "gauss", "gauss_level", "gauss_plane", "gauss_glow", "gauss_free"};
 }  // namespace
 
 double frames_per_window(const nav::ObservationWindow& w, double star_rate_hz) {

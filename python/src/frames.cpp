@@ -350,7 +350,7 @@ FITS image.)doc");
 
 image: numpy uint16 (or uint8, float32, float64: DN) of shape (height, width), or a Frame. Returns the `starfix detect` CSV columns as a
 dict of numpy arrays: x, y (px), flux (DN), sigma_x, sigma_y (px), snr, flags. algorithm: the centroider (gauss,
-gauss_level, gauss_plane, gauss_free, iwc, cog, cog3, cog5, cog7, tcog; as `starfix detect --algorithm`).
+gauss_level, gauss_plane, gauss_glow, gauss_free, iwc, cog, cog3, cog5, cog7, tcog; as `starfix detect --algorithm`).
 Releases the GIL.)doc");
 
   auto poses_dict = [](const std::vector<render::Pose>& poses) {

@@ -201,30 +201,40 @@ void psf_axis(double d0, int n, double sigma, double* e, double* de_dx0, double*
   }
 }
 
-// Weighted least squares of lambda_ij = F E(i - x) E(j - y) + b [+ g_x (i - c_x) + g_y (j - c_y)] (and sigma when
-// free) by Levenberg-Marquardt, with weights 1/(rms^2 + gain * model star DN), re-evaluated from the model at every
+// What a Gaussian fit takes for the background under the star: a level b; a plane b + g_x (i - c_x) + g_y (j - c_y)
+// about the window's centre pixel c; or that plane and a curvature k u^2 / 2 along the background's slope (u the
+// pixel's offset from c along the map's gradient direction): the limb glow, which falls exponentially with height.
+enum class BackgroundModel { kLevel, kPlane, kGlow };
+
+// Weighted least squares of lambda_ij = F E(i - x) E(j - y) + background (and sigma when free) by
+// Levenberg-Marquardt, with weights 1/(rms^2 + gain * model star DN), re-evaluated from the model at every
 // step (the Poisson ML weighting: its solution is where J^T W r = 0, the score, with W the solution's own weights).
 // A step is judged by chi^2 under the weights it was computed with: the objective it minimises. chi^2 with each
 // point's own weights is another function, minimal elsewhere (lower model, lower variance), and judged by it the
 // steps towards the score's root were refused near the end (10.5 iterations a star, stopping up to 2.7e-3 px short).
-// The covariance is the inverse Fisher matrix at the solution. Parameters: x, y, F, b, then the plane's slopes (DN/px,
-// about the window's centre pixel c) when Plane, then sigma when FreeSigma; fixed-size matrices keep the per-pixel
-// work in registers.
-template <bool FreeSigma, bool Plane>
+// The covariance is the inverse Fisher matrix at the solution. Parameters: x, y, F, b, then the plane's slopes
+// (DN/px) and the glow's curvature (DN/px^2) where the model has them, then sigma when FreeSigma; fixed-size
+// matrices keep the per-pixel work in registers.
+template <bool FreeSigma, BackgroundModel Bg>
 struct GaussFit {
-  static constexpr int NP = 4 + (Plane ? 2 : 0) + (FreeSigma ? 1 : 0);
-  static constexpr int kSigma = NP - 1, kSlope = 4;
+  static constexpr bool kHasPlane = Bg != BackgroundModel::kLevel;
+  static constexpr bool kHasCurvature = Bg == BackgroundModel::kGlow;
+  static constexpr int NP = 4 + (kHasPlane ? 2 : 0) + (kHasCurvature ? 1 : 0) + (FreeSigma ? 1 : 0);
+  static constexpr int kSigma = NP - 1, kSlope = 4, kCurvature = 6;
   using Vec = Eigen::Matrix<double, NP, 1>;
   using Mat = Eigen::Matrix<double, NP, NP>;
   static constexpr int kMax = 64;  // the largest window side
 
-  GaussFit(const cv::Mat& image, const Window& window, int c_x, int c_y, const CentroidOptions& options)
-      : img(image), w(window), cx(c_x), cy(c_y), o(options) {}
+  // (u_x, u_y): the unit direction of the curvature (the glow model only).
+  GaussFit(const cv::Mat& image, const Window& window, int c_x, int c_y, const CentroidOptions& options,
+           double u_x = 0.0, double u_y = 1.0)
+      : img(image), w(window), cx(c_x), cy(c_y), o(options), ux(u_x), uy(u_y) {}
 
   const cv::Mat& img;
   const Window& w;
   int cx, cy;
   const CentroidOptions& o;
+  double ux, uy;
   int nx = w.x1 - w.x0 + 1, ny = w.y1 - w.y0 + 1;
   double ex[kMax], ey[kMax], dex[kMax], dey[kMax], dsx[kMax], dsy[kMax];
 
@@ -236,9 +246,16 @@ struct GaussFit {
     const double sp = std::max(0.0, star);
     return 1.0 / std::max(w.rms * w.rms + o.gain_dn_per_e * sp + o.prnu * o.prnu * sp * sp, 1e-6);
   }
+  // The curvature term's coefficient at pixel (i, j): u^2 / 2.
+  double half_u2(int i, int j) const {
+    const double u = ux * (w.x0 + i - cx) + uy * (w.y0 + j - cy);
+    return 0.5 * u * u;
+  }
   double background(const Vec& q, int i, int j) const {
-    if constexpr (Plane) return q(3) + q(kSlope) * (w.x0 + i - cx) + q(kSlope + 1) * (w.y0 + j - cy);
-    return q(3);
+    double b = q(3);
+    if constexpr (kHasPlane) b += q(kSlope) * (w.x0 + i - cx) + q(kSlope + 1) * (w.y0 + j - cy);
+    if constexpr (kHasCurvature) b += q(kCurvature) * half_u2(i, j);
+    return b;
   }
   // The pixel fractions of both axes at q; then jacobian() is that of pixel (i, j).
   void evaluate_psf(const Vec& q) {
@@ -251,7 +268,8 @@ struct GaussFit {
     J(1) = q(2) * ex[i] * dey[j];
     J(2) = ex[i] * ey[j];
     J(3) = 1.0;
-    if constexpr (Plane) J(kSlope) = w.x0 + i - cx, J(kSlope + 1) = w.y0 + j - cy;
+    if constexpr (kHasPlane) J(kSlope) = w.x0 + i - cx, J(kSlope + 1) = w.y0 + j - cy;
+    if constexpr (kHasCurvature) J(kCurvature) = half_u2(i, j);
     if constexpr (FreeSigma) J(kSigma) = q(2) * (dsx[i] * ey[j] + ex[i] * dsy[j]);
     return J;
   }
@@ -361,70 +379,125 @@ struct GaussFit {
   }
 };
 
-// The Gaussian fit of a star, with a background level or a plane under it. A level is the better estimator on a
-// flat sky (the plane's two slopes cost ~3 % of the position sigma in a 7 x 7 window), but on a sloped background
-// (the limb glow) the level fit's position is pulled up the slope. Background::kAuto fits the level, and fits again
-// with the plane where the background map's slope at the star would bias the level fit by more than
-// CentroidOptions::plane_bias_sigma: the decision comes from the map (hundreds of pixels), not from the star's own
-// noisy window, so it selects nothing on that noise.
+// The plane b + g_x (x - c_x) + g_y (y - c_y) through a window's border pixels (least squares; saturated ones left
+// out): (b, g_x, g_y). The star's light there is ~1e-3 of its flux at the default 3.5-sigma window.
+Eigen::Vector3d border_plane(const cv::Mat& img, const Window& w, int cx, int cy, double saturation_dn) {
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d g = Eigen::Vector3d::Zero();
+  for (int y = w.y0; y <= w.y1; ++y)
+    for (int x = w.x0; x <= w.x1; ++x) {
+      if (y != w.y0 && y != w.y1 && x != w.x0 && x != w.x1) continue;
+      if (img.at<float>(y, x) >= saturation_dn) continue;
+      const Eigen::Vector3d J(1.0, x - cx, y - cy);
+      A += J * J.transpose();
+      g += J * static_cast<double>(img.at<float>(y, x));
+    }
+  // A window clipped to a corner keeps two borders: enough for the plane; with fewer, the level alone.
+  if (std::abs(A.determinant()) > 1e-9) return A.inverse() * g;
+  return {g(0) / std::max(A(0, 0), 1.0), 0.0, 0.0};
+}
+
+// The Gaussian fit of a star on one of the background models. A level is the better estimator on a flat sky (a
+// plane's two slopes cost ~3 % of the position sigma in a 7 x 7 window), but on a sloped background (the limb glow)
+// a level fit's position is pulled up the slope, and under a plane the glow's curvature, odd about a star off the
+// window's centre pixel, moves it by an amount the star's sub-pixel phase sets: the same in every frame of a star at
+// that phase. Choice::kAuto fits the level, or the glow model where the background map's slope at the star would
+// bias a level fit by more than CentroidOptions::plane_bias_sigma. That bias is computed at the fit's start, before
+// any fit: the decision comes from the map (hundreds of pixels), so it selects nothing on the star's own noise, and
+// a level fit never runs on a steep profile, where it can run away once the star leaves its window (chi^2 then no
+// longer depends on position or flux).
 template <bool FreeSigma>
 class GaussFitCentroider final : public Centroider {
  public:
-  enum class Background { kLevel, kPlane, kAuto };
-  GaussFitCentroider(const CentroidOptions& o, Background b, std::string name)
-      : o_(o), size_(window_size(o, 3.5)), background_(b), name_(std::move(name)) {}
+  enum class Choice { kLevel, kPlane, kGlow, kAuto };
+  GaussFitCentroider(const CentroidOptions& o, Choice c, std::string name)
+      : o_(o), size_(window_size(o, 3.5)), choice_(c), name_(std::move(name)) {}
 
   CentroidResult measure(const cv::Mat& img, const BackgroundMap& bg, int x0, int y0) const override {
     const auto [cx, cy] = brightest_near(img, x0, y0);
     const Window w = window_at(img, bg, cx, cy, size_);
-    if (w.x1 - w.x0 + 1 > GaussFit<FreeSigma, false>::kMax || w.y1 - w.y0 + 1 > GaussFit<FreeSigma, false>::kMax)
-      return CentroidResult{};
-    const CentroidResult start = cog(img, window_at(img, bg, cx, cy, 3), 0.0, o_.gain_dn_per_e, o_.prnu);
+    if (w.x1 - w.x0 + 1 > Level::kMax || w.y1 - w.y0 + 1 > Level::kMax) return CentroidResult{};
+    // The start's background is the window's own border: under a glow that falls by e in ~14 px the map's
+    // bilinear level between 32-px mesh centres can sit tens of e- above the sky at the star, enough to leave the
+    // start's centre of gravity no flux.
+    const Eigen::Vector3d border = border_plane(img, w, cx, cy, o_.saturation_dn);
+    Window w3 = window_at(img, bg, cx, cy, 3);
+    w3.b = border(0);
+    const CentroidResult start = cog(img, w3, 0.0, o_.gain_dn_per_e, o_.prnu);
     if (!start.ok) return CentroidResult{};
     double f0 = 0.0;
-    for (int y = w.y0; y <= w.y1; ++y)
-      for (int x = w.x0; x <= w.x1; ++x) f0 += img.at<float>(y, x) - w.b;
     int unsaturated = 0;
     for (int y = w.y0; y <= w.y1; ++y)
-      for (int x = w.x0; x <= w.x1; ++x) unsaturated += img.at<float>(y, x) < o_.saturation_dn;
-
-    using Level = GaussFit<FreeSigma, false>;
+      for (int x = w.x0; x <= w.x1; ++x) {
+        f0 += img.at<float>(y, x) - (border(0) + border(1) * (x - cx) + border(2) * (y - cy));
+        unsaturated += img.at<float>(y, x) < o_.saturation_dn;
+      }
     typename Level::Vec p;
     p(0) = start.x;
     p(1) = start.y;
     p(2) = std::max(f0, 1.0);
-    p(3) = w.b;
+    p(3) = border(0);
     if constexpr (FreeSigma) p(Level::kSigma) = o_.psf_sigma_px;
-    if (background_ == Background::kPlane) {
-      const auto [s_x, s_y] = bg.slope(cx, cy);
-      return plane_fit(img, w, cx, cy, p, s_x, s_y, unsaturated);
-    }
-    Level fit{img, w, cx, cy, o_};
-    const auto sol = fit.solve(p);
-    CentroidResult res = result(fit, sol, cx, cy, unsaturated);
-    if (!res.ok || background_ == Background::kLevel) return res;
     const auto [s_x, s_y] = bg.slope(cx, cy);
-    fit.evaluate_psf(sol.p);
-    const Eigen::Vector2d bias = fit.slope_bias(sol.p, sol.cov, s_x, s_y);
-    if (bias.dot(res.cov.inverse() * bias) <= o_.plane_bias_sigma * o_.plane_bias_sigma) return res;
-    return plane_fit(img, w, cx, cy, sol.p, s_x, s_y, unsaturated);
+    const Star f{img, w, cx, cy, p, s_x, s_y, unsaturated};
+    switch (choice_) {
+      case Choice::kLevel:
+        return fit<BackgroundModel::kLevel>(f);
+      case Choice::kPlane:
+        return fit<BackgroundModel::kPlane>(f);
+      case Choice::kGlow:
+        return fit<BackgroundModel::kGlow>(f);
+      case Choice::kAuto:
+        break;
+    }
+    return level_fit_biased(f) ? fit<BackgroundModel::kGlow>(f) : fit<BackgroundModel::kLevel>(f);
   }
   std::string name() const override { return name_; }
 
  private:
-  // The fit with the plane, from a level fit's parameters (or the start) and the map's slopes.
-  CentroidResult plane_fit(const cv::Mat& img, const Window& w, int cx, int cy,
-                           const typename GaussFit<FreeSigma, false>::Vec& level, double s_x, double s_y,
-                           int unsaturated) const {
-    using Plane = GaussFit<FreeSigma, true>;
-    typename Plane::Vec p;
-    p.template head<4>() = level.template head<4>();
-    p(Plane::kSlope) = s_x;
-    p(Plane::kSlope + 1) = s_y;
-    if constexpr (FreeSigma) p(Plane::kSigma) = level(GaussFit<FreeSigma, false>::kSigma);
-    Plane fit{img, w, cx, cy, o_};
-    CentroidResult res = result(fit, fit.solve(p), cx, cy, unsaturated);
-    res.fitted_plane = true;
+  using Level = GaussFit<FreeSigma, BackgroundModel::kLevel>;
+  // What every fit of one star starts from: its window, the level model's start, the map's slopes at the star.
+  struct Star {
+    const cv::Mat& img;
+    const Window& w;
+    int cx, cy;
+    typename Level::Vec start;
+    double s_x, s_y;
+    int unsaturated;
+  };
+
+  // Whether the map's slope would bias a level fit by more than plane_bias_sigma (Mahalanobis), to first order at
+  // the start: (J^T W J)^-1 J^T W s there.
+  bool level_fit_biased(const Star& f) const {
+    if (f.s_x == 0.0 && f.s_y == 0.0) return false;
+    Level fit{f.img, f.w, f.cx, f.cy, o_};
+    typename Level::Mat A;
+    typename Level::Vec g;
+    double wt[Level::kMax * Level::kMax];
+    std::fill_n(wt, fit.nx * fit.ny, 0.0);
+    fit.normal_equations(f.start, A, g, wt, wt);
+    const typename Level::Mat cov = inverse_symmetric(A);
+    if (!cov.allFinite()) return false;
+    const Eigen::Vector2d bias = fit.slope_bias(f.start, cov, f.s_x, f.s_y);
+    const Eigen::Matrix2d cov_xy = cov.template topLeftCorner<2, 2>();
+    return bias.dot(cov_xy.inverse() * bias) > o_.plane_bias_sigma * o_.plane_bias_sigma;
+  }
+
+  // The fit on background model Bg from the start, the slopes from the map and no curvature; the curvature runs
+  // along the map's gradient (y where the map is flat).
+  template <BackgroundModel Bg>
+  CentroidResult fit(const Star& f) const {
+    using Fit = GaussFit<FreeSigma, Bg>;
+    typename Fit::Vec p;
+    p.template head<4>() = f.start.template head<4>();
+    if constexpr (Fit::kHasPlane) p(Fit::kSlope) = f.s_x, p(Fit::kSlope + 1) = f.s_y;
+    if constexpr (Fit::kHasCurvature) p(Fit::kCurvature) = 0.0;
+    if constexpr (FreeSigma) p(Fit::kSigma) = f.start(Level::kSigma);
+    const double slope = std::hypot(f.s_x, f.s_y);
+    const double u_x = slope > 0.0 ? f.s_x / slope : 0.0, u_y = slope > 0.0 ? f.s_y / slope : 1.0;
+    Fit fit{f.img, f.w, f.cx, f.cy, o_, u_x, u_y};
+    CentroidResult res = result(fit, fit.solve(p), f.cx, f.cy, f.unsaturated);
+    res.fitted_plane = Fit::kHasPlane;
     return res;
   }
 
@@ -450,14 +523,15 @@ class GaussFitCentroider final : public Centroider {
 
   CentroidOptions o_;
   int size_;
-  Background background_;
+  Choice choice_;
   std::string name_;
 };
 
 }  // namespace
 
 std::vector<std::string> centroider_names() {
-  return {"cog", "cog3", "cog5", "cog7", "tcog", "iwc", "gauss", "gauss_level", "gauss_plane", "gauss_free"};
+  return {"cog",   "cog3",        "cog5",        "cog7",       "tcog",      "iwc",
+          "gauss", "gauss_level", "gauss_plane", "gauss_glow", "gauss_free"};
 }
 
 std::unique_ptr<Centroider> make_centroider(const std::string& name, const CentroidOptions& o) {
@@ -469,10 +543,11 @@ std::unique_ptr<Centroider> make_centroider(const std::string& name, const Centr
   if (name == "iwc") return std::make_unique<IwcCentroider>(o);
   using Fixed = GaussFitCentroider<false>;
   using Free = GaussFitCentroider<true>;
-  if (name == "gauss") return std::make_unique<Fixed>(o, Fixed::Background::kAuto, name);
-  if (name == "gauss_level") return std::make_unique<Fixed>(o, Fixed::Background::kLevel, name);
-  if (name == "gauss_plane") return std::make_unique<Fixed>(o, Fixed::Background::kPlane, name);
-  if (name == "gauss_free") return std::make_unique<Free>(o, Free::Background::kAuto, name);
+  if (name == "gauss") return std::make_unique<Fixed>(o, Fixed::Choice::kAuto, name);
+  if (name == "gauss_level") return std::make_unique<Fixed>(o, Fixed::Choice::kLevel, name);
+  if (name == "gauss_plane") return std::make_unique<Fixed>(o, Fixed::Choice::kPlane, name);
+  if (name == "gauss_glow") return std::make_unique<Fixed>(o, Fixed::Choice::kGlow, name);
+  if (name == "gauss_free") return std::make_unique<Free>(o, Free::Choice::kAuto, name);
   std::string list;
   for (const auto& n : centroider_names()) list += (list.empty() ? "" : ", ") + n;
   throw std::invalid_argument("unknown centroid algorithm '" + name + "' (known: " + list + ")");

@@ -114,6 +114,13 @@ TEST(CentroidTune, UnderAGlowProfileTheGaussFitTakesItsPlaneAndStaysAtTheBound) 
   // A centre of gravity subtracts one level: the glow's slope pulls it towards the brighter side (-y).
   EXPECT_LT(g[1].bias_y_px / g[1].crlb_px, -0.5);
   EXPECT_LT(std::abs(f[1].bias_y_px) / f[1].crlb_px, 0.1);
+  // A steeper glow (50 e- falling by e every 10 px): started from the map's level, which between mesh centres sits
+  // far above such a profile, a third to two thirds of these stars failed; from the window border's plane none do.
+  TunePoint steep;
+  steep.params = {{"mag", 6.5}, {"background", 50.0}, {"glow_scale", 10.0}};
+  const auto st = run_tune_point(s, steep, 2);
+  EXPECT_EQ(st[0].failures, 0);
+  EXPECT_LT(st[0].ratio, 1.1);
   EXPECT_THROW(run_tune_point(s, TunePoint{{{"background", 25.0}, {"glow_scale", 14.0}, {"gradient", 0.1}}}, 0),
                std::invalid_argument);
 }

@@ -74,12 +74,14 @@ Field noisy_field(const SensorConfig& c, const std::vector<render::StarSpot>& sp
 
 // Stars on a background that rises along y by gradient_e electrons per pixel (the limb glow's shape near a star),
 // with the renderer's noise (seed) or noise-free (no seed).
+// curvature_e: a curvature along y too, curvature_e (y - middle)^2 / 2 electrons.
 Field sloped_field(const SensorConfig& c, const std::vector<render::StarSpot>& spots, double gradient_e,
-                   std::optional<std::uint64_t> seed) {
+                   std::optional<std::uint64_t> seed, double curvature_e = 0.0) {
   const auto raster = render::make_cpu_rasterizer(kSize, kSize, c.optics.psf_sigma_px);
   render::ElectronImage e = raster->draw(spots);
   for (int y = 0; y < kSize; ++y)
-    for (int x = 0; x < kSize; ++x) e.at(x, y) += static_cast<float>(gradient_e * y);
+    for (int x = 0; x < kSize; ++x)
+      e.at(x, y) += static_cast<float>(gradient_e * y + 0.5 * curvature_e * (y - kSize / 2) * (y - kSize / 2));
   Field f{cv::Mat(kSize, kSize, CV_32F), spots};
   if (!seed) {
     for (int y = 0; y < kSize; ++y)
@@ -109,7 +111,7 @@ TEST(GaussFit, RecoversNoiseFreeStarsTo1e4Px) {
     const SensorConfig c = small_sensor(sigma);
     const Field f = noise_free_field(c, grid_spots(5000.0, 41));
     const BackgroundMap bg = estimate_background(f.img);
-    for (const char* name : {"gauss", "gauss_plane", "gauss_free"}) {
+    for (const char* name : {"gauss", "gauss_plane", "gauss_glow", "gauss_free"}) {
       const auto fit = make_centroider(name, options_for(c));
       double worst = 0.0;
       for (const auto& s : f.truth) {
@@ -401,13 +403,71 @@ TEST(GaussFit, BackgroundPlaneRemovesTheSlopeBias) {
   EXPECT_NEAR(pl.rms_z, 1.0, 0.06);
   EXPECT_DOUBLE_EQ(pl.plane_share, 1.0);
 
-  // gauss: the background map sees the slope, so every star gets the plane; on a flat sky none does.
+  // gauss: the background map sees the slope, so every star gets the glow model (the plane and a curvature, here
+  // none); on a flat sky none does.
+  const auto glow = make_centroider("gauss_glow", options_for(c));
+  const SlopeScore gl = score_on(*glow, noisy);
+  EXPECT_NEAR(gl.mean_z_y, 0.0, 0.09);
+  EXPECT_NEAR(gl.rms_z, 1.0, 0.06);
+  EXPECT_NEAR(gl.mean_z_y, pl.mean_z_y, 0.03);  // the same stars: the two fits differ by the curvature's noise
   const auto autof = make_centroider("gauss", options_for(c));
   const SlopeScore au = score_on(*autof, noisy);
   EXPECT_EQ(au.plane_share, 1.0);
-  EXPECT_NEAR(au.mean_z_y, pl.mean_z_y, 1e-3);  // the same fit (started from the level fit's solution)
+  EXPECT_DOUBLE_EQ(au.mean_z_y, gl.mean_z_y);  // the same fit from the same start
   const SlopeScore flat = score_on(*autof, {noisy_field(c, grid_spots(kFlux, 66), 76)});
   EXPECT_LE(flat.plane_share, 0.02);
+}
+
+TEST(GaussFit, TheGlowModelTakesTheBackgroundsCurvature) {
+  // A background curving along y as the limb glow does: 0.6 e-/px^2 (the glow's 60 e- over its 10 px scale
+  // squared; e-folding over 10 px is ~20 km up on the low-noise sensor), its slope growing away from the middle
+  // row. Noise-free, so the fits' errors are the model's alone (weighted as noisy fits are: with the noisy image's
+  // map, whose rms is the noise's; the noise-free map's would leave the star's pixels no weight beside the sky's).
+  // Under a plane the curvature, even about the window's centre pixel, is odd about a star off it: a y error set
+  // by the star's sub-pixel phase. The glow model holds the curvature: exact for this background, as the level is
+  // for a flat one.
+  const SensorConfig c = small_sensor(0.8);
+  constexpr double kCurvature = 0.6, kFlux = 2000.0;
+  const std::vector<render::StarSpot> spots = grid_spots(kFlux, 91);
+  const Field f = sloped_field(c, spots, 0.0, std::nullopt, kCurvature);
+  const BackgroundMap bg = estimate_background(sloped_field(c, spots, 0.0, 92, kCurvature).img);
+  // The stars within 120 rows of the middle: a background up to 4300 e- there, the image's top rows saturate.
+  std::vector<render::StarSpot> stars;
+  for (const auto& t : f.truth)
+    if (std::abs(t.y_px - kSize / 2) <= 120) stars.push_back(t);
+  auto errors_y = [&](const char* name) {
+    const auto fit = make_centroider(name, options_for(c));
+    std::vector<double> dy;
+    for (const auto& t : stars) {
+      const CentroidResult r =
+          fit->measure(f.img, bg, static_cast<int>(std::lround(t.x_px)), static_cast<int>(std::lround(t.y_px)));
+      EXPECT_TRUE(r.ok) << name;
+      dy.push_back(r.y - t.y_px);
+      // x is even in a curvature along y; the plane's x moves by ~1e-4 px through the weights, which follow the
+      // star.
+      if (std::string(name) == "gauss_glow") {
+        EXPECT_NEAR(r.x, t.x_px, 1e-4);
+      }
+    }
+    return dy;
+  };
+  const std::vector<double> glow = errors_y("gauss_glow"), plane = errors_y("gauss_plane");
+  double worst_glow = 0.0, plane_low = 0.0, plane_high = 0.0;
+  int low = 0, high = 0;
+  for (std::size_t k = 0; k < stars.size(); ++k) {
+    worst_glow = std::max(worst_glow, std::abs(glow[k]));
+    // The plane's error by the star's side of its window's centre pixel.
+    const double phase = stars[k].y_px - std::round(stars[k].y_px);
+    if (phase < -0.2) plane_low += plane[k], ++low;
+    if (phase > 0.2) plane_high += plane[k], ++high;
+  }
+  EXPECT_LT(worst_glow, 1e-4);
+  ASSERT_GT(low, 20);
+  ASSERT_GT(high, 20);
+  // A star below its window's centre pixel is moved down, one above it up (the curvature's odd part about the
+  // star): ~3e-4 px each way, ~0.01 of these stars' position sigma, the same in every frame at that phase.
+  EXPECT_LT(plane_low / low, -2e-4);
+  EXPECT_GT(plane_high / high, 2e-4);
 }
 
 TEST(Saturation, ReadFromTheImage) {

@@ -21,8 +21,9 @@ struct CentroidOptions {
   int max_iterations = 30;
   double saturation_dn = 1e30;   // pixels at or above are left out of fits (their value is not the model's)
   bool photon_transfer = false;  // Gaussian fits also return the photon-transfer sums (CentroidResult), ~+30 %
-  // gauss and gauss_free fit a background plane instead of a level where the background map's slope at the star
-  // would bias the level fit's position by more than this (Mahalanobis, in position sigmas): the limb glow.
+  // gauss and gauss_free fit a background plane and its curvature instead of a level where the background map's
+  // slope at the star would bias a level fit's position by more than this (Mahalanobis, in position sigmas): the
+  // limb glow.
   double plane_bias_sigma = 0.03;
 };
 
@@ -35,7 +36,8 @@ struct CentroidResult {
   double snr = 0.0;                                   // flux over its standard deviation
   double fitted_sigma_px = 0.0;                       // Gaussian fits only
   int iterations = 0;
-  bool fitted_plane = false;  // Gaussian fits: a background plane was fitted under the star, not a level
+  bool fitted_plane =
+      false;  // Gaussian fits: a background plane (and curvature) was fitted under the star, not a level
   // Gaussian fits: the photon-transfer sums of the fit's pixels, sum (r^2/(1-h) - rms^2) m and sum m^2 (r the
   // residual, h its leverage, m the star model): their ratio estimates the gain in DN per electron (the residual
   // variance beyond the background's grows as gain * signal).
@@ -53,8 +55,9 @@ class Centroider {
 
 // Names: cog (centre of gravity, window_px, default 5), cog3, cog5, cog7 (fixed windows), tcog (thresholded CoG), iwc
 // (iteratively weighted, SExtractor-windowed), gauss (pixel-integrated Gaussian LM fit, known sigma, on a background
-// level, or a plane where the background slopes: the default), gauss_level and gauss_plane (always a level, always a
-// plane), gauss_free (sigma fitted too, level or plane as gauss). Throws std::invalid_argument for an unknown name.
+// level, or on a plane and its curvature along the slope where the background slopes: the default), gauss_level,
+// gauss_plane and gauss_glow (always a level, a plane, a plane and curvature), gauss_free (sigma fitted too, the
+// background chosen as gauss). Throws std::invalid_argument for an unknown name.
 std::unique_ptr<Centroider> make_centroider(const std::string& name, const CentroidOptions& o);
 std::vector<std::string> centroider_names();
 
