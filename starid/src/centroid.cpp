@@ -2,6 +2,7 @@
 
 #include <Eigen/LU>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -379,22 +380,37 @@ struct GaussFit {
   }
 };
 
-// The plane b + g_x (x - c_x) + g_y (y - c_y) through a window's border pixels (least squares; saturated ones left
-// out): (b, g_x, g_y). The star's light there is ~1e-3 of its flux at the default 3.5-sigma window.
-Eigen::Vector3d border_plane(const cv::Mat& img, const Window& w, int cx, int cy, double saturation_dn) {
-  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d g = Eigen::Vector3d::Zero();
+// The background level at the centre pixel from the ring of the window's nominal border (half side h; the image's
+// edge and saturated pixels left out): a least-squares plane through the ring, fitted again without the pixels
+// more than 4 rms above it (a neighbour, or a star off the window's centre, on part of the ring). The star's own
+// light there is ~1e-3 of its flux at the default 3.5-sigma window. fallback where too few ring pixels are left.
+double ring_level(const cv::Mat& img, const Window& w, int cx, int cy, int h, double saturation_dn, double fallback) {
+  struct Pixel {
+    double dx, dy, v;
+  };
+  std::array<Pixel, 8 * 32> ring;  // up to 8 h pixels, h < 32
+  std::size_t n = 0;
   for (int y = w.y0; y <= w.y1; ++y)
     for (int x = w.x0; x <= w.x1; ++x) {
-      if (y != w.y0 && y != w.y1 && x != w.x0 && x != w.x1) continue;
-      if (img.at<float>(y, x) >= saturation_dn) continue;
-      const Eigen::Vector3d J(1.0, x - cx, y - cy);
-      A += J * J.transpose();
-      g += J * static_cast<double>(img.at<float>(y, x));
+      if (std::abs(x - cx) != h && std::abs(y - cy) != h) continue;
+      const float v = img.at<float>(y, x);
+      if (v < saturation_dn && n < ring.size()) ring[n++] = {double(x - cx), double(y - cy), double(v)};
     }
-  // A window clipped to a corner keeps two borders: enough for the plane; with fewer, the level alone.
-  if (std::abs(A.determinant()) > 1e-9) return A.inverse() * g;
-  return {g(0) / std::max(A(0, 0), 1.0), 0.0, 0.0};
+  Eigen::Vector3d plane(fallback, 0.0, 0.0);
+  for (int pass = 0; pass < 2; ++pass) {
+    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d g = Eigen::Vector3d::Zero();
+    for (std::size_t k = 0; k < n; ++k) {
+      const Eigen::Vector3d J(1.0, ring[k].dx, ring[k].dy);
+      if (pass == 1 && ring[k].v - plane.dot(J) > 4.0 * w.rms) continue;
+      A += J * J.transpose();
+      g += J * ring[k].v;
+    }
+    // A window clipped to a corner keeps two sides of its ring: still a plane.
+    if (!(std::abs(A.determinant()) > 1e-9)) return pass == 0 ? fallback : plane(0);
+    plane = A.inverse() * g;
+  }
+  return plane(0);
 }
 
 // The Gaussian fit of a star on one of the background models. A level is the better estimator on a flat sky (a
@@ -417,26 +433,26 @@ class GaussFitCentroider final : public Centroider {
     const auto [cx, cy] = brightest_near(img, x0, y0);
     const Window w = window_at(img, bg, cx, cy, size_);
     if (w.x1 - w.x0 + 1 > Level::kMax || w.y1 - w.y0 + 1 > Level::kMax) return CentroidResult{};
-    // The start's background is the window's own border: under a glow that falls by e in ~14 px the map's
-    // bilinear level between 32-px mesh centres can sit tens of e- above the sky at the star, enough to leave the
-    // start's centre of gravity no flux.
-    const Eigen::Vector3d border = border_plane(img, w, cx, cy, o_.saturation_dn);
+    // The start's level is the window's own border: under a glow that falls by e in ~14 px the map's bilinear
+    // level between 32-px mesh centres can sit tens of e- above the sky at the star, enough to leave the start's
+    // centre of gravity no flux.
+    const double level = ring_level(img, w, cx, cy, size_ / 2, o_.saturation_dn, w.b);
     Window w3 = window_at(img, bg, cx, cy, 3);
-    w3.b = border(0);
+    w3.b = level;
     const CentroidResult start = cog(img, w3, 0.0, o_.gain_dn_per_e, o_.prnu);
     if (!start.ok) return CentroidResult{};
     double f0 = 0.0;
     int unsaturated = 0;
     for (int y = w.y0; y <= w.y1; ++y)
       for (int x = w.x0; x <= w.x1; ++x) {
-        f0 += img.at<float>(y, x) - (border(0) + border(1) * (x - cx) + border(2) * (y - cy));
+        f0 += img.at<float>(y, x) - level;
         unsaturated += img.at<float>(y, x) < o_.saturation_dn;
       }
     typename Level::Vec p;
     p(0) = start.x;
     p(1) = start.y;
     p(2) = std::max(f0, 1.0);
-    p(3) = border(0);
+    p(3) = level;
     if constexpr (FreeSigma) p(Level::kSigma) = o_.psf_sigma_px;
     const auto [s_x, s_y] = bg.slope(cx, cy);
     const Star f{img, w, cx, cy, p, s_x, s_y, unsaturated};

@@ -470,6 +470,32 @@ TEST(GaussFit, TheGlowModelTakesTheBackgroundsCurvature) {
   EXPECT_GT(plane_high / high, 2e-4);
 }
 
+TEST(GaussFit, StartsFromTheRingOfItsWindow) {
+  // The start's level comes from the ring of the window's nominal border, robust to what may lie on it: a star at
+  // the image's edge (its centre a quarter pixel beyond it: the window is clipped, and the image's edge column is its
+  // core, not the window's border), and a star 2.4 px off the window's centre (the search from a detection 3 px
+  // away), whose bright row lies on the ring. The fits find them, noise-free to 1e-4 px (weighted with the noisy
+  // image's map).
+  const SensorConfig c = small_sensor(0.8);
+  const std::vector<render::StarSpot> spots{{-0.25, 100.2, 3000.0}, {200.4, 203.4, 3000.0}, {300.2, 300.4, 3000.0}};
+  const Field f = noise_free_field(c, spots);
+  const BackgroundMap bg = estimate_background(noisy_field(c, spots, 93).img);
+  for (const char* name : {"gauss_level", "gauss_plane", "gauss_glow"}) {
+    const auto fit = make_centroider(name, options_for(c));
+    const CentroidResult edge = fit->measure(f.img, bg, 0, 100);
+    ASSERT_TRUE(edge.ok) << name;
+    EXPECT_NEAR(edge.x, -0.25, 1e-4) << name;
+    EXPECT_NEAR(edge.y, 100.2, 1e-4) << name;
+    const CentroidResult off = fit->measure(f.img, bg, 200, 200);  // the window about (200, 201)
+    ASSERT_TRUE(off.ok) << name;
+    EXPECT_NEAR(off.x, 200.4, 1e-4) << name;
+    EXPECT_NEAR(off.y, 203.4, 1e-4) << name;
+    const CentroidResult centred = fit->measure(f.img, bg, 300, 300);
+    ASSERT_TRUE(centred.ok) << name;
+    EXPECT_NEAR(centred.y, 300.4, 1e-4) << name;
+  }
+}
+
 TEST(Saturation, ReadFromTheImage) {
   cv::Mat img(64, 64, CV_32F, cv::Scalar(100.0f));
   img.at<float>(10, 10) = 3000.0f;  // one unsaturated peak
