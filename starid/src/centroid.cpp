@@ -418,10 +418,9 @@ double ring_level(const cv::Mat& img, const Window& w, int cx, int cy, int h, do
 // a level fit's position is pulled up the slope, and under a plane the glow's curvature, odd about a star off the
 // window's centre pixel, moves it by an amount the star's sub-pixel phase sets: the same in every frame of a star at
 // that phase. Choice::kAuto fits the level, or the glow model where the background map's slope at the star would
-// bias a level fit by more than CentroidOptions::plane_bias_sigma. That bias is computed at the fit's start, before
-// any fit: the decision comes from the map (hundreds of pixels), so it selects nothing on the star's own noise, and
-// a level fit never runs on a steep profile, where it can run away once the star leaves its window (chi^2 then no
-// longer depends on position or flux).
+// bias a level fit by more than CentroidOptions::plane_bias_sigma. That bias is computed at the fit's start: the
+// decision comes from the map (hundreds of pixels), so it selects nothing on the star's own noise, and a star under
+// the glow is fitted once.
 template <bool FreeSigma>
 class GaussFitCentroider final : public Centroider {
  public:
