@@ -115,7 +115,7 @@ TEST(CentroidTune, UnderAGlowProfileTheGaussFitTakesItsPlaneAndStaysAtTheBound) 
   EXPECT_LT(g[1].bias_y_px / g[1].crlb_px, -0.5);
   EXPECT_LT(std::abs(f[1].bias_y_px) / f[1].crlb_px, 0.1);
   // A steeper glow (50 e- falling by e every 10 px): started from the map's level, which between mesh centres sits
-  // far above such a profile, a third to two thirds of these stars failed; from the window border's plane none do.
+  // far above such a profile, a third to two thirds of these stars failed; from the ring of its window none do.
   TunePoint steep;
   steep.params = {{"mag", 6.5}, {"background", 50.0}, {"glow_scale", 10.0}};
   const auto st = run_tune_point(s, steep, 2);
