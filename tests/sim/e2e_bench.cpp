@@ -41,9 +41,11 @@ struct Fixture {
   }
 };
 
+// Never destroyed: at exit libOSMesa has torn its state down before static destructors run, and an OSMesa context
+// released then crashes (the benchmark exited 139 after printing its figures).
 Fixture& fixture() {
-  static Fixture f;
-  return f;
+  static Fixture* f = new Fixture;
+  return *f;
 }
 
 void BM_LimbFrameRenderAndProcess(benchmark::State& state, const char* rasterizer) {
