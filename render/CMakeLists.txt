@@ -8,6 +8,7 @@
 function(starfix_render_variant target with_osmesa with_egl)
   set(dir ${PROJECT_SOURCE_DIR}/render/src)
   set(sources ${dir}/psf.cpp ${dir}/cpu_rasterizer.cpp ${dir}/backends.cpp ${dir}/noise.cpp ${dir}/noise_avx2.cpp
+      ${dir}/sky_quantile.cpp
       ${dir}/frame_renderer.cpp)
   set(links Threads::Threads opencv_core)
   if(with_osmesa OR with_egl)

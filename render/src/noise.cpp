@@ -70,6 +70,11 @@ SensorNoise::SensorNoise(const SensorConfig& c) : c_(c), w_(c.camera.width_px), 
       entry[2] = static_cast<double>(k);
     }
   }
+  // The sky's joint table of dark charge and read noise (sky_quantile.hpp), where it verifies and the full well is
+  // out of the charge's reach (its pixels skip the clamp at the well: dark + 1 e- at 20 sigma and more).
+  const double reach_e = dark_mean_e_ + 1.0 + 20.0 * std::sqrt(dark_mean_e_ + 1.0) + 20.0;
+  if (d.full_well_e > reach_e)
+    sky_ = detail::SkyQuantile::shared(dark_mean_e_, d.adc_gain_dn_per_e, d.adc_gain_dn_per_e * d.read_noise_e);
 }
 
 bool SensorNoise::vector_path_available() {
@@ -118,6 +123,7 @@ DigitalImage SensorNoise::apply(const ElectronImage& signal, std::uint64_t frame
                        is_hot_.data(),
                        table_cdf_.data(),
                        guide_entries_.data() + guide_entry_offset_,
+                       sky_ ? sky_->cells() : nullptr,
                        n_tables_,
                        table_stride_,
                        &normal,

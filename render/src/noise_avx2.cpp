@@ -2,8 +2,10 @@
 // CPU lacks it). Each lane computes what PixelLoop::pixel<true> computes, with the same operations in the same order
 // (no fused multiply-add: the target is AVX2 alone), so the frame is the scalar loop's bit for bit. A lane the
 // vector path does not finish is redone by pixel<true>: a hot pixel, a ziggurat rejection (~1.2 % of each normal),
-// a table draw past its guide's second entry, a fraction above its table that draws 4 or more.
+// a table draw past its guide's second entry, a fraction above its table that draws 4 or more. A group of four sky
+// pixels (most of a frame) takes one word and one table read a lane (sky_quantile.hpp) and nothing else.
 #include "noise_loop.hpp"
+#include "sky_quantile.hpp"
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #include <immintrin.h>
@@ -95,6 +97,41 @@ STARFIX_AVX2 __m256d clamp(__m256d v, __m256d lo, __m256d hi) {
   return _mm256_blendv_pd(v, hi, _mm256_cmp_pd(hi, v, _CMP_LT_OQ));
 }
 
+// sky_quantile.hpp's sky_quantile, four lanes: the same operations (the cell from w's exponent and next bits, the
+// cubic across it), the cells' four coefficients one 32-byte load a lane.
+STARFIX_AVX2 __m256d sky_quantile(__m256i word, const double* cells) {
+  const __m256i w_bits = _mm256_or_si256(_mm256_srli_epi64(word, 12), _mm256_set1_epi64x(0x3fe0000000000000LL));
+  const __m256i bits = _mm256_castpd_si256(_mm256_sub_pd(_mm256_castsi256_pd(w_bits), _mm256_set1_pd(0.5)));
+  const __m256i octave = _mm256_sub_epi64(_mm256_set1_epi64x(1021), _mm256_srli_epi64(bits, 52));
+  const __m256i inside = _mm256_cmpgt_epi64(_mm256_set1_epi64x(detail::kSkyOctaves), octave);
+  const __m256i sub = _mm256_and_si256(_mm256_srli_epi64(bits, 52 - detail::kSkyCellBits),
+                                       _mm256_set1_epi64x(detail::kSkyCellsPerOctave - 1));
+  __m256i cell = _mm256_blendv_epi8(
+      _mm256_set1_epi64x(static_cast<long long>(detail::kSkyCellsPerHalf - detail::kSkyCellsPerOctave)),
+      _mm256_add_epi64(_mm256_slli_epi64(octave, detail::kSkyCellBits), sub), inside);
+  const __m256i t_bits = _mm256_or_si256(
+      _mm256_and_si256(_mm256_slli_epi64(bits, detail::kSkyCellBits), _mm256_set1_epi64x(0x000fffffffffffffLL)),
+      _mm256_set1_epi64x(0x3ff0000000000000LL));
+  const __m256d t =
+      _mm256_and_pd(_mm256_sub_pd(_mm256_castsi256_pd(t_bits), _mm256_set1_pd(1.0)), _mm256_castsi256_pd(inside));
+  // The upper half's cells follow the lower half's (kSkyCellsPerHalf of them, a multiple of the octave's).
+  const __m256i side = _mm256_and_si256(word, _mm256_set1_epi64x(1));
+  cell = _mm256_add_epi64(cell,
+                          _mm256_mul_epu32(side, _mm256_set1_epi64x(static_cast<long long>(detail::kSkyCellsPerHalf))));
+  __m128i lo, hi;
+  halves(_mm256_slli_epi64(cell, 2), lo, hi);
+  const __m256d r0 = _mm256_load_pd(cells + _mm_extract_epi32(lo, 0));
+  const __m256d r1 = _mm256_load_pd(cells + _mm_extract_epi32(lo, 1));
+  const __m256d r2 = _mm256_load_pd(cells + _mm_extract_epi32(lo, 2));
+  const __m256d r3 = _mm256_load_pd(cells + _mm_extract_epi32(lo, 3));
+  const __m256d lo01 = _mm256_unpacklo_pd(r0, r1), lo23 = _mm256_unpacklo_pd(r2, r3);
+  const __m256d hi01 = _mm256_unpackhi_pd(r0, r1), hi23 = _mm256_unpackhi_pd(r2, r3);
+  const __m256d c0 = _mm256_permute2f128_pd(lo01, lo23, 0x20), c2 = _mm256_permute2f128_pd(lo01, lo23, 0x31);
+  const __m256d c1 = _mm256_permute2f128_pd(hi01, hi23, 0x20), c3 = _mm256_permute2f128_pd(hi01, hi23, 0x31);
+  return _mm256_add_pd(c0,
+                       _mm256_mul_pd(t, _mm256_add_pd(c1, _mm256_mul_pd(t, _mm256_add_pd(c2, _mm256_mul_pd(t, c3))))));
+}
+
 }  // namespace
 
 bool SensorNoise::PixelLoop::has_avx2() {
@@ -123,93 +160,127 @@ bool SensorNoise::PixelLoop::has_avx2() {
   for (; k + 4 <= k1; k += 4) {
     const __m256i base = _mm256_set1_epi64x(static_cast<long long>(key + 3 * k * detail::kSplitmixGamma));
     const __m256i w0 = splitmix64_mix(_mm256_add_epi64(base, lane_counter[0]));
-    const __m256i w2 = splitmix64_mix(_mm256_add_epi64(base, lane_counter[2]));
 
     __m128 signal4 = _mm_loadu_ps(signal_e + k);
     if (cosmic_e) signal4 = _mm_add_ps(signal4, _mm_loadu_ps(cosmic_e + k));
     __m256d signal = _mm256_cvtps_pd(signal4);
     const __m256d lit = _mm256_cmp_pd(signal, zero, _CMP_GT_OQ);
-    const bool any_lit = _mm256_movemask_pd(lit) != 0;  // a dark group reads neither the PRNU nor the second word
-    if (any_lit)
-      signal = _mm256_blendv_pd(signal, _mm256_mul_pd(signal, _mm256_cvtps_pd(_mm_loadu_ps(prnu_gain + k))), lit);
-    // Unlit lanes (the sky) draw table 0 with no fraction: the scalar loop's sky branch gives the same.
-    const __m256d mean = _mm256_blendv_pd(dark, _mm256_add_pd(signal, dark), lit);
-    const __m256d bright = _mm256_cmp_pd(mean, one_normal_min, _CMP_GE_OQ);
-    __m256d redo = _mm256_cmp_pd(mean, too_large, _CMP_GT_OQ);
-    // The second word is for a fraction above a table (lit lanes) and a large mean's normal; a dark group of the sky
-    // (most of a frame, every pixel of a dark frame) does without it.
-    const __m256i w1 = any_lit || _mm256_movemask_pd(bright) != 0
-                           ? splitmix64_mix(_mm256_add_epi64(base, lane_counter[1]))
-                           : _mm256_setzero_si256();
-
-    // The table of dark + j and its draw (the sky's, table 0, with no fraction): the guide entry's k and the
-    // cumulative probabilities at k and k + 1, one 32-byte load a lane: the scalar loop's first two steps.
-    __m256d e = zero;
-    if (_mm256_movemask_pd(bright) != 0xf) {
-      const __m256d extra = _mm256_sub_pd(mean, dark);
-      const __m128i j = _mm_max_epi32(_mm_min_epi32(_mm256_cvttpd_epi32(extra), last_table), _mm_setzero_si128());
-      const __m256d f = _mm256_sub_pd(extra, _mm256_cvtepi32_pd(j));
-      const __m256d u0 = uniform52(w0);
-      const __m128i g = _mm256_cvttpd_epi32(_mm256_mul_pd(u0, _mm256_set1_pd(static_cast<double>(kGuideSize))));
-      const __m128i gi = _mm_add_epi32(_mm_slli_epi32(j, 10), g);
-      // Four entries (cdf at k, at k + 1, k, unused) transposed into one vector of each.
-      const __m256d r0 = _mm256_load_pd(guide_entries + 4 * _mm_extract_epi32(gi, 0));
-      const __m256d r1 = _mm256_load_pd(guide_entries + 4 * _mm_extract_epi32(gi, 1));
-      const __m256d r2 = _mm256_load_pd(guide_entries + 4 * _mm_extract_epi32(gi, 2));
-      const __m256d r3 = _mm256_load_pd(guide_entries + 4 * _mm_extract_epi32(gi, 3));
-      const __m256d lo01 = _mm256_unpacklo_pd(r0, r1), lo23 = _mm256_unpacklo_pd(r2, r3);
-      const __m256d hi01 = _mm256_unpackhi_pd(r0, r1), hi23 = _mm256_unpackhi_pd(r2, r3);
-      const __m256d cdf_k = _mm256_permute2f128_pd(lo01, lo23, 0x20), kt = _mm256_permute2f128_pd(lo01, lo23, 0x31);
-      const __m256d cdf_k1 = _mm256_permute2f128_pd(hi01, hi23, 0x20);
-      const __m256d past = _mm256_cmp_pd(cdf_k, u0, _CMP_LE_OQ);
-      const __m256d further = _mm256_cmp_pd(cdf_k1, u0, _CMP_LE_OQ);
-      redo = _mm256_or_pd(redo, _mm256_andnot_pd(bright, _mm256_and_pd(past, further)));
-      e = _mm256_add_pd(kt, _mm256_and_pd(past, one));
-
-      // The fraction f above the table, by inversion from e^-f up to 3 (u beyond the fourth sum: redone).
-      const __m256d with_fraction = _mm256_andnot_pd(bright, _mm256_cmp_pd(f, zero, _CMP_GT_OQ));
-      if (_mm256_movemask_pd(with_fraction) != 0) {
-        const __m256d u1 = uniform52(w1);
-        __m256d p = exp_neg_unit(f), cdf = p, n = zero;
-        for (int i = 1; i <= 3; ++i) {
-          n = _mm256_add_pd(n, _mm256_and_pd(_mm256_cmp_pd(u1, cdf, _CMP_GE_OQ), one));
-          p = _mm256_mul_pd(p, _mm256_div_pd(f, _mm256_set1_pd(static_cast<double>(i))));
-          cdf = _mm256_add_pd(cdf, p);
-        }
-        redo = _mm256_or_pd(redo, _mm256_and_pd(with_fraction, _mm256_cmp_pd(u1, cdf, _CMP_GE_OQ)));
-        e = _mm256_add_pd(e, _mm256_and_pd(n, with_fraction));
-      }
-    }
-
-    // A mean of 30 or more: one normal (random.hpp's one_normal_poisson).
-    if (_mm256_movemask_pd(bright) != 0) {
-      __m256d accepted;
-      const __m256d z = ziggurat(w1, layers, accepted);
-      redo = _mm256_or_pd(redo, _mm256_andnot_pd(accepted, bright));
-      const __m256d s = _mm256_sqrt_pd(_mm256_sub_pd(mean, _mm256_set1_pd(5.0 / 36.0)));
-      const __m256d skew = _mm256_div_pd(_mm256_sub_pd(_mm256_mul_pd(z, z), one), _mm256_set1_pd(6.0));
-      const __m256d kb = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(mean, _mm256_mul_pd(s, z)), skew), half);
-      const __m256d eb =
-          _mm256_and_pd(_mm256_cvtepi32_pd(_mm256_cvttpd_epi32(kb)), _mm256_cmp_pd(kb, zero, _CMP_GT_OQ));
-      e = _mm256_blendv_pd(e, eb, bright);
-    }
-
-    e = clamp(e, zero, full_well);
-    e = _mm256_add_pd(e, _mm256_cvtps_pd(_mm_loadu_ps(dsnu_e + k)));  // after the clamp, as the scalar loop
-    __m256d accepted;
-    const __m256d z = ziggurat(w2, layers, accepted);
-    const __m256d v = _mm256_add_pd(
-        clamp(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(gain, e), offset), _mm256_mul_pd(read, z)), zero, top), half);
-    const __m128i code = _mm256_cvttpd_epi32(v);
-    _mm_storel_epi64(reinterpret_cast<__m128i*>(dn + k), _mm_packus_epi32(code, code));
-
+    const unsigned lit_lanes = static_cast<unsigned>(_mm256_movemask_pd(lit));
+    // K DSNU + offset: the sky table's lanes add their deviate to it.
+    const __m256d dsnu = _mm256_cvtps_pd(_mm_loadu_ps(dsnu_e + k));
     std::uint32_t hot4;
     std::memcpy(&hot4, is_hot + k, sizeof hot4);
-    unsigned lanes = static_cast<unsigned>(_mm256_movemask_pd(redo));
+    unsigned lanes = 0;  // lanes redone whole by pixel<true>: hot pixels, the rare long steps below
     for (int l = 0; l < 4; ++l) lanes |= ((hot4 >> (8 * l)) & 0xffU) != 0 ? 1U << l : 0U;
-    // A lane whose read-noise normal alone was rejected (most redone lanes: ~1.2 % of the normals) has its charge
-    // right: only that normal continues, from the pixel's own stream, untouched until then as in pixel<true>.
-    const unsigned read_rejected = static_cast<unsigned>(_mm256_movemask_pd(accepted)) ^ 0xfU;
+
+    __m256d v;  // the value before its clamp and rounding
+    unsigned read_rejected = 0;
+    __m256d e = zero;
+    __m256i w2 = _mm256_setzero_si256();
+    if (sky_cells && lit_lanes == 0) {
+      // The sky (most groups of a frame, every group of a dark frame): one deviate a lane from the sky table.
+      v = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(gain, dsnu), offset), sky_quantile(w0, sky_cells));
+    } else {
+      signal = _mm256_blendv_pd(signal, _mm256_mul_pd(signal, _mm256_cvtps_pd(_mm_loadu_ps(prnu_gain + k))), lit);
+      // Unlit lanes draw table 0 with no fraction (without the sky table: the scalar loop's sky branch).
+      const __m256d mean = _mm256_blendv_pd(dark, _mm256_add_pd(signal, dark), lit);
+      const __m256d bright = _mm256_cmp_pd(mean, one_normal_min, _CMP_GE_OQ);
+      const __m256d extra = _mm256_sub_pd(mean, dark);
+      // The lanes the sky table serves: the sky, and the dim lit ones whose table would be dark + 0 (the glow's
+      // wide faint band), which add the fraction's electrons to its deviate.
+      const __m256d joint =
+          sky_cells ? _mm256_or_pd(_mm256_xor_pd(lit, _mm256_castsi256_pd(_mm256_set1_epi64x(-1))),
+                                   _mm256_andnot_pd(bright, _mm256_and_pd(lit, _mm256_cmp_pd(extra, one, _CMP_LT_OQ))))
+                    : zero;
+      const unsigned joint_lanes = static_cast<unsigned>(_mm256_movemask_pd(joint)), apart = joint_lanes ^ 0xfU;
+      __m256d redo_apart = _mm256_cmp_pd(mean, too_large, _CMP_GT_OQ);
+      __m256d redo_fraction = zero;
+      const __m256i w1 = lit_lanes != 0 || _mm256_movemask_pd(bright) != 0
+                             ? splitmix64_mix(_mm256_add_epi64(base, lane_counter[1]))
+                             : _mm256_setzero_si256();
+
+      __m256d n = zero;  // the fraction's electrons
+      if (_mm256_movemask_pd(bright) != 0xf) {
+        const __m128i j = _mm_max_epi32(_mm_min_epi32(_mm256_cvttpd_epi32(extra), last_table), _mm_setzero_si128());
+        const __m256d f = _mm256_sub_pd(extra, _mm256_cvtepi32_pd(j));
+        // The fraction f above the table, by inversion from e^-f up to 3 (u beyond the fourth sum: redone).
+        const __m256d with_fraction = _mm256_andnot_pd(bright, _mm256_cmp_pd(f, zero, _CMP_GT_OQ));
+        const __m256d u1 = uniform52(w1);
+        // P(0) = e^-f >= 1 - f: a uniform below that (less 2^-50 for the exponential's rounding) counts 0, as the
+        // inversion would; the glow's faint band (f ~ 1e-6 to 0.1) mostly needs no inversion.
+        const __m256d decided =
+            _mm256_cmp_pd(u1, _mm256_sub_pd(_mm256_sub_pd(one, f), _mm256_set1_pd(0x1p-50)), _CMP_LT_OQ);
+        if (_mm256_movemask_pd(_mm256_andnot_pd(decided, with_fraction)) != 0) {
+          __m256d p = exp_neg_unit(f), cdf = p;
+          for (int i = 1; i <= 3; ++i) {
+            n = _mm256_add_pd(n, _mm256_and_pd(_mm256_cmp_pd(u1, cdf, _CMP_GE_OQ), one));
+            p = _mm256_mul_pd(p, _mm256_div_pd(f, _mm256_set1_pd(static_cast<double>(i))));
+            cdf = _mm256_add_pd(cdf, p);
+          }
+          redo_fraction = _mm256_and_pd(with_fraction, _mm256_cmp_pd(u1, cdf, _CMP_GE_OQ));
+          n = _mm256_and_pd(n, with_fraction);
+        }
+        // The table of dark + j and its draw: the guide entry's k and the cumulative probabilities at k and k + 1,
+        // one 32-byte load a lane: the scalar loop's first two steps.
+        if ((static_cast<unsigned>(_mm256_movemask_pd(bright)) ^ 0xfU) & apart) {
+          const __m256d u0 = uniform52(w0);
+          const __m128i g = _mm256_cvttpd_epi32(_mm256_mul_pd(u0, _mm256_set1_pd(static_cast<double>(kGuideSize))));
+          const __m128i gi = _mm_add_epi32(_mm_slli_epi32(j, 10), g);
+          // Four entries (cdf at k, at k + 1, k, unused) transposed into one vector of each.
+          const __m256d r0 = _mm256_load_pd(guide_entries + 4 * _mm_extract_epi32(gi, 0));
+          const __m256d r1 = _mm256_load_pd(guide_entries + 4 * _mm_extract_epi32(gi, 1));
+          const __m256d r2 = _mm256_load_pd(guide_entries + 4 * _mm_extract_epi32(gi, 2));
+          const __m256d r3 = _mm256_load_pd(guide_entries + 4 * _mm_extract_epi32(gi, 3));
+          const __m256d lo01 = _mm256_unpacklo_pd(r0, r1), lo23 = _mm256_unpacklo_pd(r2, r3);
+          const __m256d hi01 = _mm256_unpackhi_pd(r0, r1), hi23 = _mm256_unpackhi_pd(r2, r3);
+          const __m256d cdf_k = _mm256_permute2f128_pd(lo01, lo23, 0x20);
+          const __m256d kt = _mm256_permute2f128_pd(lo01, lo23, 0x31);
+          const __m256d cdf_k1 = _mm256_permute2f128_pd(hi01, hi23, 0x20);
+          const __m256d past = _mm256_cmp_pd(cdf_k, u0, _CMP_LE_OQ);
+          const __m256d further = _mm256_cmp_pd(cdf_k1, u0, _CMP_LE_OQ);
+          redo_apart = _mm256_or_pd(redo_apart, _mm256_andnot_pd(bright, _mm256_and_pd(past, further)));
+          e = _mm256_add_pd(_mm256_add_pd(kt, _mm256_and_pd(past, one)), n);
+        }
+      }
+
+      // A mean of 30 or more: one normal (random.hpp's one_normal_poisson).
+      if (_mm256_movemask_pd(bright) != 0) {
+        __m256d accepted;
+        const __m256d z = ziggurat(w1, layers, accepted);
+        redo_apart = _mm256_or_pd(redo_apart, _mm256_andnot_pd(accepted, bright));
+        const __m256d s = _mm256_sqrt_pd(_mm256_sub_pd(mean, _mm256_set1_pd(5.0 / 36.0)));
+        const __m256d skew = _mm256_div_pd(_mm256_sub_pd(_mm256_mul_pd(z, z), one), _mm256_set1_pd(6.0));
+        const __m256d kb = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(mean, _mm256_mul_pd(s, z)), skew), half);
+        const __m256d eb =
+            _mm256_and_pd(_mm256_cvtepi32_pd(_mm256_cvttpd_epi32(kb)), _mm256_cmp_pd(kb, zero, _CMP_GT_OQ));
+        e = _mm256_blendv_pd(e, eb, bright);
+      }
+
+      v = zero;
+      if (apart != 0) {
+        e = clamp(e, zero, full_well);
+        e = _mm256_add_pd(e, dsnu);  // after the clamp, as the scalar loop
+        w2 = splitmix64_mix(_mm256_add_epi64(base, lane_counter[2]));
+        __m256d accepted;
+        const __m256d z = ziggurat(w2, layers, accepted);
+        v = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(gain, e), offset), _mm256_mul_pd(read, z));
+        // A lane whose read-noise normal alone was rejected (most redone lanes: ~1.2 % of the normals) has its
+        // charge right: only that normal continues, from the pixel's own stream, untouched until then as in
+        // pixel<true>.
+        read_rejected = (static_cast<unsigned>(_mm256_movemask_pd(accepted)) ^ 0xfU) & apart;
+      }
+      if (joint_lanes != 0) {
+        const __m256d pattern = _mm256_add_pd(_mm256_mul_pd(gain, dsnu), offset);
+        const __m256d v_joint =
+            _mm256_add_pd(_mm256_add_pd(pattern, sky_quantile(w0, sky_cells)), _mm256_mul_pd(gain, n));
+        v = _mm256_blendv_pd(v, v_joint, joint);
+      }
+      lanes |= static_cast<unsigned>(_mm256_movemask_pd(redo_fraction)) |
+               (static_cast<unsigned>(_mm256_movemask_pd(redo_apart)) & apart);
+    }
+    const __m128i code = _mm256_cvttpd_epi32(_mm256_add_pd(clamp(v, zero, top), half));
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(dn + k), _mm_packus_epi32(code, code));
+
     if ((lanes | read_rejected) == 0) continue;
     alignas(32) double e_lane[4];
     alignas(32) std::uint64_t w2_lane[4];

@@ -4,14 +4,17 @@
 // Every pixel k draws from the frame's counter-based stream (random.hpp): word 3k is the uniform of its table or of
 // its inversion, word 3k + 1 the uniform of the fraction above its table or the normal of a large mean, word 3k + 2
 // the normal of its read noise; a ziggurat rejection (~1.2 % of the normals) continues from a stream of the pixel's
-// own. A pixel's value is then a function of the frame seed and its index alone: the vector code draws four pixels
-// at once, and a seed gives the same frame whatever the thread count, the vector width or the CPU.
+// own. A sky pixel (nothing lit, not hot) with the sensor's sky table takes its dark charge and read noise together
+// from word 3k alone (sky_quantile.hpp). A pixel's value is then a function of the frame seed and its index alone: the
+// vector code draws four pixels at once, and a seed gives the same frame whatever the thread count, the vector width or
+// the CPU.
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
 
 #include "random.hpp"
+#include "sky_quantile.hpp"
 #include "starfix/render/noise.hpp"
 
 namespace starfix::render {
@@ -28,6 +31,7 @@ struct SensorNoise::PixelLoop {
   // cumulative probabilities each (padded with 1) and kGuideSize guide entries, the first k with cdf > g / kGuideSize.
   const double* table_cdf;
   const double* guide_entries;  // per guide entry: the cdf at its k and at k + 1, and k (32-byte aligned, 4 doubles)
+  const double* sky_cells;      // the sky's joint table (sky_quantile.hpp), null without one
   std::size_t n_tables, table_stride;
   const detail::Ziggurat* normal;
   std::uint16_t* dn;
@@ -85,6 +89,11 @@ struct SensorNoise::PixelLoop {
       const double hot_e = (next_hot++)->dark_e;  // the cursor moves on at every hot pixel
       if (dark) mean_dark = hot_e;
     }
+    if (sky_cells && dark && shot_noise && read && !hot && !(mean_signal > 0.0)) {
+      // The sky: its dark charge and read noise as one deviate, K k + r z in DN (the charge never near the well).
+      const double v = (fixed ? K * dsnu_e[k] : 0.0) + offset_dn + detail::sky_quantile(sky_cells, w0);
+      return static_cast<std::uint16_t>(std::clamp(v, 0.0, max_dn) + 0.5);
+    }
     if (!shot_noise) {
       e = std::max(mean_signal, 0.0) + mean_dark;
     } else if (mean_signal > 0.0 || (dark && hot)) {
@@ -96,8 +105,13 @@ struct SensorNoise::PixelLoop {
         const double extra = mean - dark_mean_e;
         const auto j = std::min(static_cast<std::size_t>(extra), n_tables - 1);
         const double f = extra - static_cast<double>(j);
-        e = draw(j, detail::uniform52(w0)) +
-            detail::poisson_inversion(f, detail::uniform52(w1), detail::exp_neg_unit(f));
+        const int n = detail::poisson_inversion(f, detail::uniform52(w1), detail::exp_neg_unit(f));
+        if (sky_cells && read && j == 0) {
+          // The glow's faint band: the sky's deviate (dark charge and read noise) and the fraction's electrons.
+          const double v = (fixed ? K * dsnu_e[k] : 0.0) + offset_dn + detail::sky_quantile(sky_cells, w0) + K * n;
+          return static_cast<std::uint16_t>(std::clamp(v, 0.0, max_dn) + 0.5);
+        }
+        e = draw(j, detail::uniform52(w0)) + n;
       } else {
         e = shot(mean, w0, w1, more);
       }

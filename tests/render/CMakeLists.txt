@@ -3,6 +3,8 @@ starfix_add_test(render_psf_test psf_test.cpp LINKS starfix::render)
 starfix_add_test(render_noise_test noise_test.cpp LINKS starfix::render)
 starfix_add_test(render_random_test random_test.cpp LINKS starfix::render)
 target_include_directories(render_random_test PRIVATE ${PROJECT_SOURCE_DIR}/render/src)  # the internal header
+starfix_add_test(render_sky_quantile_test sky_quantile_test.cpp LINKS starfix::render)
+target_include_directories(render_sky_quantile_test PRIVATE ${PROJECT_SOURCE_DIR}/render/src)
 
 # The rasteriser and frame tests run against the build's render library and, where the build has both GL backends,
 # against one built without OSMesa too (what a machine with Mesa 25.1 or later builds): the same tests through EGL.

@@ -5,12 +5,17 @@
 //   e_i  = Poisson(S_i (1 + PRNU_i)) + Poisson(mu_dark,i) + DSNU_i   (+ cosmic-ray deposits), clipped to full well
 //   DN_i = round(K e_i + offset + N(0, (K sigma_read)^2)), clipped to [0, 2^bits - 1]
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "starfix/core/sensor_config.hpp"
 #include "starfix/render/rasterizer.hpp"
 
 namespace starfix::render {
+
+namespace detail {
+class SkyQuantile;
+}
 
 struct DigitalImage {
   int width = 0;
@@ -74,6 +79,9 @@ class SensorNoise {
   // its k and at k + 1, and k, the first with cdf > g / 1024. One load a lane for the vector code's first two steps.
   std::vector<double> guide_entries_;
   std::size_t guide_entry_offset_ = 0;
+  // A sky pixel's dark charge and read noise as one deviate: the inverse of their joint distribution function,
+  // tabulated once per process for the sensor (null where it cannot be verified: the two are then drawn apart).
+  std::shared_ptr<const detail::SkyQuantile> sky_;
 };
 
 }  // namespace starfix::render
