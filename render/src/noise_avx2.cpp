@@ -147,6 +147,7 @@ bool SensorNoise::PixelLoop::has_avx2() {
   const __m256d one_normal_min = _mm256_set1_pd(detail::kOneNormalPoissonMin), too_large = _mm256_set1_pd(1e9);
   const __m256d full_well = _mm256_set1_pd(full_well_e), gain = _mm256_set1_pd(K), offset = _mm256_set1_pd(offset_dn);
   const __m256d read = _mm256_set1_pd(read_dn), top = _mm256_set1_pd(max_dn), half = _mm256_set1_pd(0.5);
+  const __m256d read_var = _mm256_set1_pd(read_var_e), merged_max = _mm256_set1_pd(merged_max_e);
   const __m128i last_table = _mm_set1_epi32(static_cast<int>(n_tables - 1));
   // The words of pixel k + l: counter 3 (k + l) + i, i.e. key + (3 (k + l) + i + 1) gamma.
   __m256i lane_counter[3];
@@ -159,7 +160,6 @@ bool SensorNoise::PixelLoop::has_avx2() {
   std::size_t k = k0;
   for (; k + 4 <= k1; k += 4) {
     const __m256i base = _mm256_set1_epi64x(static_cast<long long>(key + 3 * k * detail::kSplitmixGamma));
-    const __m256i w0 = splitmix64_mix(_mm256_add_epi64(base, lane_counter[0]));
 
     __m128 signal4 = _mm_loadu_ps(signal_e + k);
     if (cosmic_e) signal4 = _mm_add_ps(signal4, _mm_loadu_ps(cosmic_e + k));
@@ -171,7 +171,8 @@ bool SensorNoise::PixelLoop::has_avx2() {
     std::uint32_t hot4;
     std::memcpy(&hot4, is_hot + k, sizeof hot4);
     unsigned lanes = 0;  // lanes redone whole by pixel<true>: hot pixels, the rare long steps below
-    for (int l = 0; l < 4; ++l) lanes |= ((hot4 >> (8 * l)) & 0xffU) != 0 ? 1U << l : 0U;
+    if (hot4 != 0)
+      for (int l = 0; l < 4; ++l) lanes |= ((hot4 >> (8 * l)) & 0xffU) != 0 ? 1U << l : 0U;
 
     __m256d v;  // the value before its clamp and rounding
     unsigned read_rejected = 0;
@@ -179,12 +180,17 @@ bool SensorNoise::PixelLoop::has_avx2() {
     __m256i w2 = _mm256_setzero_si256();
     if (sky_cells && lit_lanes == 0) {
       // The sky (most groups of a frame, every group of a dark frame): one deviate a lane from the sky table.
+      const __m256i w0 = splitmix64_mix(_mm256_add_epi64(base, lane_counter[0]));
       v = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(gain, dsnu), offset), sky_quantile(w0, sky_cells));
     } else {
       signal = _mm256_blendv_pd(signal, _mm256_mul_pd(signal, _mm256_cvtps_pd(_mm_loadu_ps(prnu_gain + k))), lit);
       // Unlit lanes draw table 0 with no fraction (without the sky table: the scalar loop's sky branch).
       const __m256d mean = _mm256_blendv_pd(dark, _mm256_add_pd(signal, dark), lit);
       const __m256d bright = _mm256_cmp_pd(mean, one_normal_min, _CMP_GE_OQ);
+      // The first word serves the table, the fraction and the sky table: not a group of bright lanes alone (the
+      // Earth's disk, a flat field).
+      const __m256i w0 = _mm256_movemask_pd(bright) != 0xf ? splitmix64_mix(_mm256_add_epi64(base, lane_counter[0]))
+                                                           : _mm256_setzero_si256();
       const __m256d extra = _mm256_sub_pd(mean, dark);
       // The lanes the sky table serves: the sky, and the dim lit ones whose table would be dark + 0 (the glow's
       // wide faint band), which add the fraction's electrons to its deviate.
@@ -192,9 +198,13 @@ bool SensorNoise::PixelLoop::has_avx2() {
           sky_cells ? _mm256_or_pd(_mm256_xor_pd(lit, _mm256_castsi256_pd(_mm256_set1_epi64x(-1))),
                                    _mm256_andnot_pd(bright, _mm256_and_pd(lit, _mm256_cmp_pd(extra, one, _CMP_LT_OQ))))
                     : zero;
-      const unsigned joint_lanes = static_cast<unsigned>(_mm256_movemask_pd(joint)), apart = joint_lanes ^ 0xfU;
+      // The bright lanes clear of the full well: the charge and the read noise as one normal (one_normal_sum).
+      const __m256d merged = _mm256_and_pd(bright, _mm256_cmp_pd(mean, merged_max, _CMP_LE_OQ));
+      const unsigned joint_lanes = static_cast<unsigned>(_mm256_movemask_pd(joint));
+      const unsigned merged_lanes = static_cast<unsigned>(_mm256_movemask_pd(merged));
+      const unsigned apart = (joint_lanes | merged_lanes) ^ 0xfU;
       __m256d redo_apart = _mm256_cmp_pd(mean, too_large, _CMP_GT_OQ);
-      __m256d redo_fraction = zero;
+      __m256d redo_any = zero;  // whichever way the lane is drawn
       const __m256i w1 = lit_lanes != 0 || _mm256_movemask_pd(bright) != 0
                              ? splitmix64_mix(_mm256_add_epi64(base, lane_counter[1]))
                              : _mm256_setzero_si256();
@@ -217,7 +227,7 @@ bool SensorNoise::PixelLoop::has_avx2() {
             p = _mm256_mul_pd(p, _mm256_div_pd(f, _mm256_set1_pd(static_cast<double>(i))));
             cdf = _mm256_add_pd(cdf, p);
           }
-          redo_fraction = _mm256_and_pd(with_fraction, _mm256_cmp_pd(u1, cdf, _CMP_GE_OQ));
+          redo_any = _mm256_and_pd(with_fraction, _mm256_cmp_pd(u1, cdf, _CMP_GE_OQ));
           n = _mm256_and_pd(n, with_fraction);
         }
         // The table of dark + j and its draw: the guide entry's k and the cumulative probabilities at k and k + 1,
@@ -243,17 +253,30 @@ bool SensorNoise::PixelLoop::has_avx2() {
         }
       }
 
-      // A mean of 30 or more: one normal (random.hpp's one_normal_poisson).
+      // A mean of 30 or more: one normal, for the charge (random.hpp's one_normal_poisson) or, clear of the full well,
+      // for the charge and the read noise together (one_normal_sum).
+      __m256d v_merged = zero;
       if (_mm256_movemask_pd(bright) != 0) {
         __m256d accepted;
         const __m256d z = ziggurat(w1, layers, accepted);
-        redo_apart = _mm256_or_pd(redo_apart, _mm256_andnot_pd(accepted, bright));
-        const __m256d s = _mm256_sqrt_pd(_mm256_sub_pd(mean, _mm256_set1_pd(5.0 / 36.0)));
-        const __m256d skew = _mm256_div_pd(_mm256_sub_pd(_mm256_mul_pd(z, z), one), _mm256_set1_pd(6.0));
-        const __m256d kb = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(mean, _mm256_mul_pd(s, z)), skew), half);
-        const __m256d eb =
-            _mm256_and_pd(_mm256_cvtepi32_pd(_mm256_cvttpd_epi32(kb)), _mm256_cmp_pd(kb, zero, _CMP_GT_OQ));
-        e = _mm256_blendv_pd(e, eb, bright);
+        redo_any = _mm256_or_pd(redo_any, _mm256_andnot_pd(accepted, bright));
+        if ((static_cast<unsigned>(_mm256_movemask_pd(bright)) & ~merged_lanes) != 0) {
+          const __m256d s = _mm256_sqrt_pd(_mm256_sub_pd(mean, _mm256_set1_pd(5.0 / 36.0)));
+          const __m256d skew = _mm256_div_pd(_mm256_sub_pd(_mm256_mul_pd(z, z), one), _mm256_set1_pd(6.0));
+          const __m256d kb = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(mean, _mm256_mul_pd(s, z)), skew), half);
+          const __m256d eb =
+              _mm256_and_pd(_mm256_cvtepi32_pd(_mm256_cvttpd_epi32(kb)), _mm256_cmp_pd(kb, zero, _CMP_GT_OQ));
+          e = _mm256_blendv_pd(e, eb, bright);
+        }
+        if (merged_lanes != 0) {
+          const __m256d S2 = _mm256_add_pd(mean, read_var);
+          const __m256d c = _mm256_div_pd(mean, _mm256_mul_pd(_mm256_set1_pd(6.0), S2));
+          const __m256d sm = _mm256_sqrt_pd(_mm256_sub_pd(S2, _mm256_mul_pd(_mm256_mul_pd(_mm256_set1_pd(2.0), c), c)));
+          const __m256d x = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(mean, _mm256_mul_pd(sm, z)),
+                                                        _mm256_mul_pd(c, _mm256_sub_pd(_mm256_mul_pd(z, z), one))),
+                                          dsnu);
+          v_merged = _mm256_add_pd(_mm256_mul_pd(gain, x), offset);
+        }
       }
 
       v = zero;
@@ -275,7 +298,8 @@ bool SensorNoise::PixelLoop::has_avx2() {
             _mm256_add_pd(_mm256_add_pd(pattern, sky_quantile(w0, sky_cells)), _mm256_mul_pd(gain, n));
         v = _mm256_blendv_pd(v, v_joint, joint);
       }
-      lanes |= static_cast<unsigned>(_mm256_movemask_pd(redo_fraction)) |
+      if (merged_lanes != 0) v = _mm256_blendv_pd(v, v_merged, merged);
+      lanes |= static_cast<unsigned>(_mm256_movemask_pd(redo_any)) |
                (static_cast<unsigned>(_mm256_movemask_pd(redo_apart)) & apart);
     }
     const __m128i code = _mm256_cvttpd_epi32(_mm256_add_pd(clamp(v, zero, top), half));

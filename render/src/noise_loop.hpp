@@ -36,6 +36,9 @@ struct SensorNoise::PixelLoop {
   const detail::Ziggurat* normal;
   std::uint16_t* dn;
   double dark_mean_e, full_well_e, K, offset_dn, read_dn, max_dn;
+  // A bright ordinary pixel (mean from the one-normal range to merged_max_e, clear of the full well) takes its charge
+  // and read noise (variance read_var_e) as one normal deviate (random.hpp's one_normal_sum); 0: never.
+  double read_var_e, merged_max_e;
 
   // The words of a pixel past its three, from a xoshiro stream seeded by the pixel's index (made at the first use).
   class MoreWords {
@@ -112,6 +115,11 @@ struct SensorNoise::PixelLoop {
           return static_cast<std::uint16_t>(std::clamp(v, 0.0, max_dn) + 0.5);
         }
         e = draw(j, detail::uniform52(w0)) + n;
+      } else if (read && !hot && mean >= detail::kOneNormalPoissonMin && mean <= merged_max_e) {
+        // The Earth's disk, a flat field: the charge and the read noise as one normal, no clamp within reach.
+        double x = detail::one_normal_sum(mean, read_var_e, normal->from(w1, more));
+        if (dark && fixed) x += dsnu_e[k];
+        return static_cast<std::uint16_t>(std::clamp(K * x + offset_dn, 0.0, max_dn) + 0.5);
       } else {
         e = shot(mean, w0, w1, more);
       }

@@ -218,6 +218,17 @@ inline int one_normal_poisson(double mean, double z) {
   const double k = mean + std::sqrt(mean - 5.0 / 36.0) * z + (z * z - 1.0) / 6.0 + 0.5;
   return k > 0.0 ? static_cast<int>(k) : 0;
 }
+// Poisson(mean) + N(0, read_var) electrons, a lit pixel's charge and read noise, from one normal deviate z of the
+// sum: the Cornish-Fisher expansion to its skewness term, x = mean + s z + c (z^2 - 1), c = mean / (6 S^2),
+// s = sqrt(S^2 - 2 c^2), S^2 = mean + read_var: the sum's mean and variance exact, its third cumulant to O(c^3). Its
+// distribution function differs from the sum's by at most 6.5e-5 at a mean of 30 with 5 e- read noise, 1.0e-5 at
+// 100, 1.1e-6 at 6750 (half a full well), 2.3e-4 at 30 with 1 e-: less than drawing one_normal_poisson and then the
+// read noise does (8.6e-5, 5.3e-5, 1.1e-6, 2.8e-4), with one normal instead of two. Continuous: under a read noise
+// of an electron or more the charge's integer steps do not show (their ripple is e^-2 pi^2 read_var).
+inline double one_normal_sum(double mean, double read_var, double z) {
+  const double S2 = mean + read_var, c = mean / (6.0 * S2), s = std::sqrt(S2 - 2.0 * c * c);
+  return mean + s * z + c * (z * z - 1.0);
+}
 template <class Rng>
 int poisson_pixel(Rng& rng, const Ziggurat& normal, double mean) {
   if (mean < kOneNormalPoissonMin) return poisson(rng, mean);

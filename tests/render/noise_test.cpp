@@ -138,19 +138,21 @@ TEST(SensorNoise, DimLitPixelsArePoissonOfDarkPlusSignal) {
   }
 }
 
-// A dark pixel and one of the glow's faint band (signal below 1 e-) take their charge and read noise as one deviate
-// of a table (render/src/sky_quantile.hpp). Every effect on but the fixed patterns' spread (no DSNU, PRNU or hot
-// pixels): a code n has the probability sum_k Poisson(k; dark + s) [Phi((n + 1/2 - o - K k) / r) - Phi((n - 1/2 - o -
-// K k) / r)], o the offset. Four frames' codes against it: the Kolmogorov distance below its 1 % level, and the
-// counts beyond 4 sigma of the codes' spread on each side within 4 of their Poisson errors.
-TEST(SensorNoise, DarkAndFaintPixelsAreChargeAndReadNoiseToTheCode) {
+// Each way a pixel's charge and read noise are drawn, against their exact convolution: a dark pixel and one of the
+// glow's faint band (signal below 1 e-) as one deviate of the sky's table (render/src/sky_quantile.hpp), a dim one
+// (mean below 30 e-) by a table and the ziggurat, a bright one as one normal of the sum (random.hpp's
+// one_normal_sum: the Earth's disk, a flat field at half the well). Every effect on but the fixed patterns' spread
+// (no DSNU, PRNU or hot pixels): a code n has the probability sum_k Poisson(k; dark + s) [Phi((n + 1/2 - o - K k) / r)
+// - Phi((n - 1/2 - o - K k) / r)], o the offset. Four frames' codes against it: the Kolmogorov distance below its 1 %
+// level, and the counts beyond 4 sigma on each side within 4 of their Poisson errors.
+TEST(SensorNoise, ChargeAndReadNoiseReachTheCodeAsTheirConvolution) {
   SensorConfig c;
   c.detector.dsnu_e = 0.0;
   c.detector.prnu = 0.0;
   c.detector.hot_pixel_fraction = 0.0;
   const SensorNoise noise(c);
   const double K = c.detector.adc_gain_dn_per_e, r = K * c.detector.read_noise_e, offset = c.detector.adc_offset_dn;
-  for (const double signal : {0.0, 0.3}) {
+  for (const double signal : {0.0, 0.3, 8.0, 17.5, 300.0, 6750.0}) {
     const double mean = noise.dark_mean_e() + static_cast<float>(signal);
     std::vector<double> count(4096, 0.0);
     double n = 0.0;
@@ -158,21 +160,26 @@ TEST(SensorNoise, DarkAndFaintPixelsAreChargeAndReadNoiseToTheCode) {
       for (const std::uint16_t code : noise.apply(flat(c, signal), seed, NoiseOptions{}).dn) count[code] += 1.0;
       n += static_cast<double>(c.camera.width_px) * c.camera.height_px;
     }
+    const int k0 = std::max(0, static_cast<int>(mean - 12.0 * std::sqrt(mean) - 20.0));
+    const int k1 = static_cast<int>(mean + 12.0 * std::sqrt(mean) + 20.0);
     auto cdf_at = [&](double x) {  // P(K k + r z + offset < x)
-      double sum = 0.0, p = std::exp(-mean);
-      for (int k = 0; k < 120; ++k, p *= mean / k)
-        sum += p * 0.5 * std::erfc(-(x - offset - K * k) / (r * std::sqrt(2.0)));
+      double sum = 0.0;
+      for (int k = k0; k <= k1; ++k)
+        sum += std::exp(-mean + k * std::log(mean) - std::lgamma(k + 1.0)) * 0.5 *
+               std::erfc(-(x - offset - K * k) / (r * std::sqrt(2.0)));
       return sum;
     };
+    const double sd = std::sqrt(K * K * mean + r * r), centre = offset + K * mean;
     double empirical = 0.0, distance = 0.0;
     for (int code = 0; code < 4096; ++code) {
       empirical += count[static_cast<std::size_t>(code)] / n;
-      distance = std::max(distance, std::abs(empirical - cdf_at(code + 0.5)));
+      const double x = code + 0.5;
+      if (std::abs(x - centre) > 12.0 * sd) continue;  // both sides 0 or 1 there
+      distance = std::max(distance, std::abs(empirical - cdf_at(x)));
     }
     EXPECT_LT(distance, 1.63 / std::sqrt(n)) << "signal " << signal;
-    const double sd = std::sqrt(K * K * mean + r * r), centre = offset + K * mean;
-    const int below = static_cast<int>(std::floor(centre - 4.0 * sd)),
-              above = static_cast<int>(std::ceil(centre + 4.0 * sd));
+    const int below = static_cast<int>(std::floor(centre - 4.0 * sd));
+    const int above = static_cast<int>(std::ceil(centre + 4.0 * sd));
     double low = 0.0, high = 0.0;
     for (int code = 0; code <= below; ++code) low += count[static_cast<std::size_t>(code)];
     for (int code = above; code < 4096; ++code) high += count[static_cast<std::size_t>(code)];

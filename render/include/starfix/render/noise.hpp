@@ -65,6 +65,7 @@ class SensorNoise {
   SensorConfig c_;
   int w_, h_;
   double dark_mean_e_ = 0.0, max_dn_ = 0.0;
+  double merged_max_e_ = 0.0;  // the largest mean whose charge and read noise are drawn as one normal
   std::vector<float> prnu_gain_;  // 1 + PRNU_i
   std::vector<float> dsnu_e_;     // fixed dark offset per pixel, e-
   std::vector<HotPixel> hot_;     // sorted by index
