@@ -166,7 +166,7 @@ bool SensorNoise::PixelLoop::has_avx2() {
     __m256d signal = _mm256_cvtps_pd(signal4);
     const __m256d lit = _mm256_cmp_pd(signal, zero, _CMP_GT_OQ);
     const unsigned lit_lanes = static_cast<unsigned>(_mm256_movemask_pd(lit));
-    // K DSNU + offset: the sky table's lanes add their deviate to it.
+    // The DSNU (e-): added after the charge's clamp, or to the sky's and the bright lanes' deviates.
     const __m256d dsnu = _mm256_cvtps_pd(_mm_loadu_ps(dsnu_e + k));
     std::uint32_t hot4;
     std::memcpy(&hot4, is_hot + k, sizeof hot4);
