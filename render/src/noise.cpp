@@ -70,13 +70,13 @@ SensorNoise::SensorNoise(const SensorConfig& c) : c_(c), w_(c.camera.width_px), 
       entry[2] = static_cast<double>(k);
     }
   }
-  // The sky's joint table of dark charge and read noise (sky_quantile.hpp), where it verifies and the full well is
-  // out of the charge's reach (its pixels skip the clamp at the well: dark + 1 e- at 20 sigma and more).
-  const double reach_e = dark_mean_e_ + 1.0 + 20.0 * std::sqrt(dark_mean_e_ + 1.0) + 20.0;
   // A bright pixel's charge and read noise as one normal where its mean m is clear of the well: m + 20 sqrt(m) + 20
   // below it, i.e. sqrt(m) < sqrt(full_well + 80) - 10 (a read noise of 0: never, the charge stays integer).
   const double root = std::sqrt(d.full_well_e + 80.0) - 10.0;
   merged_max_e_ = d.read_noise_e > 0.0 && root > 0.0 ? root * root : 0.0;
+  // The sky's joint table of dark charge and read noise (sky_quantile.hpp), where it verifies and the full well is
+  // out of the charge's reach (its pixels skip the clamp at the well: dark + 1 e- at 20 sigma and more).
+  const double reach_e = dark_mean_e_ + 1.0 + 20.0 * std::sqrt(dark_mean_e_ + 1.0) + 20.0;
   if (d.full_well_e > reach_e)
     sky_ = detail::SkyQuantile::shared(dark_mean_e_, d.adc_gain_dn_per_e, d.adc_gain_dn_per_e * d.read_noise_e);
 }
