@@ -30,10 +30,14 @@ int run_e2e(const E2eOptions& o) {
   const SensorConfig sensor = config::load_sensor_config(sc.sensor_file);
   if (!o.rasterizer.empty()) sc.rasterizer = o.rasterizer;
   sc.rasterizer = choose_rasterizer(sc.rasterizer, sensor, std::cerr);
-  std::cerr << "e2e: solving the trajectory (" << sc.path << ")\n";
-  const sim::StudySetup setup = sim::prepare_study(std::move(sc), sensor, resolve_catalog(o.catalog));
-  std::cerr << "e2e: " << sim::window_summary(setup.truth) << "\n";
+  const std::string catalog = resolve_catalog(o.catalog);
   sim::E2eStudyOptions study = o.study;
+  // The images' catalogue, pattern database and calibration frames do not depend on the trajectory: loaded while it
+  // is solved (~1.5 s of a one-trial run).
+  study.resources = sim::start_image_resources(sensor, catalog, study.pattern_db_path, sc);
+  std::cerr << "e2e: solving the trajectory (" << sc.path << ")\n";
+  const sim::StudySetup setup = sim::prepare_study(std::move(sc), sensor, catalog);
+  std::cerr << "e2e: " << sim::window_summary(setup.truth) << "\n";
   study.queue = job_queue();
   const sim::E2eStudyResult r = sim::run_e2e_study(setup, study, terminal_observer());
   if (!job_root()) return 0;

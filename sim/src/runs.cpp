@@ -264,6 +264,32 @@ void resume_image_trials(ImageTrials& t, E2eStudyResult& out) {
   }
 }
 
+}  // namespace
+
+struct ImageResources {
+  ImageLoopResources loaded;
+  std::string notes;  // what loading them said (a pattern database built, ...), for the observer
+};
+
+namespace {
+std::shared_ptr<const ImageResources> load_image_resources(const SensorConfig& sensor, const std::string& catalog_path,
+                                                           const std::string& pattern_db_path,
+                                                           const config::Scenario& scenario) {
+  std::ostringstream notes;
+  auto r = std::make_shared<ImageResources>();
+  r->loaded = load_image_loop_resources(sensor, catalog_path, pattern_db_path, scenario, &notes);
+  r->notes = notes.str();
+  return r;
+}
+}  // namespace
+
+PendingImageResources start_image_resources(const SensorConfig& sensor, const std::string& catalog_path,
+                                            const std::string& pattern_db_path, const config::Scenario& scenario) {
+  return std::async(std::launch::async, load_image_resources, sensor, catalog_path, pattern_db_path, scenario).share();
+}
+
+namespace {
+
 // Renders and processes the missing trials on the queue: one catalogue, sky index, pattern database and
 // calibration per process, a renderer and pipeline per worker; each trial is saved by the process that ran it, as it
 // finishes (a shared folder under MPI). Failed trials are reported and counted; the others go on.
@@ -273,10 +299,11 @@ int render_image_trials(ImageTrials& t, const StudySetup& setup, const E2eStudyO
   for (std::size_t i = 0; i < t.images.size(); ++i)
     if (!t.images[i]) todo.push_back(static_cast<int>(i));
   if (todo.empty()) return 0;
-  std::ostringstream notes;
-  const ImageLoopResources shared =
-      load_image_loop_resources(setup.sensor, setup.catalog_path, o.pattern_db_path, setup.scenario, &notes);
-  std::istringstream lines(notes.str());
+  const std::shared_ptr<const ImageResources> resources =
+      o.resources.valid() ? o.resources.get()
+                          : load_image_resources(setup.sensor, setup.catalog_path, o.pattern_db_path, setup.scenario);
+  const ImageLoopResources& shared = resources->loaded;
+  std::istringstream lines(resources->notes);
   for (std::string line; std::getline(lines, line);) say(observer, line);
   std::vector<std::unique_ptr<ImageLoop>> loops(static_cast<std::size_t>(queue.workers()));
   int failed = 0;

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <future>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -70,11 +71,21 @@ struct StudyResult {
 // starfix nav: every row of the table with the scenario's simulated sensor.
 StudyResult run_nav_study(const StudySetup& setup, const NavStudyOptions& o, const RunObserver& observer = {});
 
+// The images' catalogue, sky index, pattern database and detector calibration (the darks and flats) for an e2e
+// study: none depends on the trajectory, so a command can start loading them on a thread of their own
+// (start_image_resources) and solve the trajectory meanwhile. The same sensor, catalogue, pattern database and
+// scenario as the study's; a study that finds every trial resumed does not use them.
+struct ImageResources;
+using PendingImageResources = std::shared_future<std::shared_ptr<const ImageResources>>;
+PendingImageResources start_image_resources(const SensorConfig& sensor, const std::string& catalog_path,
+                                            const std::string& pattern_db_path, const config::Scenario& scenario);
+
 struct E2eStudyOptions : StudyOptions {
-  std::string pattern_db_path;  // empty: beside the catalogue
-  int png_trials = 1;           // trials whose first frame per window is saved annotated in OUT/frames
-  bool resume = false;          // keep the trials of this run already in OUT/trials
-  bool simulated = true;        // also the rows with simulated measurements of the same trials
+  std::string pattern_db_path;      // empty: beside the catalogue
+  int png_trials = 1;               // trials whose first frame per window is saved annotated in OUT/frames
+  bool resume = false;              // keep the trials of this run already in OUT/trials
+  bool simulated = true;            // also the rows with simulated measurements of the same trials
+  PendingImageResources resources;  // started by start_image_resources; none: loaded when the first trial needs them
 };
 
 struct E2eStudyResult : StudyResult {
