@@ -34,7 +34,7 @@ SkyQuantile::SkyQuantile(double dark_mean_e, double gain_dn_per_e, double read_d
   }
 
   // The quantiles at the cells' ends, each half from the median outwards (each the start of the next search):
-  // node s of octave o is at w = 2^-(o+2) (1 + s/64), s = 0 .. 64, the octave's s = 64 the previous one's s = 0.
+  // node s of octave o is at w = 2^-(o+2) (1 + s/32), s = 0 .. 32, the octave's s = 32 the previous one's s = 0.
   constexpr int kNodes = kSkyCellsPerOctave + 1;
   cells_.assign(4 * 2 * kSkyCellsPerHalf + 4, 0.0);
   offset_ = (32 - reinterpret_cast<std::uintptr_t>(cells_.data()) % 32) % 32 / sizeof(double);
