@@ -17,6 +17,7 @@ namespace {
 struct E2eOptions {
   std::string scenario, catalog, rasterizer;
   std::vector<std::string> overrides;
+  bool no_plots = false;
   sim::E2eStudyOptions study = [] {
     sim::E2eStudyOptions s;
     s.out_dir = "e2e";
@@ -45,7 +46,8 @@ int run_e2e(const E2eOptions& o) {
   std::cout << "\n"
             << r.table << "\n"
             << r.frames_report << "\n"
-            << plot_nav(o.study.out_dir) << "; report " << o.study.out_dir << "/report.md\n";
+            << (o.no_plots ? std::string("plots skipped (--no-plots)") : plot_nav(o.study.out_dir)) << "; report "
+            << o.study.out_dir << "/report.md\n";
   return 0;
 }
 
@@ -76,6 +78,7 @@ void add_e2e_command(CLI::App& parent, CommandList& out) {
   add_rasterizer_option(*cmd, o->rasterizer)->default_str("the scenario's star_sensor.images.rasterizer");
   cmd->add_flag("--resume", o->study.resume, "Keep the trials already processed in OUT/trials");
   cmd->add_flag("!--no-simulated", o->study.simulated, "Skip the simulated-measurement rows");
+  cmd->add_flag("--no-plots", o->no_plots, "Write the CSV files, the report and the frames only (no matplotlib)");
   out.push_back({cmd, [o] { return run_e2e(*o); }});
 }
 

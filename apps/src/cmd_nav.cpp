@@ -18,7 +18,7 @@ namespace {
 struct NavOptions {
   std::string scenario, catalog;
   std::vector<std::string> overrides;
-  bool calibrate = false;
+  bool calibrate = false, no_plots = false;
   sim::NavStudyOptions study;
 };
 
@@ -53,7 +53,10 @@ int run_nav(const NavOptions& o) {
   const sim::StudyResult r = sim::run_nav_study(setup, study, terminal_observer());
   if (!job_root()) return 0;
   if (const std::string stats = job_queue() ? job_queue()->stats() : ""; !stats.empty()) std::cerr << stats << "\n";
-  std::cout << "\n" << r.table << "\n" << plot_nav(o.study.out_dir) << "; outputs in " << o.study.out_dir << "/\n";
+  std::cout << "\n"
+            << r.table << "\n"
+            << (o.no_plots ? std::string("plots skipped (--no-plots)") : plot_nav(o.study.out_dir)) << "; outputs in "
+            << o.study.out_dir << "/\n";
   return 0;
 }
 
@@ -78,6 +81,7 @@ void add_nav_command(CLI::App& parent, CommandList& out) {
   cmd->add_option("--threads", o->study.threads, "Worker threads (default: all cores)")->check(CLI::Range(0, 256));
   cmd->add_option("--out", o->study.out_dir, "Output folder")->capture_default_str();
   cmd->add_option("--catalog", o->catalog, "Catalogue FITS (default: the built one)");
+  cmd->add_flag("--no-plots", o->no_plots, "Write the CSV files and the table only (no matplotlib)");
   cmd->add_option("--set", o->overrides, "Override a scenario key, e.g. --set filter.step_s=0.05");
   cmd->add_flag("--linear-twin", o->study.linear_twin,
                 "Run beside each trial a linear world with the filter's own model, consistent by construction, and "

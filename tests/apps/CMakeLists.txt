@@ -106,7 +106,7 @@ starfix_add_test(apps_progress_test progress_test.cpp LINKS starfix::apps)
 # The navigator from the command line: a small Monte Carlo, and configuration errors that name the key or window.
 starfix_add_cli_test(nav_small RC 0 REGEX "constrained SINS/RCNS \\| 2 \\|" ARGS nav --case rcns --constraint on --trials 2 --seed 1 --out ${CMAKE_BINARY_DIR}/cli_test_nav)
 starfix_add_cli_test(nav_calibrate RC 0 REGEX "predicted constrained RMSE at the end: 1[5-7][0-9][0-9]" ARGS nav --calibrate)
-starfix_add_cli_test(nav_linear_twin RC 0 REGEX "constrained SINS \\| 4 \\|.* % \\| [0-9]+ % \\| [0-9]+\\.[0-9] % \\| [0-9]+\\.[0-9]+ \\|$" ARGS nav --case sins --constraint on --trials 4 --linear-twin --out ${CMAKE_BINARY_DIR}/cli_test_nav_twin)
+starfix_add_cli_test(nav_linear_twin RC 0 REGEX "constrained SINS \\| 4 \\|.* % \\| [0-9]+ % \\| [0-9]+\\.[0-9] % \\| [0-9]+\\.[0-9]+ \\|$" ARGS nav --case sins --constraint on --trials 4 --linear-twin --no-plots --out ${CMAKE_BINARY_DIR}/cli_test_nav_twin)
 starfix_add_cli_test(nav_bad_case RC 2 REGEX "--case" ARGS nav --case ins)
 starfix_add_cli_test(nav_unknown_key RC 1 REGEX "scenario_unknown_key.yaml:[0-9]+: .*filter.stepp_s" ARGS nav --scenario ${CMAKE_CURRENT_SOURCE_DIR}/data/scenario_unknown_key.yaml --out ${CMAKE_BINARY_DIR}/cli_test_none)
 starfix_add_cli_test(nav_bad_value RC 1 REGEX "default.yaml.*filter.step_s.*out of range" ARGS nav --set filter.step_s=-1 --out ${CMAKE_BINARY_DIR}/cli_test_none)
@@ -115,9 +115,9 @@ starfix_add_cli_test(nav_window_in_boost RC 1 REGEX "window 1 .100.*free flight"
 # (256 darks and 64 flats cost 5 s a run; the calibration is tested on its own above).
 set(e2e_small_calibration --set star_sensor.images.calibration_darks=8 --set star_sensor.images.calibration_flats=4)
 starfix_add_cli_test(e2e_short RC 0 REGEX "images \\| constrained SINS/RCNS \\| 1 \\|" SETUP e2e_short ARGS e2e --trials 1 --case rcns --constraint on --set "windows=[{start_s: 1000.0, end_s: 1002.0, azimuth_deg: 90.0, azimuth_search_deg: 90.0, tangent_height_km: 35.0, limb_offset_px: 350.0}]" ${e2e_small_calibration} --out ${CMAKE_BINARY_DIR}/cli_test_e2e)
-starfix_add_cli_test(e2e_resume RC 0 REGEX "1 resumed" SETUP e2e_resumed REQUIRES e2e_short ARGS e2e --trials 1 --case rcns --constraint on --resume --set "windows=[{start_s: 1000.0, end_s: 1002.0, azimuth_deg: 90.0, azimuth_search_deg: 90.0, tangent_height_km: 35.0, limb_offset_px: 350.0}]" ${e2e_small_calibration} --out ${CMAKE_BINARY_DIR}/cli_test_e2e)
+starfix_add_cli_test(e2e_resume RC 0 REGEX "1 resumed" SETUP e2e_resumed REQUIRES e2e_short ARGS e2e --trials 1 --no-plots --case rcns --constraint on --resume --set "windows=[{start_s: 1000.0, end_s: 1002.0, azimuth_deg: 90.0, azimuth_search_deg: 90.0, tangent_height_km: 35.0, limb_offset_px: 350.0}]" ${e2e_small_calibration} --out ${CMAKE_BINARY_DIR}/cli_test_e2e)
 # Another seed: the trial file of the first run is not resumed but rendered again.
-starfix_add_cli_test(e2e_resume_other_seed RC 0 REGEX "1 trial files of another run" REQUIRES e2e_resumed ARGS e2e --trials 1 --seed 2 --case rcns --constraint on --resume --set "windows=[{start_s: 1000.0, end_s: 1002.0, azimuth_deg: 90.0, azimuth_search_deg: 90.0, tangent_height_km: 35.0, limb_offset_px: 350.0}]" ${e2e_small_calibration} --out ${CMAKE_BINARY_DIR}/cli_test_e2e)
+starfix_add_cli_test(e2e_resume_other_seed RC 0 REGEX "1 trial files of another run" REQUIRES e2e_resumed ARGS e2e --trials 1 --no-plots --seed 2 --case rcns --constraint on --resume --set "windows=[{start_s: 1000.0, end_s: 1002.0, azimuth_deg: 90.0, azimuth_search_deg: 90.0, tangent_height_km: 35.0, limb_offset_px: 350.0}]" ${e2e_small_calibration} --out ${CMAKE_BINARY_DIR}/cli_test_e2e)
 
 # The command's default files: a missing one is an error that says where it looked and what sets it.
 starfix_add_cli_test(assets_variable_missing RC 1 REGEX "/nonexistent/sensors/default.yaml: not found .STARFIX_ASSETS=/nonexistent names the folder" ARGS config)

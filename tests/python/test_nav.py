@@ -13,7 +13,11 @@ TRIALS, SEED = 2, 3  # constrained SINS/RCNS
 @pytest.fixture(scope="module")
 def cli_row(tmp_path_factory):
     out = tmp_path_factory.mktemp("nav")
-    starfix_cli("nav", "--case", "rcns", "--constraint", "on", "--trials", TRIALS, "--seed", SEED, "--out", out)
+    printed = starfix_cli("nav", "--case", "rcns", "--constraint", "on", "--trials", TRIALS, "--seed", SEED,
+                          "--no-plots", "--out", out)
+    # The plots are not what is compared; skipped, the command says so and writes none.
+    assert "plots skipped (--no-plots)" in printed
+    assert not list(out.glob("*.png"))
     summary = next(csv.DictReader(open(out / "summary.csv")))
     series = list(csv.DictReader(open(out / "timeseries_rcns_on.csv")))
     final = list(csv.DictReader(open(out / "final_rcns_on.csv")))
