@@ -302,8 +302,8 @@ bool SensorNoise::PixelLoop::has_avx2() {
       lanes |= static_cast<unsigned>(_mm256_movemask_pd(redo_any)) |
                (static_cast<unsigned>(_mm256_movemask_pd(redo_apart)) & apart);
     }
-    const __m128i code = _mm256_cvttpd_epi32(_mm256_add_pd(clamp(v, zero, top), half));
-    _mm_storel_epi64(reinterpret_cast<__m128i*>(dn + k), _mm_packus_epi32(code, code));
+    const __m128i codes = _mm256_cvttpd_epi32(_mm256_add_pd(clamp(v, zero, top), half));
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(dn + k), _mm_packus_epi32(codes, codes));
 
     if ((lanes | read_rejected) == 0) continue;
     alignas(32) double e_lane[4];
@@ -317,7 +317,7 @@ bool SensorNoise::PixelLoop::has_avx2() {
         MoreWords more(key, k + static_cast<std::size_t>(l));
         double value = K * e_lane[l] + offset_dn;
         value += read_dn * normal->from(w2_lane[l], more);
-        dn[k + l] = static_cast<std::uint16_t>(std::clamp(value, 0.0, max_dn) + 0.5);
+        dn[k + l] = code(value);
       }
     }
   }

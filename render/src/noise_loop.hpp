@@ -92,11 +92,8 @@ struct SensorNoise::PixelLoop {
       const double hot_e = (next_hot++)->dark_e;  // the cursor moves on at every hot pixel
       if (dark) mean_dark = hot_e;
     }
-    if (sky_cells && dark && shot_noise && read && !hot && !(mean_signal > 0.0)) {
-      // The sky: its dark charge and read noise as one deviate, K k + r z in DN (the charge never near the well).
-      const double v = (fixed ? K * dsnu_e[k] : 0.0) + offset_dn + detail::sky_quantile(sky_cells, w0);
-      return static_cast<std::uint16_t>(std::clamp(v, 0.0, max_dn) + 0.5);
-    }
+    // The sky: its dark charge and read noise as one deviate, K k + r z in DN (the charge never near the well).
+    if (sky_cells && dark && shot_noise && read && !hot && !(mean_signal > 0.0)) return code(sky_dn(k, w0, fixed));
     if (!shot_noise) {
       e = std::max(mean_signal, 0.0) + mean_dark;
     } else if (mean_signal > 0.0 || (dark && hot)) {
@@ -111,15 +108,14 @@ struct SensorNoise::PixelLoop {
         const int n = detail::poisson_inversion(f, detail::uniform52(w1), detail::exp_neg_unit(f));
         if (sky_cells && read && j == 0) {
           // The glow's faint band: the sky's deviate (dark charge and read noise) and the fraction's electrons.
-          const double v = (fixed ? K * dsnu_e[k] : 0.0) + offset_dn + detail::sky_quantile(sky_cells, w0) + K * n;
-          return static_cast<std::uint16_t>(std::clamp(v, 0.0, max_dn) + 0.5);
+          return code(sky_dn(k, w0, fixed) + K * n);
         }
         e = draw(j, detail::uniform52(w0)) + n;
       } else if (read && !hot && mean >= detail::kOneNormalPoissonMin && mean <= merged_max_e) {
         // The Earth's disk, a flat field: the charge and the read noise as one normal, no clamp within reach.
         double x = detail::one_normal_sum(mean, read_var_e, normal->from(w1, more));
         if (dark && fixed) x += dsnu_e[k];
-        return static_cast<std::uint16_t>(std::clamp(K * x + offset_dn, 0.0, max_dn) + 0.5);
+        return code(K * x + offset_dn);
       } else {
         e = shot(mean, w0, w1, more);
       }
@@ -133,8 +129,14 @@ struct SensorNoise::PixelLoop {
     if (dark && fixed) e += dsnu_e[k];
     double v = K * e + offset_dn;
     if (read) v += read_dn * normal->from(w2, more);
-    // Round half up by truncation after clamping (non-negative): cheaper than a libm rounding call per pixel.
-    return static_cast<std::uint16_t>(std::clamp(v, 0.0, max_dn) + 0.5);
+    return code(v);
+  }
+
+  // The ADC's code: rounded half up by truncation after clamping (non-negative), cheaper than a libm rounding call.
+  std::uint16_t code(double v) const { return static_cast<std::uint16_t>(std::clamp(v, 0.0, max_dn) + 0.5); }
+  // The sky table's value of pixel k in DN before rounding: the offset, the DSNU and the deviate of word w0.
+  double sky_dn(std::size_t k, std::uint64_t w0, bool fixed) const {
+    return (fixed ? K * dsnu_e[k] : 0.0) + offset_dn + detail::sky_quantile(sky_cells, w0);
   }
 
   template <bool kAllOn>

@@ -88,14 +88,6 @@ double SkyQuantile::tail(double x, bool upper) const {
   return 0.5 * sum;
 }
 
-double SkyQuantile::cdf(double x) const {
-  return tail(x, false);
-}
-
-double SkyQuantile::survival(double x) const {
-  return tail(x, true);
-}
-
 double SkyQuantile::density(double x) const {
   double sum = 0.0;
   for (std::size_t k = 0; k < pmf_.size(); ++k) {

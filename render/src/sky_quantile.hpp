@@ -8,7 +8,7 @@
 // half's x = F^-1(w), the upper half's S^-1(w) = F^-1(1 - w). w's binary exponent picks one of 40 octaves
 // [2^-(o+2), 2^-(o+1)) and its next 5 bits one of 32 cells there (each 1/32 of its octave wide); the remaining 47
 // bits are the position t in [0, 1) across the cell, where x is a cubic (Hermite: x and dx/dt exact at both ends).
-// Below w = 2^-41 (probability 2^-41 for each tail, 1e-6 of a frame's pixels) x stays at that quantile: nothing
+// Below w = 2^-41 (probability 2^-41 for each tail, ~1e-6 pixels a frame) x stays at that quantile: nothing
 // further out than ~7-8 sigma is drawn. Internal to render.
 #include <bit>
 #include <cstdint>
@@ -38,7 +38,7 @@ inline double sky_quantile(const double* cells, std::uint64_t word) {
 class SkyQuantile {
  public:
   // The table for a dark mean (e-), an ADC gain K (DN/e-) and a read noise r (DN), shared by every caller with the
-  // same three in this process (building it traces ~5000 quantiles). Null where the cubics cannot be verified to
+  // same three in this process (building it traces ~2600 quantiles, 17 ms). Null where the cubics cannot be verified to
   // kTolerance (a read noise much below the gain, whose distribution is a comb; a mean so large that the one-normal
   // Poisson takes over): the pixel loop then draws k and z apart, as without a table.
   static std::shared_ptr<const SkyQuantile> shared(double dark_mean_e, double gain_dn_per_e, double read_dn);
@@ -53,13 +53,9 @@ class SkyQuantile {
   const double* cells() const { return cells_.data() + offset_; }  // 32-byte aligned
   double operator()(std::uint64_t word) const { return sky_quantile(cells(), word); }
 
-  // The exact distribution of x, P(x' <= x) and P(x' > x), and its density.
-  double cdf(double x) const;
-  double survival(double x) const;
-  double density(double x) const;
-
  private:
-  double tail(double x, bool upper) const;
+  double tail(double x, bool upper) const;  // the exact P(x' <= x), or P(x' > x) for the upper half
+  double density(double x) const;
   double quantile(double w, bool upper, double start) const;
   double gain_, read_, sigma_;  // sigma_: the deviate's standard deviation
   std::vector<double> pmf_;     // Poisson(dark) for k = 0 .. while it matters
