@@ -187,18 +187,28 @@ void threshold_row(const float* __restrict f, const float* __restrict level, con
   }
 }
 
-// Threshold: background + k * rms * gain. Pixels above it are few: each stripe of rows lists them (in the mask and
-// as indices), and components are grown from that list (a full-image labelling pass would cost more than the rest).
-std::vector<std::vector<int>> pixels_above_threshold(const cv::Mat& filtered, const BackgroundMap& bg,
-                                                     const DetectionWorkspace& ws, float k_thr, cv::Mat& mask) {
-  const int rows = filtered.rows, cols = filtered.cols;
+// The matched filter, then the threshold: background + k * rms * gain, one stripe of rows at a time (its filtered
+// rows still in cache when they are thresholded). OpenCV's filter of a stripe reads the rows around it from the whole
+// image (a view without BORDER_ISOLATED), so the stripes give the whole image's filter, bit for bit, on both threads.
+// Pixels above the threshold are few: each stripe lists them (in the mask and as indices), and components are grown
+// from that list (a full-image labelling pass would cost more than the rest).
+std::vector<std::vector<int>> filter_and_threshold(const cv::Mat& clean, const MatchedFilter& mf,
+                                                   const BackgroundMap& bg, const DetectionWorkspace& ws, float k_thr,
+                                                   cv::Mat& filtered, cv::Mat& mask) {
+  const int rows = clean.rows, cols = clean.cols;
+  if (filtered.data == clean.data)
+    throw std::invalid_argument("detect_sources: the workspace's filtered image is the input");
+  filtered.create(rows, cols, CV_32F);
   mask.create(rows, cols, CV_8U);
   constexpr int kStripes = 16;
   std::vector<std::vector<int>> above(kStripes);
   cv::parallel_for_(cv::Range(0, kStripes), [&](const cv::Range& stripes) {
     MapRows maps;
     for (int sidx = stripes.start; sidx < stripes.end; ++sidx) {
-      for (int y = sidx * rows / kStripes; y < (sidx + 1) * rows / kStripes; ++y) {
+      const int y0 = sidx * rows / kStripes, y1 = (sidx + 1) * rows / kStripes;
+      cv::Mat out = filtered.rowRange(y0, y1);  // a view: the filter writes into the whole image's rows
+      cv::sepFilter2D(clean.rowRange(y0, y1), out, CV_32F, mf.k1, mf.k1, cv::Point(-1, -1), 0.0, cv::BORDER_REPLICATE);
+      for (int y = y0; y < y1; ++y) {
         const float* f = filtered.ptr<float>(y);
         maps.fill(bg, y, cols);
         const float* level = maps.level.data();
@@ -407,10 +417,8 @@ std::vector<Candidate> detect_sources(const cv::Mat& img, const BackgroundMap& b
   // The image must be finite here (clean_sharp_pixels replaces NaNs by the background).
   const cv::Mat& clean = img;
   cv::Mat& filtered = ws.filtered;
-  cv::sepFilter2D(clean, filtered, CV_32F, mf.k1, mf.k1, cv::Point(-1, -1), 0.0, cv::BORDER_REPLICATE);
-
   const auto above =
-      pixels_above_threshold(filtered, bg, ws, static_cast<float>(o.threshold_sigma * mf.noise_gain), ws.mask);
+      filter_and_threshold(clean, mf, bg, ws, static_cast<float>(o.threshold_sigma * mf.noise_gain), filtered, ws.mask);
   // Every component first: the extended ones mask a band around them before the others are measured.
   const std::vector<std::vector<int>> components = grow_components(above, ws.mask);
   const ExtendedMask extended = mask_extended(components, img.cols, img.rows, o, st);
