@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "median9.hpp"
+
 namespace starfix::starid {
 
 namespace {
@@ -79,6 +81,18 @@ cv::Mat median_filter(const cv::Mat& m, int size) {
   if (size <= 1) return m.clone();
   cv::Mat out = m.clone();
   const int h = size / 2;
+  if (size == 3) {  // the default: by the fixed network (it runs on every frame, on one thread)
+    for (int r = 0; r < m.rows; ++r) {
+      const double* rows[3] = {m.ptr<double>(std::max(r - 1, 0)), m.ptr<double>(r),
+                               m.ptr<double>(std::min(r + 1, m.rows - 1))};
+      for (int c = 0; c < m.cols; ++c) {
+        const int cl = std::max(c - 1, 0), cr = std::min(c + 1, m.cols - 1);
+        out.at<double>(r, c) = detail::median_of_9({rows[0][cl], rows[0][c], rows[0][cr], rows[1][cl], rows[1][c],
+                                                    rows[1][cr], rows[2][cl], rows[2][c], rows[2][cr]});
+      }
+    }
+    return out;
+  }
   std::vector<double> v;
   v.reserve(static_cast<std::size_t>(size) * static_cast<std::size_t>(size));
   for (int r = 0; r < m.rows; ++r)

@@ -3,10 +3,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <opencv2/core.hpp>
 #include <random>
 
+#include "median9.hpp"
 #include "starfix/core/psf.hpp"
 #include "starfix/starid/extract.hpp"
 #include "starfix/starid/image_file.hpp"
@@ -34,6 +37,21 @@ void add_star(cv::Mat& img, double x0, double y0, double flux_dn, double sigma_p
     for (int x = static_cast<int>(x0) - 6; x <= static_cast<int>(x0) + 6; ++x)
       img.at<float>(y, x) +=
           static_cast<float>(flux_dn * psf_pixel_fraction(x - x0, sigma_px) * psf_pixel_fraction(y - y0, sigma_px));
+}
+
+// The mesh's 3 x 3 median by the network is nth_element's median: continuous values, and values from a handful of
+// levels (ties everywhere, as in flat meshes filled from their neighbours); a wrong or missing exchange fails it.
+TEST(Background, MedianOfNineIsTheSelectedMedian) {
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> normal(100.0, 5.0);
+  std::uniform_int_distribution<int> level(0, 3);
+  for (int trial = 0; trial < 200000; ++trial) {
+    std::array<double, 9> v;
+    for (double& x : v) x = trial % 2 ? normal(rng) : static_cast<double>(level(rng));
+    std::array<double, 9> sorted = v;
+    std::nth_element(sorted.begin(), sorted.begin() + 4, sorted.end());
+    ASSERT_EQ(detail::median_of_9(v), sorted[4]) << "trial " << trial;
+  }
 }
 
 TEST(Background, FlatSkyLevelAndNoise) {
