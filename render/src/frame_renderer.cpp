@@ -43,13 +43,16 @@ constexpr double kFarSquared = (wgs84::kA + 2.0 * kLimbGlowTop_m) * (wgs84::kA +
 
 // The squared closest distances along n rays d0 + k dd, as plain arrays for the vectoriser (the division was most
 // of it).
-void closest_squared_distances(const Vec3& p, const Vec3& d0, const Vec3& dd, int n, double* q) {
+void closest_squared_distances(const Vec3& p, const Vec3& d0, const Vec3& dd, int n, double* __restrict q) {
+  // Every input in a local (read through the references, each store to q might have changed them) and the clip a
+  // select of its own (nested in the other, GCC kept it a branch): otherwise the loop stays scalar.
   const double px = p.x(), py = p.y(), pz = p.z(), pp = p.squaredNorm();
+  const double x0 = d0.x(), y0 = d0.y(), z0 = d0.z(), ddx = dd.x(), ddy = dd.y(), ddz = dd.z();
   for (int k = 0; k < n; ++k) {
-    const double dx = d0.x() + k * dd.x(), dy = d0.y() + k * dd.y(), dz = d0.z() + k * dd.z();
+    const double dx = x0 + k * ddx, dy = y0 + k * ddy, dz = z0 + k * ddz;
     const double pd = px * dx + py * dy + pz * dz, d2 = dx * dx + dy * dy + dz * dz;
-    const double near = pp - pd * pd / d2;
-    q[k] = pd < 0.0 ? (near > 0.0 ? near : 0.0) : kFarSquared;
+    const double near = pp - pd * pd / d2, clipped = near > 0.0 ? near : 0.0;
+    q[k] = pd < 0.0 ? clipped : kFarSquared;
   }
 }
 
@@ -62,15 +65,24 @@ double closest_squared_distance(const Vec3& p, const Vec3& d) {
 // Adds the radiance of n pixels whose squared closest distances are in q[0, n): EarthSignal::at_height a run at a
 // time; g holds n doubles of scratch. The square root and the exponential of the whole run through OpenCV
 // (vectorised): per pixel they were most of a limb frame's disk and glow.
-void add_earth_run(float* signal, int n, double* q, double* g, const EarthSignal& earth) {
+void add_earth_run(float* __restrict signal, int n, double* __restrict q, double* __restrict g,
+                   const EarthSignal& earth) {
   cv::Mat qm(1, n, CV_64F, q), gm(1, n, CV_64F, g);
   cv::sqrt(qm, qm);
-  for (int k = 0; k < n; ++k) g[k] = std::min(wgs84::kA - q[k], 0.0) / kLimbGlowScaleHeight_m;  // -h / H, 0 on the disk
-  cv::exp(gm, gm);
+  // The loops vectorise only where a select picks among values already computed (GCC keeps a multiply or a
+  // division that it could sink into a select's arm conditional, and the loop scalar): the glow's -h / H (0 on the
+  // disk) divided before its select, its radiance multiplied in a loop of its own.
   for (int k = 0; k < n; ++k) {
-    const double h = q[k] - wgs84::kA;
-    const double e = h <= 0.0 ? earth.disk_e : (h < kLimbGlowTop_m ? earth.glow_e * g[k] : 0.0);
-    signal[k] += static_cast<float>(e);
+    const double minus_h_over_H = (wgs84::kA - q[k]) / kLimbGlowScaleHeight_m;
+    g[k] = minus_h_over_H > 0.0 ? 0.0 : minus_h_over_H;
+  }
+  cv::exp(gm, gm);
+  const double disk_e = earth.disk_e, glow_e = earth.glow_e;  // locals: through `earth` a store might change them
+  for (int k = 0; k < n; ++k) g[k] = glow_e * g[k];
+  for (int k = 0; k < n; ++k) {
+    const double h = q[k] - wgs84::kA, glow = g[k];
+    const double above = h < kLimbGlowTop_m ? glow : 0.0;
+    signal[k] += static_cast<float>(h <= 0.0 ? disk_e : above);
   }
 }
 
