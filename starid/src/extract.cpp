@@ -24,7 +24,22 @@ bool StarExtractor::find_extended(const cv::Mat& img) {
   // Binned 4 x 4 the disk is 16 times fewer pixels to label, and its edge is still known to 4 px (the band is
   // wider). Its background meshes still mix the disk with the sky along the edge, so the edge component is only
   // part of the disk: the disk is everything connected to it above the sky side's threshold.
-  cv::resize(img, binned_, cv::Size((img.cols + kBin - 1) / kBin, (img.rows + kBin - 1) / kBin), 0, 0, cv::INTER_AREA);
+  const cv::Size binned_size((img.cols + kBin - 1) / kBin, (img.rows + kBin - 1) / kBin);
+  if (img.cols % kBin == 0 && img.rows % kBin == 0) {
+    // By a whole factor INTER_AREA averages each block alone, and OpenCV runs a result this small as one stripe:
+    // two bands of rows binned on the pool's threads are the same pixels in half the time.
+    binned_.create(binned_size, img.type());
+    const int half = binned_size.height / 2;
+    cv::parallel_for_(cv::Range(0, 2), [&](const cv::Range& bands) {
+      for (int b = bands.start; b < bands.end; ++b) {
+        const int r0 = b == 0 ? 0 : half, r1 = b == 0 ? half : binned_size.height;
+        cv::Mat out = binned_.rowRange(r0, r1);  // a view: resize writes into binned_ itself
+        cv::resize(img.rowRange(r0 * kBin, r1 * kBin), out, out.size(), 0, 0, cv::INTER_AREA);
+      }
+    });
+  } else {
+    cv::resize(img, binned_, binned_size, 0, 0, cv::INTER_AREA);
+  }
   // Meshes twice the full-resolution ones (the disk is ~20 sigma above the sky: a coarse threshold finds it).
   BackgroundOptions bo = o_.background;
   bo.mesh_px = std::max(4, 2 * bo.mesh_px / kBin);
