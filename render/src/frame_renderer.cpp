@@ -1,6 +1,8 @@
 #include "starfix/render/frame_renderer.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <exception>
 #include <numbers>
 #include <opencv2/core.hpp>
 #include <thread>
@@ -62,11 +64,10 @@ double closest_squared_distance(const Vec3& p, const Vec3& d) {
   return q;
 }
 
-// Adds the radiance of n pixels whose squared closest distances are in q[0, n): EarthSignal::at_height a run at a
-// time; g holds n doubles of scratch. The square root and the exponential of the whole run through OpenCV
-// (vectorised): per pixel they were most of a limb frame's disk and glow.
-void add_earth_run(float* __restrict signal, int n, double* __restrict q, double* __restrict g,
-                   const EarthSignal& earth) {
+// The radiance of n pixels whose squared closest distances are in q[0, n): EarthSignal::at_height a run at a time;
+// g holds n doubles of scratch. The square root and the exponential of the whole run through OpenCV (vectorised):
+// per pixel they were most of a limb frame's disk and glow.
+void earth_run(float* __restrict out, int n, double* __restrict q, double* __restrict g, const EarthSignal& earth) {
   cv::Mat qm(1, n, CV_64F, q), gm(1, n, CV_64F, g);
   cv::sqrt(qm, qm);
   // The loops vectorise only where a select picks among values already computed (GCC keeps a multiply or a
@@ -82,13 +83,14 @@ void add_earth_run(float* __restrict signal, int n, double* __restrict q, double
   for (int k = 0; k < n; ++k) {
     const double h = q[k] - wgs84::kA, glow = g[k];
     const double above = h < kLimbGlowTop_m ? glow : 0.0;
-    signal[k] += static_cast<float>(h <= 0.0 ? disk_e : above);
+    out[k] = static_cast<float>(h <= 0.0 ? disk_e : above);
   }
 }
 
 }  // namespace
 
-void FrameRenderer::add_earth(ElectronImage& signal, const Pose& pose, const RenderOptions& o) const {
+void FrameRenderer::earth_layer(EarthLayer& layer, const Pose& pose, const RenderOptions& o) const {
+  layer.runs.clear();
   // Only when the Earth can be in the field: the angle from the boresight to the Earth's centre within the Earth's
   // angular radius (glow included) plus the half diagonal.
   const Mat3 C_i_s = pose.q_i_s.normalized().toRotationMatrix();
@@ -96,6 +98,7 @@ void FrameRenderer::add_earth(ElectronImage& signal, const Pose& pose, const Ren
   const double earth_radius_angle = std::asin(std::min(1.0, (wgs84::kA + kLimbGlowTop_m) / pose.r_i.norm()));
   const double half_diag = std::atan(std::hypot(camera_.width(), camera_.height()) / (2.0 * camera_.focal_px()));
   if (std::acos(std::clamp(boresight.dot(-pose.r_i.normalized()), -1.0, 1.0)) >= earth_radius_angle + half_diag) return;
+  layer.e.resize(static_cast<std::size_t>(camera_.width()) * camera_.height());
   // Everything in the sphere-scaled Earth frame: z times a/b makes the ellipsoid a sphere of radius a.
   const Vec3 scale(1.0, 1.0, wgs84::kA / wgs84::kB);
   const Mat3 C_e_s = C_e_i(pose.t) * C_i_s;
@@ -117,41 +120,47 @@ void FrameRenderer::add_earth(ElectronImage& signal, const Pose& pose, const Ren
   // Through this sensor's photometry, as its stars (the vignetting follows over the whole image).
   const EarthSignal earth = earth_signal(sensor_, camera_.focal_px(), o.earth_radiance);
   const auto disk = static_cast<float>(earth.disk_e);
-  auto block_rows = [&](int first, int step) {
-    std::vector<double> q(w), g(w);
-    std::vector<std::uint8_t> kind;  // of a row of blocks: 0 sky, 1 disk, 2 the glow or the disk's edge
-    for (int bi = first; bi < blocks_y; bi += step) {
-      const int by = bi * kBlock, y1 = std::min(by + kBlock, camera_.height()) - 1;
-      kind.clear();
-      for (int bx = 0; bx < w; bx += kBlock) {
-        const int x1 = std::min(bx + kBlock, w) - 1;
-        const double h00 = height(bx, by), h10 = height(x1, by), h01 = height(bx, y1), h11 = height(x1, y1);
-        const double lo = std::min({h00, h10, h01, h11}), hi = std::max({h00, h10, h01, h11});
-        kind.push_back(lo > kLimbGlowTop_m + kMargin ? 0 : hi < -kMargin ? 1 : 2);
-      }
-      for (int y = by; y <= y1; ++y) {
-        float* row = &signal.at(0, y);
-        for (std::size_t b = 0; b < kind.size();) {
-          const std::size_t b0 = b;
-          while (b < kind.size() && kind[b] == kind[b0]) ++b;
-          const int x0 = static_cast<int>(b0) * kBlock, x1 = std::min(static_cast<int>(b) * kBlock, w);
-          if (kind[b0] == 1) {
-            for (int x = x0; x < x1; ++x) row[x] += disk;
-          } else if (kind[b0] == 2) {
-            if (linear)
-              closest_squared_distances(p, ray(x0, y), dx, x1 - x0, q.data());
-            else
-              for (int x = x0; x < x1; ++x) q[x - x0] = closest_squared_distance(p, ray(x, y));
-            add_earth_run(row + x0, x1 - x0, q.data(), g.data(), earth);
-          }
+  std::vector<double> q(w), g(w);
+  std::vector<std::uint8_t> kind;  // of a row of blocks: 0 sky, 1 disk, 2 the glow or the disk's edge
+  for (int bi = 0; bi < blocks_y; ++bi) {
+    const int by = bi * kBlock, y1 = std::min(by + kBlock, camera_.height()) - 1;
+    kind.clear();
+    for (int bx = 0; bx < w; bx += kBlock) {
+      const int x1 = std::min(bx + kBlock, w) - 1;
+      const double h00 = height(bx, by), h10 = height(x1, by), h01 = height(bx, y1), h11 = height(x1, y1);
+      const double lo = std::min({h00, h10, h01, h11}), hi = std::max({h00, h10, h01, h11});
+      kind.push_back(lo > kLimbGlowTop_m + kMargin ? 0 : hi < -kMargin ? 1 : 2);
+    }
+    for (int y = by; y <= y1; ++y) {
+      float* row = layer.e.data() + static_cast<std::size_t>(y) * w;
+      for (std::size_t b = 0; b < kind.size();) {
+        const std::size_t b0 = b;
+        while (b < kind.size() && kind[b] == kind[b0]) ++b;
+        const int x0 = static_cast<int>(b0) * kBlock, x1 = std::min(static_cast<int>(b) * kBlock, w);
+        if (kind[b0] == 0) continue;
+        if (kind[b0] == 1) {
+          std::fill(row + x0, row + x1, disk);
+        } else if (linear) {
+          closest_squared_distances(p, ray(x0, y), dx, x1 - x0, q.data());
+          earth_run(row + x0, x1 - x0, q.data(), g.data(), earth);
+        } else {
+          for (int x = x0; x < x1; ++x) q[x - x0] = closest_squared_distance(p, ray(x, y));
+          earth_run(row + x0, x1 - x0, q.data(), g.data(), earth);
         }
+        layer.runs.push_back({y, x0, x1});
       }
     }
-  };
-  // Two threads on interleaved block rows (each pixel is written by one of them), as the noise does.
-  std::thread worker(block_rows, 1, 2);
-  block_rows(0, 2);
-  worker.join();
+  }
+}
+
+void FrameRenderer::add_layer(const EarthLayer& layer, ElectronImage& signal) {
+  // The same sum per pixel as adding the radiance in place: signal + float(radiance).
+  for (const EarthLayer::Run& r : layer.runs) {
+    const std::size_t k0 = static_cast<std::size_t>(r.y) * signal.width;
+    float* __restrict out = signal.e.data() + k0;
+    const float* __restrict in = layer.e.data() + k0;
+    for (int x = r.x0; x < r.x1; ++x) out[x] += in[x];
+  }
 }
 
 std::vector<TruthStar> FrameRenderer::sources(const Pose& pose, const RenderOptions& o, std::uint64_t frame_seed,
@@ -262,9 +271,31 @@ RenderedFrame FrameRenderer::render(const Pose& pose, std::uint64_t frame_seed, 
   f.pose = pose;
   f.frame_seed = frame_seed;
   std::vector<StarSpot> spots;
+  // The Earth on a thread of its own while the stars are placed and drawn (neither needs the other).
+  std::thread earth_worker;
+  std::exception_ptr earth_failed;
+  if (o.earth && pose.r_i.norm() > wgs84::kA) {
+    earth_worker = std::thread([&] {
+      try {
+        earth_layer(earth_, pose, o);
+      } catch (...) {
+        earth_failed = std::current_exception();
+      }
+    });
+  }
+  struct Join {
+    std::thread& t;
+    ~Join() {
+      if (t.joinable()) t.join();
+    }
+  } join{earth_worker};  // also when the stars' draw throws: the thread holds references to this frame
   f.truth = sources(pose, o, frame_seed, &spots);
   f.signal = rasterizer_->draw(expand_smear(spots, sensor_.optics.psf_sigma_px));
-  if (o.earth && pose.r_i.norm() > wgs84::kA) add_earth(f.signal, pose, o);
+  if (earth_worker.joinable()) {
+    earth_worker.join();
+    if (earth_failed) std::rethrow_exception(earth_failed);
+    add_layer(earth_, f.signal);
+  }
   add_sky_and_vignetting(f.signal, o, frame_seed);
   if (o.noise) {
     f.image = noise_.apply(f.signal, frame_seed, o.noise_options, &f.noise);

@@ -76,8 +76,19 @@ class FrameRenderer {
   const catalog::SkyIndex& index_;
   std::unique_ptr<StarRasterizer> rasterizer_;
   SensorNoise noise_;
-  // The Earth's night-side disk and limb glow where they are in the field (an observer above the surface).
-  void add_earth(ElectronImage& signal, const Pose& pose, const RenderOptions& o) const;
+  // The Earth's night-side disk and limb glow where they are in the field (an observer above the surface), as a
+  // layer of its own: it does not depend on the stars, so render() computes it on a thread while they are placed
+  // and drawn, then adds it to them. Only the pixels of its runs are written (and read).
+  struct EarthLayer {
+    struct Run {
+      int y = 0, x0 = 0, x1 = 0;
+    };
+    std::vector<float> e;   // e[y * width + x] within a run
+    std::vector<Run> runs;  // the rows' stretches that the disk or the glow may reach
+  };
+  void earth_layer(EarthLayer& layer, const Pose& pose, const RenderOptions& o) const;
+  static void add_layer(const EarthLayer& layer, ElectronImage& signal);
+  EarthLayer earth_;  // reused from frame to frame
   // The sky background of RenderOptions, then the relative illumination over the whole image.
   void add_sky_and_vignetting(ElectronImage& signal, const RenderOptions& o, std::uint64_t frame_seed) const;
   std::vector<float> vignetting_;  // relative illumination per pixel (optics.vignetting_exponent); empty: flat
