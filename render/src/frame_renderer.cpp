@@ -111,7 +111,6 @@ void FrameRenderer::earth_layer(EarthLayer& layer, const Pose& pose, const Rende
     return linear ? Vec3(d0 + x * dx + y * dy)
                   : Vec3((C_e_s * camera_.unproject({double(x), double(y)})).cwiseProduct(scale));
   };
-  auto height = [&](int x, int y) { return std::sqrt(closest_squared_distance(p, ray(x, y))) - wgs84::kA; };
   // 8 x 8 blocks whose corners are all well clear of the glow (or all well inside the disk) are uniform: the height
   // changes by < 6 km across a block and has no interior minimum away from the disk.
   constexpr int kBlock = 8;
@@ -120,14 +119,34 @@ void FrameRenderer::earth_layer(EarthLayer& layer, const Pose& pose, const Rende
   // Through this sensor's photometry, as its stars (the vignetting follows over the whole image).
   const EarthSignal earth = earth_signal(sensor_, camera_.focal_px(), o.earth_radiance);
   const auto disk = static_cast<float>(earth.disk_e);
+  const int blocks_x = (w + kBlock - 1) / kBlock;
   std::vector<double> q(w), g(w);
+  // The heights at a row's block corners: its blocks' first and last columns. By runs of rays as the pixels' (the
+  // same rays to rounding: a block near a limit has the same pixels whichever side it is put, the margin sees to it).
+  std::vector<double> corner[4];
+  for (auto& c : corner) c.resize(static_cast<std::size_t>(blocks_x));
+  auto corner_heights = [&](int y, double* first, double* last) {
+    if (linear) {
+      closest_squared_distances(p, ray(0, y), Vec3(kBlock * dx), blocks_x, first);
+      closest_squared_distances(p, ray(kBlock - 1, y), Vec3(kBlock * dx), blocks_x, last);
+      if (w % kBlock) last[blocks_x - 1] = closest_squared_distance(p, ray(w - 1, y));  // a narrower last block
+    } else {
+      for (int b = 0; b < blocks_x; ++b) {
+        first[b] = closest_squared_distance(p, ray(b * kBlock, y));
+        last[b] = closest_squared_distance(p, ray(std::min((b + 1) * kBlock, w) - 1, y));
+      }
+    }
+    for (int b = 0; b < blocks_x; ++b) first[b] = std::sqrt(first[b]) - wgs84::kA;
+    for (int b = 0; b < blocks_x; ++b) last[b] = std::sqrt(last[b]) - wgs84::kA;
+  };
   std::vector<std::uint8_t> kind;  // of a row of blocks: 0 sky, 1 disk, 2 the glow or the disk's edge
   for (int bi = 0; bi < blocks_y; ++bi) {
     const int by = bi * kBlock, y1 = std::min(by + kBlock, camera_.height()) - 1;
+    corner_heights(by, corner[0].data(), corner[1].data());
+    corner_heights(y1, corner[2].data(), corner[3].data());
     kind.clear();
-    for (int bx = 0; bx < w; bx += kBlock) {
-      const int x1 = std::min(bx + kBlock, w) - 1;
-      const double h00 = height(bx, by), h10 = height(x1, by), h01 = height(bx, y1), h11 = height(x1, y1);
+    for (int b = 0; b < blocks_x; ++b) {
+      const double h00 = corner[0][b], h10 = corner[1][b], h01 = corner[2][b], h11 = corner[3][b];
       const double lo = std::min({h00, h10, h01, h11}), hi = std::max({h00, h10, h01, h11});
       kind.push_back(lo > kLimbGlowTop_m + kMargin ? 0 : hi < -kMargin ? 1 : 2);
     }
