@@ -72,6 +72,19 @@ DetectorCalibration CalibrationBuilder::finish() const {
   return c;
 }
 
+namespace {
+
+// One row of the calibration: (raw - dark) / gain + offset. Compiled for AVX2 and for the baseline, chosen at load
+// time (twice the lanes for the division; the same operations, AVX2 alone having no fused multiply-add).
+// Not restrict: a float frame may be calibrated in place (o == r, each pixel read before it is written).
+template <class Raw>
+[[gnu::target_clones("avx2", "default")]] void calibrate_row(const Raw* r, const float* d, const float* g, float* o,
+                                                             int n, float offset) {
+  for (int x = 0; x < n; ++x) o[x] = (static_cast<float>(r[x]) - d[x]) / g[x] + offset;
+}
+
+}  // namespace
+
 void apply_calibration(const DetectorCalibration& c, const cv::Mat& raw, cv::Mat& out) {
   if (c.empty()) throw std::invalid_argument("apply_calibration: empty calibration");
   if (raw.size() != c.dark_dn.size() || raw.channels() != 1 || (raw.depth() != CV_16U && raw.depth() != CV_32F))
@@ -86,13 +99,10 @@ void apply_calibration(const DetectorCalibration& c, const cv::Mat& raw, cv::Mat
       const float* d = c.dark_dn.ptr<float>(y);
       const float* g = c.gain.ptr<float>(y);
       float* o = out.ptr<float>(y);
-      if (raw.depth() == CV_16U) {
-        const std::uint16_t* r = raw.ptr<std::uint16_t>(y);
-        for (int x = 0; x < raw.cols; ++x) o[x] = (static_cast<float>(r[x]) - d[x]) / g[x] + offset;
-      } else {
-        const float* r = raw.ptr<float>(y);
-        for (int x = 0; x < raw.cols; ++x) o[x] = (r[x] - d[x]) / g[x] + offset;
-      }
+      if (raw.depth() == CV_16U)
+        calibrate_row(raw.ptr<std::uint16_t>(y), d, g, o, raw.cols, offset);
+      else
+        calibrate_row(raw.ptr<float>(y), d, g, o, raw.cols, offset);
     }
   });
 }

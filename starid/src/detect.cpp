@@ -23,15 +23,20 @@ double sharpness_limit(const DetectionOptions& o) {
   return o.sharpness_factor * e0 * e0 / ((4.0 * e0 * e1 + 4.0 * e1 * e1) / 8.0);
 }
 
+// The per-pixel row loops are compiled twice, for AVX2 (twice SSE2's lanes) and for the baseline, and the loader
+// picks one (an ifunc): the same operations either way (AVX2 alone has no fused multiply-add to contract them into).
+#define STARFIX_ROW_LOOP [[gnu::target_clones("avx2", "default")]]
+
 // flags = 1 where v > level + k rms (the candidates of cleaning), vectorised as threshold_row.
-void above_level_row(const float* __restrict v, const float* __restrict level, const float* __restrict rms,
-                     std::uint8_t* __restrict flags, int n, float k) {
+STARFIX_ROW_LOOP void above_level_row(const float* __restrict v, const float* __restrict level,
+                                      const float* __restrict rms, std::uint8_t* __restrict flags, int n, float k) {
   for (int x = 0; x < n; ++x) flags[x] = v[x] > level[x] + k * rms[x];
 }
 
 // dst = src where finite (|v| <= FLT_MAX), else the background level. Both loaded unconditionally: a load inside
 // the select is control flow, and the loop would stay scalar.
-void copy_finite_row(const float* __restrict src, const float* __restrict level, float* __restrict dst, int n) {
+STARFIX_ROW_LOOP void copy_finite_row(const float* __restrict src, const float* __restrict level, float* __restrict dst,
+                                      int n) {
   for (int x = 0; x < n; ++x) {
     const float v = src[x], b = level[x];
     dst[x] = std::abs(v) <= std::numeric_limits<float>::max() ? v : b;
@@ -179,8 +184,8 @@ MatchedFilter matched_filter(double psf_sigma_px, bool binomial_prefiltered) {
 
 // One row of the mask, 1 where above the threshold. Restrict pointers and values (not the lambda's references):
 // a byte store may alias anything, and without them the loop stays scalar, reloading its bounds at every pixel.
-void threshold_row(const float* __restrict f, const float* __restrict level, const float* __restrict rms,
-                   std::uint8_t* __restrict m, int n, float k_thr) {
+STARFIX_ROW_LOOP void threshold_row(const float* __restrict f, const float* __restrict level,
+                                    const float* __restrict rms, std::uint8_t* __restrict m, int n, float k_thr) {
   for (int x = 0; x < n; ++x) {
     // The floor keeps noise-free (synthetic) images from turning flat areas into one component.
     m[x] = f[x] > level[x] + std::max(k_thr * rms[x], 1e-4f * (1.0f + std::abs(level[x])));
