@@ -8,7 +8,7 @@
 function(starfix_render_variant target with_osmesa with_egl)
   set(dir ${PROJECT_SOURCE_DIR}/render/src)
   set(sources ${dir}/psf.cpp ${dir}/cpu_rasterizer.cpp ${dir}/backends.cpp ${dir}/noise.cpp ${dir}/noise_avx2.cpp
-      ${dir}/sky_quantile.cpp
+      ${dir}/noise_avx512.cpp ${dir}/sky_quantile.cpp
       ${dir}/frame_renderer.cpp)
   set(links Threads::Threads opencv_core)
   if(with_osmesa OR with_egl)
@@ -28,5 +28,10 @@ function(starfix_render_variant target with_osmesa with_egl)
                                                STARFIX_WITH_EGL=$<BOOL:${with_egl}>)
 endfunction()
 
+# AVX-512 has fused multiply-adds: contracted into them, the vector lanes' sums would differ from the scalar loop's.
+# Not precompiled: GCC restores the header's optimisation options with it, and the contraction came back.
+# GCC 12 warns of the undefined source register inside its own AVX-512 intrinsics (GCC bug 105593): not ours.
+set_source_files_properties(${PROJECT_SOURCE_DIR}/render/src/noise_avx512.cpp PROPERTIES
+  COMPILE_OPTIONS "-ffp-contract=off;-Wno-maybe-uninitialized" SKIP_PRECOMPILE_HEADERS ON)
 starfix_add_library(render PUBLIC_LINKS starfix::core starfix::catalog)
 starfix_render_variant(starfix_render ${STARFIX_OSMESA} ${STARFIX_EGL})

@@ -84,6 +84,9 @@ SensorNoise::SensorNoise(const SensorConfig& c) : c_(c), w_(c.camera.width_px), 
 bool SensorNoise::vector_path_available() {
   return PixelLoop::has_avx2();
 }
+bool SensorNoise::wide_path_available() {
+  return PixelLoop::has_avx512();
+}
 
 DigitalImage SensorNoise::apply(const ElectronImage& signal, std::uint64_t frame_seed, const NoiseOptions& o,
                                 NoiseReport* report) const {
@@ -143,6 +146,7 @@ DigitalImage SensorNoise::apply(const ElectronImage& signal, std::uint64_t frame
   const bool all_on = o.shot_noise && o.dark && o.fixed_patterns && o.read_noise;
   const bool all_off = !o.shot_noise && !o.dark && !o.fixed_patterns && !o.read_noise && cosmic.empty();
   const bool vector = all_on && n_tables_ > 0 && o.vectorised && PixelLoop::has_avx2();
+  const bool wide = vector && o.wide && PixelLoop::has_avx512();
   const std::uint64_t key = detail::mix_seed(frame_seed, 0x9e15e);
   std::vector<int> saturated(kStripes, 0);
   auto stripe = [&](int s) {
@@ -154,7 +158,9 @@ DigitalImage SensorNoise::apply(const ElectronImage& signal, std::uint64_t frame
                        hot_.begin());
     const std::size_t k0 = static_cast<std::size_t>(y0) * w_, k1 = static_cast<std::size_t>(y1) * w_;
     // The usual case with every effect on, compiled without its tests; any other mix tests them at each pixel.
-    if (vector)
+    if (vector && wide)
+      loop.run_avx512(k0, k1, key, next_hot);
+    else if (vector)
       loop.run_avx2(k0, k1, key, next_hot);
     else if (all_on)
       loop.run<true>(k0, k1, key, next_hot, o);

@@ -1,5 +1,5 @@
 #pragma once
-// The detector's pixel loop (noise.cpp), shared with its AVX2 version (noise_avx2.cpp). Internal to render.
+// The detector's pixel loop (noise.cpp), shared with its vector versions (noise_vector.inc). Internal to render.
 //
 // Every pixel k draws from the frame's counter-based stream (random.hpp): word 3k is the uniform of its table or of
 // its inversion, word 3k + 1 the uniform of the fraction above its table or the normal of a large mean, word 3k + 2
@@ -148,6 +148,9 @@ struct SensorNoise::PixelLoop {
   // or inversion step) is redone by pixel<true>, so that the frame is the scalar loop's bit for bit.
   void run_avx2(std::size_t k0, std::size_t k1, std::uint64_t key, const HotPixel* next_hot) const;
   static bool has_avx2();
+  // The same with AVX-512: eight sky pixels at once where nothing is lit and none is hot (the rest as run_avx2).
+  void run_avx512(std::size_t k0, std::size_t k1, std::uint64_t key, const HotPixel* next_hot) const;
+  static bool has_avx512();
 
   // Every effect off (an ideal detector): the general loop's arithmetic alone, for the vectoriser.
   void run_noiseless(std::size_t k0, std::size_t k1) const {

@@ -280,6 +280,32 @@ TEST(SensorNoise, TheVectorPathGivesTheScalarFrame) {
   }
 }
 
+// With AVX-512, runs of eight sky pixels are drawn at once: the frame is AVX2's and the scalar loop's bit for bit, on
+// a mostly dark frame (runs of every length between lit pixels, the default sensor's hot pixels among them, no cosmic
+// rays: those keep the groups of four), for three frame seeds.
+TEST(SensorNoise, TheWidePathGivesTheScalarFrame) {
+  if (!SensorNoise::wide_path_available()) GTEST_SKIP() << "no AVX-512 on this CPU";
+  const SensorConfig c;
+  const SensorNoise noise(c);
+  ASSERT_FALSE(noise.hot_pixels().empty());
+  ElectronImage s = flat(c, 0.0);
+  std::mt19937_64 rng(12);
+  std::uniform_real_distribution<double> log_e(-4.0, 5.0);
+  std::geometric_distribution<int> gap(0.05);  // sky runs of 0 to ~100 pixels
+  for (std::size_t k = gap(rng); k < s.e.size(); k += 1 + gap(rng))
+    s.e[k] = static_cast<float>(std::pow(10.0, log_e(rng)));
+  NoiseOptions four, scalar;
+  four.wide = false;
+  scalar.vectorised = false;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    const DigitalImage wide = noise.apply(s, seed), v4 = noise.apply(s, seed, four), w = noise.apply(s, seed, scalar);
+    std::size_t differ4 = 0, differ = 0;
+    for (std::size_t k = 0; k < wide.dn.size(); ++k) differ4 += wide.dn[k] != v4.dn[k], differ += wide.dn[k] != w.dn[k];
+    EXPECT_EQ(differ4, 0u) << "seed " << seed;
+    EXPECT_EQ(differ, 0u) << "seed " << seed;
+  }
+}
+
 TEST(SensorNoise, HotPixelsStandOut) {
   const SensorConfig c;
   const SensorNoise noise(c);

@@ -32,6 +32,8 @@ struct NoiseOptions {
   bool cosmic_rays = true;  // at the configured rate (0 = none)
   // Four pixels at a time where the CPU has AVX2 (the same frame bit for bit; false: the scalar loop, to compare).
   bool vectorised = true;
+  // And eight sky pixels at once where it has AVX-512 (the same frame again; false: AVX2's groups alone).
+  bool wide = true;
 };
 
 struct NoiseReport {
@@ -58,6 +60,7 @@ class SensorNoise {
   double dark_mean_e() const { return dark_mean_e_; }
   // Whether apply() draws four pixels at a time on this CPU (AVX2; NoiseOptions::vectorised).
   static bool vector_path_available();
+  static bool wide_path_available();  // AVX-512 (NoiseOptions::wide)
   double max_dn() const { return max_dn_; }
 
  private:
@@ -65,7 +68,7 @@ class SensorNoise {
   SensorConfig c_;
   int w_, h_;
   double dark_mean_e_ = 0.0, max_dn_ = 0.0;
-  double merged_max_e_ = 0.0;  // the largest mean whose charge and read noise are drawn as one normal
+  double merged_max_e_ = 0.0;     // the largest mean whose charge and read noise are drawn as one normal
   std::vector<float> prnu_gain_;  // 1 + PRNU_i
   std::vector<float> dsnu_e_;     // fixed dark offset per pixel, e-
   std::vector<HotPixel> hot_;     // sorted by index
