@@ -101,8 +101,9 @@ void FrameRenderer::earth_layer(EarthLayer& layer, const Pose& pose, const Rende
   layer.e.resize(static_cast<std::size_t>(camera_.width()) * camera_.height());
   // Everything in the sphere-scaled Earth frame: z times a/b makes the ellipsoid a sphere of radius a.
   const Vec3 scale(1.0, 1.0, wgs84::kA / wgs84::kB);
-  const Mat3 C_e_s = C_e_i(pose.t) * C_i_s;
-  const Vec3 p = (C_e_i(pose.t) * pose.r_i).cwiseProduct(scale);
+  const Mat3 C_e_i_now = C_e_i(pose.t);  // once: ERFA's Earth orientation is ~40 us
+  const Mat3 C_e_s = C_e_i_now * C_i_s;
+  const Vec3 p = (C_e_i_now * pose.r_i).cwiseProduct(scale);
   // Without distortion the pixel ray is linear in (x, y): d0 + x dx + y dy; with it, each ray is unprojected.
   const bool linear = !camera_.has_distortion();
   const Vec3 dx = C_e_s.col(0).cwiseProduct(scale), dy = C_e_s.col(1).cwiseProduct(scale);
