@@ -27,7 +27,7 @@ function(starfix_render_variant target with_osmesa with_egl)
   # loop's. Not precompiled: GCC restores the header's optimisation options with it, and the contraction came back.
   # GCC 12 warns of the undefined source register inside its own AVX-512 intrinsics (GCC bug 105593): not ours.
   set_source_files_properties(${dir}/noise_avx512.cpp TARGET_DIRECTORY ${target} PROPERTIES
-    COMPILE_OPTIONS "-ffp-contract=off;-Wno-maybe-uninitialized" SKIP_PRECOMPILE_HEADERS ON)
+    COMPILE_OPTIONS "-ffp-contract=off;$<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>" SKIP_PRECOMPILE_HEADERS ON)
   target_link_libraries(${target} PRIVATE ${links})
   target_compile_definitions(${target} PRIVATE STARFIX_WITH_OSMESA=$<BOOL:${with_osmesa}>
                                                STARFIX_WITH_EGL=$<BOOL:${with_egl}>)

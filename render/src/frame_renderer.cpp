@@ -11,6 +11,7 @@
 #include "starfix/catalog/apparent.hpp"
 #include "starfix/core/earth.hpp"
 #include "starfix/core/earth_radiance.hpp"
+#include "starfix/core/row_loop.hpp"
 #include "starfix/core/sky_direction.hpp"
 #include "starfix/core/units.hpp"
 
@@ -45,10 +46,9 @@ constexpr double kFarSquared = (wgs84::kA + 2.0 * kLimbGlowTop_m) * (wgs84::kA +
 
 // The squared closest distances along n rays d0 + k dd, as plain arrays for the vectoriser (the division was most
 // of it).
-// The run loops below are compiled for AVX2 as well and the loader picks (twice SSE2's lanes; the same operations:
-// AVX2 alone has no fused multiply-add to contract them into).
-[[gnu::target_clones("avx2", "default")]] void closest_squared_distances(const Vec3& p, const Vec3& d0, const Vec3& dd,
-                                                                         int n, double* __restrict q) {
+// The run loops below are STARFIX_ROW_LOOPs (core/row_loop.hpp: AVX2 and the baseline).
+STARFIX_ROW_LOOP void closest_squared_distances(const Vec3& p, const Vec3& d0, const Vec3& dd, int n,
+                                                double* __restrict q) {
   // Every input in a local (read through the references, each store to q might have changed them) and the clip a
   // select of its own (nested in the other, GCC kept it a branch): otherwise the loop stays scalar.
   const double px = p.x(), py = p.y(), pz = p.z(), pp = p.squaredNorm();
@@ -70,8 +70,8 @@ double closest_squared_distance(const Vec3& p, const Vec3& d) {
 // The radiance of n pixels whose squared closest distances are in q[0, n): EarthSignal::at_height a run at a time;
 // g holds n doubles of scratch. The square root and the exponential of the whole run through OpenCV (vectorised):
 // per pixel they were most of a limb frame's disk and glow.
-[[gnu::target_clones("avx2", "default")]] void earth_run(float* __restrict out, int n, double* __restrict q,
-                                                         double* __restrict g, const EarthSignal& earth) {
+STARFIX_ROW_LOOP void earth_run(float* __restrict out, int n, double* __restrict q, double* __restrict g,
+                                const EarthSignal& earth) {
   cv::Mat qm(1, n, CV_64F, q), gm(1, n, CV_64F, g);
   cv::sqrt(qm, qm);
   // The loops vectorise only where a select picks among values already computed (GCC keeps a multiply or a

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "median9.hpp"
+#include "starfix/core/row_loop.hpp"
 
 namespace starfix::starid {
 
@@ -209,9 +210,7 @@ float BackgroundMap::interpolate_pixel(const cv::Mat& mesh, int x, int y) const 
   return a0 + col_t_[static_cast<std::size_t>(x)] * (a1 - a0);
 }
 
-// Compiled for AVX2 and for the baseline, chosen at load time, as detect.cpp's row loops: the same operations.
-[[gnu::target_clones("avx2", "default")]] void BackgroundMap::interpolate_row(const cv::Mat& mesh, int y,
-                                                                              float* out) const {
+STARFIX_ROW_LOOP void BackgroundMap::interpolate_row(const cv::Mat& mesh, int y, float* out) const {
   // Bilinear between mesh centres, clamped at the edges (as sample()): first along y, then along x.
   const auto [r0, r1, tr] = row_weights(mesh, y);
   const double* m0 = mesh.ptr<double>(r0);

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "starfix/core/row_loop.hpp"
+
 namespace starfix::starid {
 
 void CalibrationBuilder::add(const cv::Mat& dn, cv::Mat& sum, cv::Mat& sum2, int& n) {
@@ -74,12 +76,10 @@ DetectorCalibration CalibrationBuilder::finish() const {
 
 namespace {
 
-// One row of the calibration: (raw - dark) / gain + offset. Compiled for AVX2 and for the baseline, chosen at load
-// time (twice the lanes for the division; the same operations, AVX2 alone having no fused multiply-add).
+// One row of the calibration: (raw - dark) / gain + offset (core/row_loop.hpp: AVX2 and the baseline).
 // Not restrict: a float frame may be calibrated in place (o == r, each pixel read before it is written).
 template <class Raw>
-[[gnu::target_clones("avx2", "default")]] void calibrate_row(const Raw* r, const float* d, const float* g, float* o,
-                                                             int n, float offset) {
+STARFIX_ROW_LOOP void calibrate_row(const Raw* r, const float* d, const float* g, float* o, int n, float offset) {
   for (int x = 0; x < n; ++x) o[x] = (static_cast<float>(r[x]) - d[x]) / g[x] + offset;
 }
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "starfix/core/psf.hpp"
+#include "starfix/core/row_loop.hpp"
 
 namespace starfix::starid {
 
@@ -22,10 +23,6 @@ double sharpness_limit(const DetectionOptions& o) {
   const double e0 = psf_pixel_fraction(0.0, o.psf_sigma_px), e1 = psf_pixel_fraction(1.0, o.psf_sigma_px);
   return o.sharpness_factor * e0 * e0 / ((4.0 * e0 * e1 + 4.0 * e1 * e1) / 8.0);
 }
-
-// The per-pixel row loops are compiled twice, for AVX2 (twice SSE2's lanes) and for the baseline, and the loader
-// picks one (an ifunc): the same operations either way (AVX2 alone has no fused multiply-add to contract them into).
-#define STARFIX_ROW_LOOP [[gnu::target_clones("avx2", "default")]]
 
 // flags = 1 where v > level + k rms (the candidates of cleaning), vectorised as threshold_row.
 STARFIX_ROW_LOOP void above_level_row(const float* __restrict v, const float* __restrict level,
