@@ -93,15 +93,19 @@ STARFIX_ROW_LOOP void earth_run(float* __restrict out, int n, double* __restrict
 
 }  // namespace
 
-void FrameRenderer::earth_layer(EarthLayer& layer, const Pose& pose, const RenderOptions& o) const {
-  layer.runs.clear();
-  // Only when the Earth can be in the field: the angle from the boresight to the Earth's centre within the Earth's
-  // angular radius (glow included) plus the half diagonal.
-  const Mat3 C_i_s = pose.q_i_s.normalized().toRotationMatrix();
-  const Vec3 boresight = C_i_s.col(2);
+bool FrameRenderer::earth_in_view(const Pose& pose) const {
+  if (pose.r_i.norm() <= wgs84::kA) return false;  // an observer at the geocentre (or below the surface): no Earth
+  // The angle from the boresight to the Earth's centre within the Earth's angular radius (glow included) plus the
+  // half diagonal.
+  const Vec3 boresight = pose.q_i_s.normalized().toRotationMatrix().col(2);
   const double earth_radius_angle = std::asin(std::min(1.0, (wgs84::kA + kLimbGlowTop_m) / pose.r_i.norm()));
   const double half_diag = std::atan(std::hypot(camera_.width(), camera_.height()) / (2.0 * camera_.focal_px()));
-  if (std::acos(std::clamp(boresight.dot(-pose.r_i.normalized()), -1.0, 1.0)) >= earth_radius_angle + half_diag) return;
+  return std::acos(std::clamp(boresight.dot(-pose.r_i.normalized()), -1.0, 1.0)) < earth_radius_angle + half_diag;
+}
+
+void FrameRenderer::earth_layer(EarthLayer& layer, const Pose& pose, const RenderOptions& o) const {
+  layer.runs.clear();
+  const Mat3 C_i_s = pose.q_i_s.normalized().toRotationMatrix();
   layer.e.resize(static_cast<std::size_t>(camera_.width()) * camera_.height());
   // Everything in the sphere-scaled Earth frame: z times a/b makes the ellipsoid a sphere of radius a.
   const Vec3 scale(1.0, 1.0, wgs84::kA / wgs84::kB);
@@ -295,10 +299,11 @@ RenderedFrame FrameRenderer::render(const Pose& pose, std::uint64_t frame_seed, 
   f.pose = pose;
   f.frame_seed = frame_seed;
   std::vector<StarSpot> spots;
-  // The Earth on a thread of its own while the stars are placed and drawn (neither needs the other).
+  // The Earth on a thread of its own while the stars are placed and drawn (neither needs the other); none for a
+  // frame without it (most of a study's frames look at the sky alone).
   std::thread earth_worker;
   std::exception_ptr earth_failed;
-  if (o.earth && pose.r_i.norm() > wgs84::kA) {
+  if (o.earth && earth_in_view(pose)) {
     earth_worker = std::thread([&] {
       try {
         earth_layer(earth_, pose, o);

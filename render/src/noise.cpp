@@ -158,7 +158,7 @@ DigitalImage SensorNoise::apply(const ElectronImage& signal, std::uint64_t frame
                        hot_.begin());
     const std::size_t k0 = static_cast<std::size_t>(y0) * w_, k1 = static_cast<std::size_t>(y1) * w_;
     // The usual case with every effect on, compiled without its tests; any other mix tests them at each pixel.
-    if (vector && wide)
+    if (wide)
       loop.run_avx512(k0, k1, key, next_hot);
     else if (vector)
       loop.run_avx2(k0, k1, key, next_hot);

@@ -1,6 +1,6 @@
 // The median of nine values by a fixed selection network (internal to starid): the background mesh's 3 x 3 median
-// filter, ~20x faster than nth_element on each window and the same value (a median is a value of the set, whichever
-// way it is selected).
+// filter, without nth_element's partitioning of each window, and the same value (a median is a value of the set,
+// whichever way it is selected).
 #pragma once
 
 #include <algorithm>

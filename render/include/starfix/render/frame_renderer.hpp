@@ -86,7 +86,8 @@ class FrameRenderer {
     std::vector<float> e;   // e[y * width + x] within a run
     std::vector<Run> runs;  // the rows' stretches that the disk or the glow may reach
   };
-  void earth_layer(EarthLayer& layer, const Pose& pose, const RenderOptions& o) const;
+  bool earth_in_view(const Pose& pose) const;  // the disk or the glow may reach the field
+  void earth_layer(EarthLayer& layer, const Pose& pose, const RenderOptions& o) const;  // for a pose where it may
   static void add_layer(const EarthLayer& layer, ElectronImage& signal);
   EarthLayer earth_;  // reused from frame to frame
   // The sky background of RenderOptions, then the relative illumination over the whole image.
